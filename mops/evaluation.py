@@ -132,6 +132,11 @@ class Evaluator:
             n += 1
         return n
 
+    def result(self, analysis: str, case: str, tunables: Mapping[str, float]) -> Any:
+        """The cached result of ``analysis`` on ``case`` at the physical ``tunables`` of an evaluated point
+        (an :class:`AnalysisFailure` where it raised; KeyError if not computed or evicted)."""
+        return self._cache[(analysis, case, tunables_key(tunables))]
+
     def at(self, z: Sequence[float]) -> Evaluation:
         """The evaluation at normalised vector z."""
         return self.evaluate_many([self.problem.space.values(z)])[0]

@@ -31,7 +31,7 @@ import numpy as np
 from mops.evaluation import Evaluation
 from mops.problem import StepProblem
 
-__all__ = ["Recorder", "RecordMismatch", "read_history"]
+__all__ = ["Recorder", "RecordMismatch", "SchemaMismatch", "read_history", "read_meta", "read_steps"]
 
 SCHEMA_VERSION = "1"
 _SCHEMA = """
@@ -48,6 +48,17 @@ CREATE TABLE IF NOT EXISTS steps(step_index INTEGER PRIMARY KEY, name TEXT, resu
 
 class RecordMismatch(RuntimeError):
     """The record belongs to another run file (its hash differs) and ``force`` was not given."""
+
+
+class SchemaMismatch(RuntimeError):
+    """The record was written with another ``SCHEMA_VERSION`` than this mops reads and writes."""
+
+
+def _check_schema(path: Path, meta: dict[str, str]) -> None:
+    found = meta.get("schema")
+    if found is not None and found != SCHEMA_VERSION:
+        raise SchemaMismatch(f"{path}: record schema version {found}, but this mops reads and writes version "
+                             f"{SCHEMA_VERSION}; open it with the mops version that wrote it, or start a fresh run folder")
 
 
 def _num(x: float) -> float | None:
@@ -79,6 +90,12 @@ class Recorder:
         self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
         meta = dict(self.db.execute("SELECT key, value FROM meta"))
+        if meta:
+            try:
+                _check_schema(self.path, meta)
+            except SchemaMismatch:
+                self.db.close()
+                raise
         if meta and resume and meta.get("sha256") != sha256 and not force:
             self.db.close()
             raise RecordMismatch(
@@ -146,24 +163,58 @@ class Recorder:
         return json.loads(row[0]) if row else None
 
 
+def _read_only(path: str | Path) -> sqlite3.Connection:
+    """A read-only connection to a record whose schema version is checked (:class:`SchemaMismatch`)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no run record")
+    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        _check_schema(path, dict(db.execute("SELECT key, value FROM meta")))
+    except BaseException:
+        db.close()
+        raise
+    return db
+
+
+def read_meta(path: str | Path) -> dict[str, str]:
+    """The ``meta`` table of a record (``run``, ``sha256``, ``schema``), its schema version checked."""
+    db = _read_only(path)
+    try:
+        return dict(db.execute("SELECT key, value FROM meta"))
+    finally:
+        db.close()
+
+
+def read_steps(path: str | Path) -> list[dict[str, Any]]:
+    """The results of the completed steps, in step order (the ``steps`` entries of ``result.json``)."""
+    db = _read_only(path)
+    try:
+        return [json.loads(r) for (r,) in db.execute("SELECT result FROM steps ORDER BY step_index")]
+    finally:
+        db.close()
+
+
 def read_history(path: str | Path) -> list[dict[str, Any]]:
-    """All recorded evaluations: ``{"id", "step", "step_index", "tunables", "minmax", "maxcv",
-    "criteria": [{"setup", "name", "case", "role", "unit", "value", "scaled", "error"}]}``
+    """All recorded evaluations: ``{"id", "step", "step_index", "tunables", "minmax", "maxcv", "seconds",
+    "criteria": [{"setup", "name", "case", "role", "unit", "demand", "target", "value", "scaled", "error"}]}``
     (``value`` None where the criterion failed)."""
-    db = sqlite3.connect(f"file:{Path(path)}?mode=ro", uri=True)
+    db = _read_only(path)
     try:
         layouts: dict[int, list[tuple]] = {}
-        for row in db.execute("SELECT layout_id, setup, name, case_name, role, unit FROM layouts ORDER BY layout_id, position"):
+        for row in db.execute("SELECT layout_id, setup, name, case_name, role, unit, demand, target FROM layouts "
+                              "ORDER BY layout_id, position"):
             layouts.setdefault(row[0], []).append(row[1:])
         out = []
-        for eid, si, step, lid, tun, mm, cv, raw, scaled, errors in db.execute(
-                "SELECT id, step_index, step, layout_id, tunables, minmax, maxcv, raw, scaled, errors FROM evaluations ORDER BY id"):
+        for eid, si, step, lid, tun, mm, cv, sec, raw, scaled, errors in db.execute(
+                "SELECT id, step_index, step, layout_id, tunables, minmax, maxcv, seconds, raw, scaled, errors "
+                "FROM evaluations ORDER BY id"):
             lay = layouts[lid]
-            crit = [{"setup": s, "name": n, "case": c, "role": r, "unit": u, "value": None if np.isnan(v) else float(v),
-                     "scaled": float(sc), "error": e}
-                    for (s, n, c, r, u), v, sc, e in zip(lay, _array(raw), _array(scaled), _errors(errors, len(lay)))]
+            crit = [{"setup": s, "name": n, "case": c, "role": r, "unit": u, "demand": d, "target": t,
+                     "value": None if np.isnan(v) else float(v), "scaled": float(sc), "error": e}
+                    for (s, n, c, r, u, d, t), v, sc, e in zip(lay, _array(raw), _array(scaled), _errors(errors, len(lay)))]
             out.append({"id": eid, "step_index": si, "step": step, "tunables": json.loads(tun), "minmax": mm,
-                        "maxcv": cv, "criteria": crit})
+                        "maxcv": cv, "seconds": sec, "criteria": crit})
         return out
     finally:
         db.close()

@@ -1,7 +1,6 @@
 """Report figures of the flutter damping run (issue 5, "Results the report must show" 1 to 6).
 
-Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder (``run.yaml``, ``result.json``,
-``history.sqlite``) and writes PNGs (matplotlib, Agg) and, for the tables, Markdown files. The
+Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder (:class:`mops.record.RunFolder`) and writes PNGs (matplotlib, Agg) and, for the tables, Markdown files. The
 tuned gains, the model cases and the criterion scalings (with that step's ``scalings:`` overrides)
 are the last step's; the scalings are those of its set-up holding DAMP, SIGMA and OMEGA.
 The run folder's contents and the gain-plane gridding (shared by two figures) are cached per run
@@ -12,8 +11,6 @@ folder in one process is read afresh.
 from __future__ import annotations
 
 import hashlib
-import json
-import sqlite3
 import time
 from dataclasses import dataclass
 from functools import lru_cache
@@ -24,7 +21,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
 from criteria.linear import max_real_part, min_damping  # noqa: E402
 from criteria.time import peak_abs  # noqa: E402
@@ -32,6 +28,7 @@ from models.flutter import (ACTUATORS, PARAMETERS, WING_STATES, divergence_speed
                             locked_aileron_matrix, plant, structural_matrices)
 from mops.cases import Case  # noqa: E402
 from mops.config import RunConfig, StepConfig, effective  # noqa: E402
+from mops.record import RunFolder  # noqa: E402
 from mops.registry import register_figure  # noqa: E402
 from mops.scaling import Scaling  # noqa: E402
 from setups.flutter import (GAINS, alpha0_step, case_plant, closed_loop,  # noqa: E402
@@ -71,19 +68,18 @@ def _run(run_dir: Path) -> _Run:
 def _load_run(run_dir: Path, result_mtime_ns: int, result_sha256: str) -> _Run:
     """Load ``run_dir``; the ``result.json`` stamp arguments only key the cache."""
     # the recorded run file, validated by the engine's schema (not re-checked against today's code)
-    cfg = RunConfig.model_validate(yaml.safe_load((run_dir / "run.yaml").read_text()))
+    folder = RunFolder(run_dir)
+    cfg = folder.config
     cases = {e.name: e for name, c in cfg.cases.items() for e in c.expand(name)}
-    last = json.loads((run_dir / "result.json").read_text())["steps"][-1]
-    step = next(s for s in cfg.steps if s.name == last["name"])
+    last = folder.step()
+    step = next(s for s in cfg.steps if s.name == last.name)
     name = _gamma_setup(cfg, step)
     crit = cfg.setups[name].criteria
     # the scalings as they held in the drawn step, the step's ``scalings:`` overrides applied
     scalings = {n: effective(step, f"{name}.{n}", crit[n]).scaling for n in GAMMA}
     actuator = cfg.analyses[crit["DAMP"].analysis].args.get("actuator", "robust_12hz")
-    with sqlite3.connect(run_dir / "history.sqlite") as db:
-        seconds = float(db.execute("SELECT COALESCE(SUM(seconds), 0) FROM evaluations").fetchone()[0])
-    return _Run({g: float(last["tunables"][g]) for g in GAINS}, [cases[n] for n in last["cases"]],
-                actuator, scalings, [(cfg.tunables[g].lower, cfg.tunables[g].upper) for g in GAINS], seconds)
+    return _Run({g: last.values[g] for g in GAINS}, [cases[n] for n in last.cases],
+                actuator, scalings, [(cfg.tunables[g].lower, cfg.tunables[g].upper) for g in GAINS], folder.seconds)
 
 
 def _gamma_setup(cfg: RunConfig, step: StepConfig) -> str:

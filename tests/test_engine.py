@@ -1,13 +1,14 @@
 """The engine end to end on the toy set-up: roles, demands, equality, passive, failures, caching."""
 
 import json
-import sqlite3
+from collections import Counter
 
 import numpy as np
 import pytest
 
 import toy_setup
 from conftest import TOY_RUN
+from mops.record import RunFolder
 from mops.recorder import read_history
 from mops.runner import run
 
@@ -17,10 +18,7 @@ def _criteria(step, name):
 
 
 def _evals_per_step(out):
-    db = sqlite3.connect(out / "history.sqlite")
-    rows = dict(db.execute("SELECT step, COUNT(*) FROM evaluations GROUP BY step"))
-    db.close()
-    return rows
+    return Counter(e.step for e in RunFolder(out).evaluations)
 
 
 def test_two_steps_roles_demands_passive(toy_run, tmp_path):

@@ -11,6 +11,7 @@ from pathlib import Path
 
 
 from conftest import TOY_RUN
+from mops.record import RunFolder
 
 TESTS = Path(__file__).parent
 SLOW = TOY_RUN.replace('pt: {function: "toy_setup:point"}', 'pt: {function: "toy_setup:point", args: {sleep_s: 0.02}}')
@@ -22,13 +23,10 @@ def _mops(*args, **kw):
                             stderr=subprocess.PIPE, text=True, **kw)
 
 
-def _count(out: Path) -> int:
+def _count(out: Path, step: str | None = None) -> int:
     try:
-        db = sqlite3.connect(f"file:{out / 'history.sqlite'}?mode=ro", uri=True)
-        n = db.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0]
-        db.close()
-        return n
-    except sqlite3.Error:
+        return sum(step in (None, e.step) for e in RunFolder(out).evaluations)
+    except (sqlite3.Error, FileNotFoundError):
         return 0
 
 
@@ -37,9 +35,7 @@ def test_kill_and_resume_matches_uninterrupted(toy_run, tmp_path):
     full = _mops("run", str(path), "--out", str(tmp_path / "full"), "--no-report")
     assert full.wait(timeout=120) == 0, full.stderr.read()
     n_full = _count(tmp_path / "full")
-    db = sqlite3.connect(tmp_path / "full" / "history.sqlite")
-    n_one = db.execute("SELECT COUNT(*) FROM evaluations WHERE step = 'one'").fetchone()[0]
-    db.close()
+    n_one = _count(tmp_path / "full", "one")
     kill_at = n_one + (n_full - n_one) // 2   # in the middle of step two
 
     out = tmp_path / "killed"
@@ -53,6 +49,8 @@ def test_kill_and_resume_matches_uninterrupted(toy_run, tmp_path):
     n_killed = _count(out)
     assert n_one < n_killed < n_full
     assert not (out / "result.json").exists()
+    half = RunFolder(out)   # the half-finished run reads as its completed steps and evaluations so far
+    assert not half.finished and [s.name for s in half.steps] == ["one"] and len(half.evaluations) == n_killed
 
     resumed = _mops("run", str(path), "--out", str(out), "--resume", "--no-report", "--json")
     stdout, stderr = resumed.communicate(timeout=120)

@@ -1,0 +1,361 @@
+"""The typed run record: a run folder read as objects, and a step's problem re-evaluated at a design.
+
+:class:`RunFolder` reads what ``mops run`` writes (``run.yaml``, ``result.json``, ``history.sqlite``;
+format in docs/run-folder.md): the run file, each step's result (:class:`Step`, with its tunables and
+criteria) and every recorded evaluation (:class:`RecordedEvaluation`). A half-finished run (killed, or
+still running) has no ``result.json``: its completed steps come from the record. The record's schema
+version is checked on open.
+
+:func:`evaluate_design` (and :meth:`RunFolder.evaluate`) rebuilds one step's min-max problem from a run
+file and computes its analyses and criteria at a given design, without optimising: ``mops regress``,
+replays and assessments start from it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from mops.config import LoadedRun, RunConfig, load_run
+from mops.evaluation import Evaluator
+from mops.problem import build_step
+from mops.recorder import read_history, read_meta, read_steps
+from mops.runner import feas_tol
+
+__all__ = ["Criterion", "TunableValue", "Step", "RecordedEvaluation", "Reevaluation", "RunFolder",
+           "evaluate_design"]
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """One criterion on one case, as recorded or re-evaluated.
+
+    ``value`` is the raw number in ``unit`` (None where it failed), ``scaled`` the scaled value c^
+    (dimensionless; the failure value where it failed); ``demand`` (inequality) and ``target``
+    (equality, in ``unit``) as they held in the step.
+    """
+
+    setup: str
+    name: str
+    case: str
+    role: str
+    unit: str
+    value: float | None
+    scaled: float
+    demand: float | None = None
+    target: float | None = None
+    scaling: Mapping[str, float] | None = None
+    error: str | None = None
+
+    @property
+    def key(self) -> str:
+        """``setup.criterion``, the name step overrides and regression tolerances match."""
+        return f"{self.setup}.{self.name}"
+
+    @property
+    def failed(self) -> bool:
+        """True where the analysis or the criterion failed."""
+        return self.error is not None
+
+    def status(self, feas_tol: float = 1e-6) -> str:
+        """``ok``, ``NOT MET`` (objective above 1, inequality above its demand), ``off`` (equality away
+        from its target), ``FAILED``, or ``""`` for a passive criterion; constraints judged with the
+        solver's feasibility tolerance ``feas_tol`` (the criterion's unit for equalities)."""
+        if self.failed:
+            return "FAILED"
+        if self.role == "passive":
+            return ""
+        if self.role == "equality":
+            return "ok" if self.value is not None and abs(self.value - float(self.target)) <= feas_tol else "off"
+        if self.role == "inequality":
+            return "ok" if self.scaled - (1.0 if self.demand is None else self.demand) <= feas_tol else "NOT MET"
+        return "ok" if self.scaled <= 1.0 else "NOT MET"
+
+    def violates(self, feas_tol: float = 1e-6) -> bool:
+        """True where the criterion fails or misses its demand (see :meth:`status`)."""
+        return self.status(feas_tol) in ("NOT MET", "off", "FAILED")
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Criterion:
+        """From a ``criteria`` entry of ``result.json`` or of :func:`mops.recorder.read_history`."""
+        error = d.get("error") or ("failed" if d.get("failed") else None)
+        return cls(d["setup"], d["name"], d["case"], d["role"], d.get("unit", ""), d.get("value"), float(d["scaled"]),
+                   d.get("demand"), d.get("target"), d.get("scaling"), error)
+
+
+@dataclass(frozen=True)
+class TunableValue:
+    """A tunable's value at a step's result, with its unit and bounds from the run file."""
+
+    name: str
+    value: float
+    unit: str
+    lower: float
+    upper: float
+    free: bool  # tuned in this step (False: held at the value it came in with)
+
+
+@dataclass(frozen=True)
+class Step:
+    """One completed step: the ``steps[i]`` entry of ``result.json`` as an object.
+
+    ``status`` is the recorded one where the run wrote it; otherwise ``failed`` (a criterion failed at
+    the result), ``infeasible`` or ``feasible``. ``starts``, ``added_cases`` and ``timings`` are None
+    where the run did not record them. ``data`` holds the whole entry (keys may grow).
+    """
+
+    index: int
+    name: str
+    solver: str
+    status: str
+    minmax: float | None
+    max_violation: float | None
+    feasible: bool
+    feas_tol: float
+    nfev: int
+    success: bool
+    message: str
+    setups: list[str]
+    cases: list[str]
+    tunables: dict[str, TunableValue]
+    criteria: list[Criterion]
+    starts: list[Any] | None = None
+    added_cases: list[Any] | None = None
+    timings: Mapping[str, Any] | None = None
+    data: Mapping[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def values(self) -> dict[str, float]:
+        """The physical tunable values at the step's result, by name."""
+        return {n: t.value for n, t in self.tunables.items()}
+
+    def criterion(self, key: str, case: str) -> Criterion:
+        """The criterion ``setup.criterion`` on ``case`` (KeyError if the step has none)."""
+        for c in self.criteria:
+            if c.key == key and c.case == case:
+                return c
+        raise KeyError(f"step {self.name!r} has no criterion {key} on case {case}")
+
+
+@dataclass(frozen=True)
+class RecordedEvaluation:
+    """One evaluation of the record: the tunables (physical values), min-max value, largest constraint
+    violation, wall time in s, and the criteria in the step's order."""
+
+    id: int
+    step_index: int
+    step: str
+    tunables: dict[str, float]
+    minmax: float | None
+    max_violation: float | None
+    seconds: float | None
+    criteria: list[Criterion]
+
+
+@dataclass
+class Reevaluation:
+    """A step's problem evaluated at one design (:func:`evaluate_design`).
+
+    ``results`` maps (analysis, case) to the analysis result (an
+    :class:`mops.evaluation.AnalysisFailure` where the analysis raised), ready for a figure or replay;
+    ``criteria`` hold raw and scaled values in the step's order; ``minmax`` is the largest scaled
+    objective (NaN without objectives), ``max_violation`` the largest constraint violation.
+    """
+
+    step: str
+    step_index: int
+    tunables: dict[str, float]
+    results: dict[tuple[str, str], Any]
+    criteria: list[Criterion]
+    minmax: float
+    max_violation: float
+    feas_tol: float
+
+    @property
+    def failed(self) -> list[Criterion]:
+        """The criteria that failed."""
+        return [c for c in self.criteria if c.failed]
+
+
+def _step_index(run: LoadedRun, step: int | str | None) -> int:
+    steps = run.config.steps
+    if step is None:
+        return len(steps) - 1
+    if isinstance(step, int):
+        if not -len(steps) <= step < len(steps):
+            raise IndexError(f"run {run.config.run!r} has {len(steps)} steps, no step {step}")
+        return step % len(steps)
+    names = [s.name for s in steps]
+    if step not in names:
+        raise KeyError(f"run {run.config.run!r} has no step {step!r} (steps: {', '.join(names)})")
+    return names.index(step)
+
+
+def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], step: int | str | None = None,
+                    cases: Sequence[str] | None = None) -> Reevaluation:
+    """Evaluate the problem of one step of a run file at a design, without optimising.
+
+    Parameters
+    ----------
+    run
+        The run file (a path, or a run loaded by :func:`mops.config.load_run`); its ``modules`` are
+        imported, its functions resolved.
+    tunables
+        Physical tunable values by name (each in its declared unit); tunables not given keep their
+        start values from the run file.
+    step
+        The step (index or name) whose set-ups, roles, demands and scalings apply; default the last.
+    cases
+        Case or family names to evaluate on, in place of the step's active cases; default the step's.
+
+    Returns
+    -------
+    Reevaluation
+        Analysis results per (analysis, case), and raw (in each criterion's unit) and scaled
+        (dimensionless) criteria.
+    """
+    loaded = run if isinstance(run, LoadedRun) else load_run(run)
+    index = _step_index(loaded, step)
+    unknown = sorted(set(tunables) - set(loaded.config.tunables))
+    if unknown:
+        raise KeyError(f"run {loaded.config.run!r} has no tunables {', '.join(unknown)}")
+    if cases is not None:
+        missing = [c for c in cases if not loaded.case_names([c])]
+        if missing:
+            raise KeyError(f"run {loaded.config.run!r} has no cases {', '.join(missing)}")
+        steps = list(loaded.config.steps)
+        steps[index] = steps[index].model_copy(update={"cases": list(cases)})
+        loaded = dataclasses.replace(loaded, config=loaded.config.model_copy(update={"steps": steps}))
+    point = {n: t.start for n, t in loaded.config.tunables.items()} | {k: float(v) for k, v in tunables.items()}
+    problem = build_step(loaded, index, point)
+    evaluator = Evaluator(problem)
+    try:
+        ev = evaluator.evaluate_many([point])[0]
+        results = {(a, c): evaluator.result(a, c, point) for a, c in problem.needed}
+    finally:
+        evaluator.close()
+    criteria = [Criterion(c.setup, c.name, c.case, c.role, c.unit, None if not np.isfinite(v) else float(v), float(s),
+                          c.demand, c.target, None, e)
+                for c, v, s, e in zip(problem.criteria, ev.values, ev.scaled, ev.errors, strict=True)]
+    return Reevaluation(problem.config.name, index, point, results, criteria, ev.minmax, ev.maxcv, feas_tol(problem))
+
+
+class RunFolder:
+    """A run folder written by ``mops run``, read as objects (format: docs/run-folder.md).
+
+    Parameters
+    ----------
+    path
+        The folder holding ``run.yaml`` and ``history.sqlite`` and, once the run finished,
+        ``result.json``. The record's schema version is checked on open
+        (:class:`mops.recorder.SchemaMismatch` names both versions).
+    """
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        if not self.path.is_dir():
+            raise FileNotFoundError(f"{self.path}: no such run folder")
+        self._db = self.path / "history.sqlite"
+        result = self.path / "result.json"
+        if not result.exists() and not self._db.exists():
+            raise FileNotFoundError(f"{self.path} holds neither result.json nor history.sqlite: not a run folder")
+        self.meta: dict[str, str] = read_meta(self._db) if self._db.exists() else {}
+        self.result: dict[str, Any] = (json.loads(result.read_text()) if result.exists()
+                                       else {"run": self.meta.get("run", ""), "sha256": self.meta.get("sha256"),
+                                             "steps": read_steps(self._db)})
+
+    @property
+    def name(self) -> str:
+        """The run's name."""
+        return str(self.result.get("run", ""))
+
+    @property
+    def finished(self) -> bool:
+        """True once the run wrote ``result.json`` (a half-finished run has only its record)."""
+        return (self.path / "result.json").exists()
+
+    @property
+    def machine(self) -> Mapping[str, Any] | None:
+        """The machine the run ran on, where the run recorded it."""
+        return self.result.get("machine")
+
+    @cached_property
+    def config(self) -> RunConfig:
+        """The recorded run file (``run.yaml``), validated by the schema; its modules are not imported."""
+        return RunConfig.model_validate(yaml.safe_load((self.path / "run.yaml").read_text()))
+
+    @cached_property
+    def steps(self) -> list[Step]:
+        """The completed steps, in order."""
+        return [self._step(i, d) for i, d in enumerate(self.result["steps"])]
+
+    def step(self, step: int | str | None = None) -> Step:
+        """A completed step by index or name; default the last completed."""
+        if step is None:
+            step = -1
+        if isinstance(step, int):
+            return self.steps[step]
+        for s in self.steps:
+            if s.name == step:
+                return s
+        raise KeyError(f"{self.path}: no completed step {step!r} (completed: {', '.join(s.name for s in self.steps)})")
+
+    @cached_property
+    def evaluations(self) -> list[RecordedEvaluation]:
+        """Every recorded evaluation, in the order it was committed (empty without a record)."""
+        rows = read_history(self._db) if self._db.exists() else []
+        return [RecordedEvaluation(r["id"], r["step_index"], r["step"], r["tunables"], r["minmax"], r["maxcv"],
+                                   r["seconds"], [Criterion.from_dict(c) for c in r["criteria"]]) for r in rows]
+
+    @property
+    def seconds(self) -> float:
+        """Wall time of all recorded evaluations, in s."""
+        return float(sum(e.seconds or 0.0 for e in self.evaluations))
+
+    def evaluate(self, tunables: Mapping[str, float] | None = None, step: int | str | None = None,
+                 cases: Sequence[str] | None = None) -> Reevaluation:
+        """Re-evaluate a step's problem at a design, importing the run's modules.
+
+        Parameters
+        ----------
+        tunables
+            Physical tunable values by name; those not given take the values of the step's recorded
+            result where it completed, else the run file's start values. None: the step's result.
+        step
+            The step (index or name) of the run file; default the last.
+        cases
+            Case or family names in place of the step's active cases; default the step's.
+
+        Returns
+        -------
+        Reevaluation
+            Analysis results and raw and scaled criteria (see :func:`evaluate_design`).
+        """
+        loaded = load_run(self.path / "run.yaml")
+        index = _step_index(loaded, step)
+        done = [s for s in self.steps if s.name == loaded.config.steps[index].name]
+        base = done[0].values if done else {}
+        return evaluate_design(loaded, base | dict(tunables or {}), index, cases)
+
+    def _step(self, index: int, d: Mapping[str, Any]) -> Step:
+        declared = self.config.tunables if (self.path / "run.yaml").exists() else {}
+        free = set(d.get("free", []))
+        tun = {n: TunableValue(n, float(v), declared[n].unit if n in declared else "",
+                               declared[n].lower if n in declared else -np.inf,
+                               declared[n].upper if n in declared else np.inf, n in free)
+               for n, v in d["tunables"].items()}
+        criteria = [Criterion.from_dict(c) for c in d["criteria"]]
+        status = d.get("status") or ("failed" if any(c.failed for c in criteria)
+                                     else "feasible" if d.get("feasible") else "infeasible")
+        return Step(index, d["name"], d["solver"], status, d.get("minmax"), d.get("max_violation"),
+                    bool(d.get("feasible")), float(d.get("feas_tol", 1e-6)), int(d.get("nfev", 0)),
+                    bool(d.get("success")), str(d.get("message", "")), list(d.get("setups", [])),
+                    list(d.get("cases", [])), tun, criteria, d.get("starts"), d.get("added_cases"), d.get("timings"), d)
