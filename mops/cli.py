@@ -4,6 +4,7 @@
 ``mops report RUN_DIR``
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
+``mops regress SUITE.yaml [--update] [--junit FILE] [--json]`` (criteria at tuned designs against a baseline)
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
 
 Human progress goes to stderr; ``--json`` prints exactly one JSON line on stdout.
@@ -92,6 +93,23 @@ def _cmd_report(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_regress(a: argparse.Namespace) -> int:
+    from mops.regress import changes_table, regress, summary_line, write_junit
+
+    with _stdout_to_stderr() if a.json else contextlib.nullcontext():
+        outcome = regress(a.suite, update=a.update)
+    if a.junit:
+        write_junit(outcome, a.junit)
+    if a.json:
+        _emit(outcome.summary(), True)
+    else:
+        for line in [changes_table(outcome), *(f"baseline written: {p}" for p in outcome.updated)]:
+            if line:
+                print(line.rstrip("\n"))
+        print(summary_line(outcome))
+    return 0 if outcome.passed else 1
+
+
 def _model_cmd(kind: str, argv: Sequence[str]) -> int:
     p = argparse.ArgumentParser(prog=f"mops {kind}", description=f"{kind} a registered model; "
                                 f"mops {kind} MODEL --help lists the model's options", add_help=False)
@@ -146,6 +164,11 @@ def _parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="(re)write the report of a run folder")
     rp.add_argument("run_dir")
     rp.add_argument("--json", action="store_true")
+    rg = sub.add_parser("regress", help="re-evaluate tuned designs of a suite and compare with its baselines")
+    rg.add_argument("suite", help="the suite file (YAML)")
+    rg.add_argument("--update", action="store_true", help="rewrite the baselines with the current numbers")
+    rg.add_argument("--junit", metavar="FILE", help="write JUnit XML, one test case per (design, criterion, case)")
+    rg.add_argument("--json", action="store_true", help="print one JSON line: suite, checked, changed, new_violations, pass")
     sub.add_parser("trim", help="trim a registered model (mops trim MODEL --help)", add_help=False)
     sub.add_parser("linearize", help="linearise a registered model (mops linearize MODEL --help)", add_help=False)
     sub.add_parser("bench", help="run a benchmark (mops bench NAME [--json])", add_help=False)
@@ -158,7 +181,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mops`` console script; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     from mops.config import ConfigError
-    from mops.recorder import RecordMismatch
+    from mops.recorder import RecordMismatch, SchemaMismatch
     from mops.runner import RunFolderExists
 
     try:
@@ -175,6 +198,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_run(a)
         if a.command == "report":
             return _cmd_report(a)
+        if a.command == "regress":
+            return _cmd_regress(a)
         if a.command == "schema":
             from mops.config import json_schema
 
@@ -183,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for kind in registry.KINDS:
             print(f"{kind}: {', '.join(registry.names(kind)) or '-'}")
         return 0
-    except (ConfigError, RecordMismatch, RunFolderExists, registry.UnknownPlugin) as exc:
+    except (ConfigError, RecordMismatch, SchemaMismatch, RunFolderExists, registry.UnknownPlugin) as exc:
         print(f"mops: {exc}", file=sys.stderr)
         return 2
     except (ValueError, OSError, sqlite3.Error) as exc:

@@ -1,0 +1,24 @@
+# The repository's regression suite (docs/regress.md): `mops regress setups/regress.yaml`, run by
+# .ci/run after the tests. Each entry re-evaluates a run file's last step at its tuned design (the
+# committed *.result.json written by `mops run`) and compares every criterion on every case with the
+# baseline; `--update` rewrites the baselines after an intended change. Add every new application here.
+suite: mops
+entries:
+  example:
+    run: example.yaml
+    designs:
+      tuned: {result: regress/example.result.json}
+      start: {tunables: {kp: 1.0, ki: 0.5}}      # the run file's start values
+    baseline: regress/example.baseline.json
+    tolerances:
+      "*": {abs: 1.0e-9, rel: 1.0e-6}
+    rerun: {max_evals: 20}                       # a short pattern search from the tuned design
+  flutter_damping:
+    run: flutter_damping.yaml
+    designs:
+      tuned: {result: regress/flutter_damping.result.json}
+    baseline: regress/flutter_damping.baseline.json
+    tolerances:
+      "*": {abs: 1.0e-9, rel: 1.0e-6}
+      # the gust response is a fixed-step simulation: rounding differs slightly between machines
+      "flutter.DZmax": {abs: 1.0e-6, rel: 1.0e-5}

@@ -1,0 +1,114 @@
+"""mops regress: an unchanged tree passes; a changed criterion function, model parameter or scaling fails."""
+
+import json
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+import yaml
+
+import criteria.time
+from mops.cli import main
+from mops.config import ConfigError
+from mops.regress import load_suite, regress
+
+REPO = Path(__file__).resolve().parents[1]
+SETUPS = REPO / "setups"
+
+
+def _suite(tmp_path: Path, entry: str, run_file: Path | None = None, **changes) -> Path:
+    """A one-entry copy of the repository's suite in ``tmp_path``, its files named by absolute paths."""
+    spec = yaml.safe_load((SETUPS / "regress.yaml").read_text())
+    e = spec["entries"][entry]
+    e.pop("rerun", None)
+    e["run"] = str(run_file or SETUPS / e["run"])
+    e["baseline"] = str(SETUPS / e["baseline"])
+    for d in e["designs"].values():
+        if "result" in d:
+            d["result"] = str(SETUPS / d["result"])
+    e |= changes
+    path = tmp_path / "suite.yaml"
+    path.write_text(yaml.safe_dump({"suite": "test", "entries": {entry: e}}))
+    return path
+
+
+def test_repository_suite_passes_on_the_unchanged_tree(tmp_path, capsys):
+    junit = tmp_path / "junit.xml"
+    assert main(["regress", str(SETUPS / "regress.yaml"), "--json", "--junit", str(junit)]) == 0
+    line = json.loads(capsys.readouterr().out)
+    assert set(line) == {"suite", "checked", "changed", "new_violations", "pass"}
+    assert line["pass"] and line["changed"] == 0 and line["new_violations"] == 0
+    # example: 2 designs x 37 criteria on their cases + 2 re-tunings; flutter: 1 design x (4 x 30 + 10)
+    cases = ET.parse(junit).getroot().findall(".//testcase")
+    assert len(cases) == line["checked"] == 2 * 37 + 2 + 130
+    assert not ET.parse(junit).getroot().findall(".//failure")
+
+
+def test_changed_criterion_function_fails(tmp_path, monkeypatch, capsys):
+    overshoot = criteria.time.overshoot
+    monkeypatch.setattr(criteria.time, "overshoot", lambda res, **kw: 1.001 * overshoot(res, **kw))
+    out = regress(_suite(tmp_path, "example"))
+    bad = [c for c in out.checks if not c.passed]
+    assert not out.passed and bad and {c.key for c in bad} == {"loop.OS"}
+    assert all(c.now == pytest.approx(1.001 * c.base) for c in bad)
+    assert main(["regress", str(tmp_path / "suite.yaml")]) == 1
+    text = capsys.readouterr().out
+    assert "loop.OS" in text and text.strip().splitlines()[-1].endswith("FAIL")
+
+
+def test_changed_scaling_fails(tmp_path):
+    text = (SETUPS / "example.yaml").read_text()
+    assert "good_low: 0.7, bad_low: 0.5" in text
+    changed = tmp_path / "example.yaml"
+    changed.write_text(text.replace("good_low: 0.7, bad_low: 0.5", "good_low: 0.72, bad_low: 0.5"))
+    out = regress(_suite(tmp_path, "example", changed))
+    bad = [c for c in out.checks if not c.passed]
+    assert bad and {c.key for c in bad} == {"loop.DAMP"}
+    assert all(c.now == c.base and c.now_scaled != c.base_scaled for c in bad)   # raw equal, scaled moved
+
+
+def test_new_violation_fails_even_within_tolerance(tmp_path):
+    text = (SETUPS / "example.yaml").read_text()
+    changed = tmp_path / "example.yaml"   # a demanding gain margin: 20 dB good, 18 dB bad
+    changed.write_text(text.replace("good_low: 6.0, bad_low: 4.0", "good_low: 20.0, bad_low: 18.0"))
+    wide = {"*": {"abs": 1e9, "rel": 1e9, "scaled": 1e9}}
+    out = regress(_suite(tmp_path, "example", changed, tolerances=wide))
+    assert not out.passed and out.summary()["changed"] == 0 and out.summary()["new_violations"] > 0
+    assert {c.key for c in out.checks if c.new_violation} == {"loop.gmU"}
+
+
+def test_changed_model_parameter_fails(tmp_path):
+    """The flutter section's structural damping 0.02 -> 0.021, in a fresh process."""
+    suite = _suite(tmp_path, "flutter_damping")
+    code = ("import dataclasses, sys; import models.flutter.section as s; p = s.PARAMETERS._params; "
+            "p['structural_damping'] = dataclasses.replace(p['structural_damping'], nominal=0.021); "
+            "from mops.cli import main; sys.exit(main(sys.argv[1:]))")
+    env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, "-c", code, "regress", str(suite), "--json"], env=env, cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    line = json.loads(proc.stdout)
+    assert not line["pass"] and line["changed"] > 0
+
+
+def test_update_writes_the_baseline_and_then_passes(tmp_path):
+    suite = _suite(tmp_path, "example", baseline=str(tmp_path / "base.json"))
+    with pytest.raises(FileNotFoundError, match="--update"):
+        regress(suite)
+    first = regress(suite, update=True)
+    assert first.updated == [tmp_path / "base.json"] and first.passed
+    assert regress(suite).passed
+    base = json.loads((tmp_path / "base.json").read_text())
+    assert set(base["designs"]) == {"tuned", "start"} and base["step"] == "robust"
+
+
+def test_designs_under_runs_are_refused_with_file_and_line(tmp_path):
+    suite = _suite(tmp_path, "example")
+    spec = yaml.safe_load(suite.read_text())
+    spec["entries"]["example"]["designs"]["tuned"]["result"] = "runs/example/result.json"
+    suite.write_text(yaml.safe_dump(spec))
+    with pytest.raises(ConfigError, match=r"suite.yaml:\d+: entries.example.designs.tuned.result: .*runs/"):
+        load_suite(suite)
