@@ -148,6 +148,18 @@ def gain_margin_db(loop: System, *, break_at: str | None = None) -> float:
     Nearest destabilising gain change, up or down (module doc). No phase crossover: 100 dB.
     Unstable closed loop: the negated value (<= 0). Example: k / (s (s+1) (s+2)) with controller -1
     has 20 log10(6 / k) dB at sqrt(2) rad/s.
+
+    Parameters
+    ----------
+    loop : LinearLoop or control.StateSpace
+        The loop (plant and controller), or a SISO loop gain L itself.
+    break_at : str, optional
+        The actuator input or sensor output where the loop is broken (None for a loop gain given as is).
+
+    Returns
+    -------
+    float
+        Gain margin [dB]; negated for an unstable closed loop.
     """
     resp, stable = _broken(loop, break_at)
     with np.errstate(divide="ignore"):  # |L| = 0 at a crossing: an infinite margin there
@@ -161,6 +173,18 @@ def phase_margin_deg(loop: System, *, break_at: str | None = None) -> float:
 
     Smallest phase lag or lead that puts L(jw) on -1 at a gain crossover (module doc). No gain
     crossover: 180 deg. Unstable closed loop: the negated value (<= 0).
+
+    Parameters
+    ----------
+    loop : LinearLoop or control.StateSpace
+        The loop (plant and controller), or a SISO loop gain L itself.
+    break_at : str, optional
+        The actuator input or sensor output where the loop is broken (None for a loop gain given as is).
+
+    Returns
+    -------
+    float
+        Phase margin [deg]; negated for an unstable closed loop.
     """
     resp, stable = _broken(loop, break_at)
     pms = [abs((np.degrees(np.angle(resp.scalar(w))) % 360.0) - 180.0) for w in resp.gain_crossovers()]
@@ -172,6 +196,18 @@ def nyquist_distance(loop: System, *, break_at: str | None = None) -> float:
     """Smallest distance of the Nyquist curve L(jw), w >= 0, to -1 (thesis Fig. 5.18 circles) [-].
 
     Equals 1 / (peak sensitivity). Unstable closed loop: the negated distance (<= 0).
+
+    Parameters
+    ----------
+    loop : LinearLoop or control.StateSpace
+        The loop (plant and controller), or a SISO loop gain L itself.
+    break_at : str, optional
+        The actuator input or sensor output where the loop is broken (None for a loop gain given as is).
+
+    Returns
+    -------
+    float
+        Distance to -1 [-]; negated for an unstable closed loop.
     """
     resp, stable = _broken(loop, break_at)
     return _signed(resp.nyquist_distance(), stable)
@@ -184,6 +220,18 @@ def disk_margin(loop: System, *, break_at: str | None = None) -> float:
     alpha = 1 / max_w |S - 1/2|, S = 1 / (1 + L) (Seiler, Packard, Gahinet 2020, "An introduction to
     disk margins"; python-control ``disk_margins`` with ``skew=0`` for SISO). The loop tolerates
     simultaneous gain and phase changes inside the disk of size alpha. Unstable closed loop: -alpha.
+
+    Parameters
+    ----------
+    loop : LinearLoop or control.StateSpace
+        The loop (plant and controller), or a SISO loop gain L itself.
+    break_at : str, optional
+        The actuator input or sensor output where the loop is broken (None for a loop gain given as is).
+
+    Returns
+    -------
+    float
+        Disk margin alpha [-]; negated for an unstable closed loop.
     """
     resp, stable = _broken(loop, break_at)
     return _signed(1.0 / resp.balanced_sensitivity_peak(), stable)
@@ -202,6 +250,18 @@ def disk_margin_db(loop: System, *, break_at: str | None = None) -> float:
 
     Gain factors in [1/g, g] with any simultaneous phase change inside the disk are tolerated.
     alpha >= 2: 100 dB. Unstable closed loop: the negated value (<= 0).
+
+    Parameters
+    ----------
+    loop : LinearLoop or control.StateSpace
+        The loop (plant and controller), or a SISO loop gain L itself.
+    break_at : str, optional
+        The actuator input or sensor output where the loop is broken (None for a loop gain given as is).
+
+    Returns
+    -------
+    float
+        Disk-based gain margin [dB].
     """
     alpha = disk_margin(loop, break_at=break_at)
     return float(np.copysign(_disk_gain_db(alpha), alpha))
@@ -212,6 +272,18 @@ def disk_phase_margin_deg(loop: System, *, break_at: str | None = None) -> float
     """Disk-based phase margin [deg]: 2 atan(alpha / 2) of the skew-0 disk margin (at most 90 deg).
 
     Unstable closed loop: the negated value (<= 0).
+
+    Parameters
+    ----------
+    loop : LinearLoop or control.StateSpace
+        The loop (plant and controller), or a SISO loop gain L itself.
+    break_at : str, optional
+        The actuator input or sensor output where the loop is broken (None for a loop gain given as is).
+
+    Returns
+    -------
+    float
+        Disk-based phase margin [deg].
     """
     alpha = disk_margin(loop, break_at=break_at)
     return float(np.degrees(2.0 * np.arctan(min(abs(alpha), 2.0) / 2.0)) * np.sign(alpha))
@@ -227,6 +299,18 @@ def multiloop_disk_margin(loop: LinearLoop, *, break_at: Sequence[str]) -> float
     that every single loop's gain crossover is inside), refined by a bounded scalar search between
     the neighbours of the worst grid frequency; at most the smallest loop-at-a-time :func:`disk_margin`. About 0.7 ms per grid
     frequency: for assessment and passive criteria rather than inner loops. Unstable closed loop: -alpha.
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+    break_at : sequence of str
+        The actuator inputs or sensor outputs cut at once.
+
+    Returns
+    -------
+    float
+        Disk margin alpha [-]; negated for an unstable closed loop.
     """
     A, B, C, D = multi_loop_gain_matrices(loop, list(break_at))
     L = control.ss(A, B, C, D)
@@ -243,7 +327,20 @@ def multiloop_disk_margin(loop: LinearLoop, *, break_at: Sequence[str]) -> float
 @unit("dB")
 def multiloop_disk_margin_db(loop: LinearLoop, *, break_at: Sequence[str]) -> float:
     """Disk-based gain margin [dB] of :func:`multiloop_disk_margin`: simultaneous gain changes in
-    [1/g, g] at all of ``break_at`` are tolerated. alpha >= 2: 100 dB. Unstable closed loop: <= 0."""
+    [1/g, g] at all of ``break_at`` are tolerated. alpha >= 2: 100 dB. Unstable closed loop: <= 0.
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+    break_at : sequence of str
+        The actuator inputs or sensor outputs cut at once.
+
+    Returns
+    -------
+    float
+        Disk-based gain margin [dB].
+    """
     alpha = multiloop_disk_margin(loop, break_at=break_at)
     return float(np.copysign(_disk_gain_db(alpha), alpha))
 
@@ -272,7 +369,18 @@ def _state_matrix(sys: System) -> tuple[np.ndarray, list[str]]:
 
 
 def eigenvalues(sys: System) -> np.ndarray:
-    """Eigenvalues [rad/s] of the closed loop (``LinearLoop``) or of A (``StateSpace``), read-only."""
+    """Eigenvalues [rad/s] of the closed loop (``LinearLoop``) or of A (``StateSpace``), read-only.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+
+    Returns
+    -------
+    numpy.ndarray
+        Eigenvalues [rad/s] (complex, read-only).
+    """
     def compute() -> np.ndarray:
         lam = np.linalg.eigvals(_state_matrix(sys)[0])
         lam.flags.writeable = False  # shared through the cache
@@ -317,6 +425,16 @@ def poles_min_damping(lam: np.ndarray) -> np.ndarray:
     """Minimum damping [-] over the last axis of an array of poles, for many systems at once.
 
     The rule of :func:`min_damping`: poles with |lambda| <= 1e-8 rad/s are excluded; none left: 1.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Poles [rad/s], the last axis running over the poles of one system.
+
+    Returns
+    -------
+    numpy.ndarray
+        Minimum damping per system [-].
     """
     mod = np.abs(lam)
     moving = mod > ZERO_EIGENVALUE
@@ -326,7 +444,18 @@ def poles_min_damping(lam: np.ndarray) -> np.ndarray:
 
 
 def poles_max_real_part(lam: np.ndarray) -> np.ndarray:
-    """Largest real part [rad/s] over the last axis of an array of poles (:func:`max_real_part`)."""
+    """Largest real part [rad/s] over the last axis of an array of poles (:func:`max_real_part`).
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Poles [rad/s], the last axis running over the poles of one system.
+
+    Returns
+    -------
+    numpy.ndarray
+        Largest real part per system [rad/s].
+    """
     return lam.real.max(axis=-1)
 
 
@@ -341,7 +470,20 @@ def _oscillatory(lam: np.ndarray, max_damping: float | None) -> np.ndarray:
 
 def poles_max_modulus(lam: np.ndarray, max_damping: float | None = None) -> np.ndarray:
     """Largest |lambda| [rad/s] over the last axis, counting only complex poles with damping below
-    ``max_damping`` when it is given (:func:`max_modulus`); none qualifying: 0."""
+    ``max_damping`` when it is given (:func:`max_modulus`); none qualifying: 0.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Poles [rad/s], the last axis running over the poles of one system.
+    max_damping : float, optional
+        Count only complex poles with damping below this [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        Largest modulus per system [rad/s].
+    """
     return np.where(_oscillatory(lam, max_damping), np.abs(lam), 0.0).max(axis=-1, initial=0.0)
 
 
@@ -355,6 +497,22 @@ def min_damping(sys: System, *, states: Sequence[str] | None = None, band: tuple
     ``band = (low, high)`` on |lambda| [rad/s]. Eigenvalues with |lambda| <= 1e-8 rad/s are excluded
     (integrators have no damping). Real poles count 1 (stable) or -1 (unstable); an unstable
     oscillation gives a negative value. No mode selected: 1.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    states : sequence of str, optional
+        Keep only modes in which these states participate.
+    band : (float, float), optional
+        Keep only modes with |lambda| in [low, high] [rad/s].
+    participation : float, default 0.1
+        Least summed participation of ``states`` for a mode to count [-].
+
+    Returns
+    -------
+    float
+        Minimum damping ratio [-].
     """
     return float(poles_min_damping(_selected(sys, states, band, participation)))
 
@@ -366,6 +524,22 @@ def max_real_part(sys: System, *, states: Sequence[str] | None = None, band: tup
 
     Integrators count (real part 0). Unstable: positive. An empty selection is a set-up error and
     raises ``ValueError``.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    states : sequence of str, optional
+        Keep only modes in which these states participate.
+    band : (float, float), optional
+        Keep only modes with |lambda| in [low, high] [rad/s].
+    participation : float, default 0.1
+        Least summed participation of ``states`` for a mode to count [-].
+
+    Returns
+    -------
+    float
+        Largest real part [rad/s].
     """
     lam = _selected(sys, states, band, participation)
     if not lam.size:
@@ -379,6 +553,18 @@ def max_modulus(sys: System, *, max_damping: float | None = None) -> float:
 
     With ``max_damping`` only complex poles with damping below it count (the aeroelastic loop, not
     the well-damped actuator poles). None qualifying: 0.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    max_damping : float, optional
+        Count only complex poles with damping below this [-].
+
+    Returns
+    -------
+    float
+        Largest modulus [rad/s].
     """
     return float(poles_max_modulus(eigenvalues(sys), max_damping))
 
@@ -398,6 +584,26 @@ def pole_region_distance(sys: System, *, zeta_min: float, sigma_max: float, omeg
     (unstable designs are far outside); negative: every pole inside, by at least that much.
     Not smooth where a real pair splits into a complex pair (``|Im|``), and with ``max_damping`` a
     pole's circle term appears or vanishes where its damping crosses ``max_damping``.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    zeta_min : float
+        Least damping of the sector [-].
+    sigma_max : float
+        Largest real part allowed [rad/s].
+    omega_max : float
+        Radius of the disc [rad/s].
+    max_damping : float, optional
+        Count only complex poles with damping below this [-].
+    smoothing : float, optional
+        Width s of the smooth maximum [rad/s]; default 0.005 omega_max.
+
+    Returns
+    -------
+    float
+        Signed distance [rad/s]: positive outside Gamma.
     """
     lam = eigenvalues(sys)
     moving = lam[np.abs(lam) > ZERO_EIGENVALUE]
@@ -439,6 +645,20 @@ def h2_norm(sys: System, *, inputs: Sequence[str] | str, outputs: Sequence[str] 
     The RMS output for unit-intensity white noise on the inputs; unit: output unit per
     (input unit s^0.5), e.g. turbulence to load factor (thesis NZturb, THturb). Computed by ``control.norm(sys, 2)``. Unstable closed loop, poles on the
     imaginary axis or a direct feedthrough (H2 infinite): ``UNSTABLE_NORM`` = 1e10.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    inputs : str or sequence of str
+        Input signal names of the channels.
+    outputs : str or sequence of str
+        Output signal names of the channels.
+
+    Returns
+    -------
+    float
+        H2 norm [output unit / (input unit s^0.5)].
     """
     ss = _channels(sys, inputs, outputs)
     value = float(control.norm(ss, 2, print_warning=False))
@@ -450,6 +670,20 @@ def hinf_norm(sys: System, *, inputs: Sequence[str] | str, outputs: Sequence[str
 
     Unit: output unit per input unit. Computed by ``control.norm(sys, 'inf')``. Unstable (any
     eigenvalue with Re >= 0 and |lambda| > 1e-8) or poles on the imaginary axis: ``UNSTABLE_NORM``.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    inputs : str or sequence of str
+        Input signal names of the channels.
+    outputs : str or sequence of str
+        Output signal names of the channels.
+
+    Returns
+    -------
+    float
+        H-infinity norm [output unit / input unit].
     """
     ss = _channels(sys, inputs, outputs)
     if not _stable(eigenvalues(sys)):  # the channels share the state matrix of ``sys``

@@ -67,7 +67,18 @@ def _routing(loop: LinearLoop) -> tuple[np.ndarray, list[str], list[str]]:
 
 
 def break_points(loop: LinearLoop) -> list[str]:
-    """Names at which the loop can be broken: driven plant inputs, then plant outputs that are fed back."""
+    """Names at which the loop can be broken: driven plant inputs, then plant outputs that are fed back.
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+
+    Returns
+    -------
+    list of str
+        Plant input names, then plant output names.
+    """
     p, k = loop.plant, loop.controller
     return [u for u in p.input_labels if u in k.output_labels] + [y for y in p.output_labels if y in k.input_labels]
 
@@ -99,14 +110,36 @@ def _states(loop: LinearLoop) -> list[str]:
 
 
 def interconnect_all(loop: LinearLoop) -> Interconnection:
-    """All loops closed; inputs are all plant and controller inputs (additive), outputs all outputs."""
+    """All loops closed; inputs are all plant and controller inputs (additive), outputs all outputs.
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+
+    Returns
+    -------
+    Interconnection
+        The closed loop's matrices with its signal names.
+    """
     M, w_names, z_names = _routing(loop)
     return Interconnection(*_close(loop, M), w_names, z_names, _states(loop))
 
 
 def closed_loop(loop: LinearLoop) -> control.StateSpace:
     """The closed loop as a named ``control.StateSpace`` (inputs additive at every plant/controller input;
-    outputs: plant outputs, then controller outputs)."""
+    outputs: plant outputs, then controller outputs).
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+
+    Returns
+    -------
+    control.StateSpace
+        The closed loop with named inputs, outputs and states.
+    """
     return interconnect_all(loop).statespace()
 
 
@@ -122,7 +155,20 @@ def _cut_indices(loop: LinearLoop, break_at: str) -> tuple[int, int]:
 
 def multi_loop_gain_matrices(loop: LinearLoop, break_at: Sequence[str]) -> tuple[np.ndarray, ...]:
     """``(A, B, C, D)`` of the square loop gain L (negative-feedback convention) with the loop cut at
-    every name of ``break_at`` at once (inputs and outputs in that order), other loops closed."""
+    every name of ``break_at`` at once (inputs and outputs in that order), other loops closed.
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+    break_at : sequence of str
+        The actuator inputs or sensor outputs cut at once.
+
+    Returns
+    -------
+    tuple
+        ``(A, B, C, D)`` of L (time in s).
+    """
     M, _, _ = _routing(loop)
     cuts = [_cut_indices(loop, name) for name in break_at]
     w, z = [c[0] for c in cuts], [c[1] for c in cuts]
@@ -132,14 +178,40 @@ def multi_loop_gain_matrices(loop: LinearLoop, break_at: Sequence[str]) -> tuple
 
 
 def loop_gain_matrices(loop: LinearLoop, break_at: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """``(A, b, c, d)`` of the SISO loop gain L (negative-feedback convention) broken at ``break_at``."""
+    """``(A, b, c, d)`` of the SISO loop gain L (negative-feedback convention) broken at ``break_at``.
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+    break_at : str
+        The actuator input or sensor output where the loop is broken.
+
+    Returns
+    -------
+    tuple
+        ``(A, b, c, d)`` of L (time in s).
+    """
     A, B, C, D = multi_loop_gain_matrices(loop, [break_at])
     return A, B[:, 0], C[0, :], float(D[0, 0])
 
 
 def loop_gain(loop: LinearLoop, break_at: str | Sequence[str]) -> control.StateSpace:
     """The loop gain L broken at ``break_at`` (one name: SISO; several: cut at once, square MIMO) as a
-    named ``control.StateSpace`` (see module doc)."""
+    named ``control.StateSpace`` (see module doc).
+
+    Parameters
+    ----------
+    loop : LinearLoop
+        The loop: plant and controller with named signals.
+    break_at : str or sequence of str
+        Where the loop is cut.
+
+    Returns
+    -------
+    control.StateSpace
+        The loop gain L.
+    """
     names = [break_at] if isinstance(break_at, str) else list(break_at)
     A, B, C, D = multi_loop_gain_matrices(loop, names)
     return control.ss(A, B, C, D, inputs=names, outputs=names, states=_states(loop))

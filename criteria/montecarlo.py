@@ -53,7 +53,22 @@ def _failed_mask(samples: SampleSet, x: np.ndarray) -> np.ndarray:
 
 
 def valid_values(samples: SampleSet, name: str, *, minimum: int = 2) -> np.ndarray:
-    """The values of ``name`` of the samples that did not fail (SI unit); at least ``minimum`` of them."""
+    """The values of ``name`` of the samples that did not fail (SI unit); at least ``minimum`` of them.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+    minimum : int, default 2
+        Fewest valid samples accepted (``ValueError`` below).
+
+    Returns
+    -------
+    numpy.ndarray
+        The valid values [unit of ``name``].
+    """
     x = np.asarray(samples[name], dtype=float)
     x = x[~_failed_mask(samples, x)]
     if x.size < minimum:
@@ -63,19 +78,58 @@ def valid_values(samples: SampleSet, name: str, *, minimum: int = 2) -> np.ndarr
 
 @unit("-")
 def failed_fraction(samples: SampleSet, name: str) -> float:
-    """Share [-] of samples that failed or gave a non-finite ``name``; 0 for a clean batch."""
+    """Share [-] of samples that failed or gave a non-finite ``name``; 0 for a clean batch.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+
+    Returns
+    -------
+    float
+        Failed share [-], 0 to 1.
+    """
     x = np.asarray(samples[name], dtype=float)
     return float(_failed_mask(samples, x).mean())
 
 
 def mean(samples: SampleSet, name: str) -> float:
-    """Sample mean [unit of ``name``] over the valid samples (thesis meanXTD, meanVZTD, meanHTP60, meanGLDdev)."""
+    """Sample mean [unit of ``name``] over the valid samples (thesis meanXTD, meanVZTD, meanHTP60, meanGLDdev).
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+
+    Returns
+    -------
+    float
+        Mean [unit of ``name``].
+    """
     return float(valid_values(samples, name).mean())
 
 
 def stdev(samples: SampleSet, name: str) -> float:
     """Sample standard deviation (ddof = 1) [unit of ``name``] over the valid samples (thesis stdevXTD,
-    stdevVZTD, stdevHTP60); all valid samples equal: 0."""
+    stdevVZTD, stdevHTP60); all valid samples equal: 0.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+
+    Returns
+    -------
+    float
+        Standard deviation [unit of ``name``].
+    """
     return float(valid_values(samples, name).std(ddof=1))
 
 
@@ -83,6 +137,16 @@ def risk_factor(probability: float) -> float:
     """One-sided normal quantile k with P(Z > k) = ``probability`` [-].
 
     4.265, 4.753, 5.199 and 5.612 at 1e-5, 1e-6, 1e-7, 1e-8 (reference/autoland.md Sec. 2).
+
+    Parameters
+    ----------
+    probability : float
+        Tail probability [-], between 0 and 1.
+
+    Returns
+    -------
+    float
+        The quantile k [-].
     """
     if not 0.0 < probability < 1.0:
         raise ValueError(f"probability must lie in (0, 1), not {probability}")
@@ -95,6 +159,22 @@ def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, sid
 
     ``mean + k sd`` for ``side="upper"``, ``mean - k sd`` for ``"lower"``, k = :func:`risk_factor`.
     A design whose touchdowns scatter widely simply gives a far limit (finite).
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+    probability : float, default 1e-6
+        Probability of passing the limit [-].
+    side : {"upper", "lower"}
+        Which tail: values above (upper) or below (lower) the limit.
+
+    Returns
+    -------
+    float
+        The limit X_lim [unit of ``name``].
     """
     _check_side(side)
     x = valid_values(samples, name)
@@ -109,6 +189,22 @@ def exceedance_probability(samples: SampleSet, name: str, *, limit: float, side:
 
     Normal assumption on the valid samples, P = Q((limit - mean) / sd) (upper side), with each failed
     sample counted as an exceedance: P = (n_failed + n_valid P_normal) / n. Zero spread: 0 or 1.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+    limit : float
+        The limit [unit of ``name``].
+    side : {"upper", "lower"}
+        Which tail: values above (upper) or below (lower) the limit.
+
+    Returns
+    -------
+    float
+        Probability [-], 0 to 1.
     """
     _check_side(side)
     x_all = np.asarray(samples[name], dtype=float)
@@ -143,6 +239,24 @@ def tail_limit_gpd(samples: SampleSet, name: str, *, probability: float = 1e-6, 
     likelihood), and X_lim = u + GPD.isf(probability / share of excesses). For ``side="lower"`` the
     samples are negated (lower tail). A bounded tail (shape < 0) gives a limit at most at its end
     point. Needs at least 10 valid samples and 3 excesses.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+    probability : float, default 1e-6
+        Probability of passing the limit [-].
+    side : {"upper", "lower"}
+        Which tail: values above (upper) or below (lower) the limit.
+    tail_fraction : float, default 0.1
+        Share of the valid samples above the threshold that the tail fit uses [-].
+
+    Returns
+    -------
+    float
+        The limit X_lim [unit of ``name``].
     """
     _check_side(side)
     return _tail_fit(valid_values(samples, name, minimum=10), probability, side, tail_fraction)
@@ -156,6 +270,30 @@ def tail_limit_gpd_interval(samples: SampleSet, name: str, *, probability: float
     ``n_boot`` resamples of the valid samples with replacement, drawn from
     ``numpy.random.default_rng(seed)`` (reproducible); resamples whose fit fails are skipped; fewer
     than half succeeding raises ``ValueError``. Returns (lower, upper) at ``confidence``.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
+    name : str
+        The quantity, e.g. ``"XTD"``.
+    probability : float, default 1e-6
+        Probability of passing the limit [-].
+    side : {"upper", "lower"}
+        Which tail: values above (upper) or below (lower) the limit.
+    tail_fraction : float, default 0.1
+        Share of the valid samples above the threshold that the tail fit uses [-].
+    confidence : float, default 0.9
+        Confidence level of the interval [-].
+    n_boot : int, default 200
+        Number of bootstrap resamples.
+    seed : int, default 0
+        Seed of the resampling generator.
+
+    Returns
+    -------
+    tuple of float
+        (lower, upper) bounds of the limit [unit of ``name``].
     """
     _check_side(side)
     x = valid_values(samples, name, minimum=10)
@@ -178,6 +316,18 @@ def exceedance_curve(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     P(X > x_(i)) = 1 - i / (n + 1) for the i-th smallest of n finite values (Weibull plotting
     position: never 0, so the logarithm stays finite). Non-finite values are dropped.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Sample values (any unit; non-finite ones dropped).
+
+    Returns
+    -------
+    x : numpy.ndarray
+        Sorted finite values [unit of ``values``].
+    log10_p : numpy.ndarray
+        log10 P(X > x) [-].
     """
     x = np.sort(np.asarray(values, dtype=float)[np.isfinite(values)])
     n = x.size

@@ -201,6 +201,25 @@ def rise_time(resp: TimeResponse, signal: str, *, command: float | None = None, 
     Thesis THrt, phrt, psrt, psdd, GArt, VArt, GSrt ("between 10 % and 90 % of command").
     Never reaching ``high`` (no response, too slow, wrong sign): the duration ``t[-1] - t_cmd``,
     longer than any rise time the response could show.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    command : float, optional
+        Size of the commanded step, signed, in the signal's unit; default ``resp.meta["command_<signal>"]``,
+        else the signal's change from ``t_cmd`` to the end (module doc).
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+    low, high : float, default 0.1 and 0.9
+        The levels, as fractions of the command [-].
+
+    Returns
+    -------
+    float
+        Rise time [s].
     """
     step = _Step(resp, signal, command, t_cmd)
     t_low = _first_crossing(step.t, step.yn, low)
@@ -217,6 +236,23 @@ def overshoot(resp: TimeResponse, signal: str, *, command: float | None = None,
 
     Thesis THos, phos, psos, GAos, VAos, GSos. Never reaching the command: 0; an oscillating or
     diverging design: its largest excursion from the data (finite).
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    command : float, optional
+        Size of the commanded step, signed, in the signal's unit; default ``resp.meta["command_<signal>"]``,
+        else the signal's change from ``t_cmd`` to the end (module doc).
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Overshoot [%], at least 0.
     """
     step = _Step(resp, signal, command, t_cmd)
     return 100.0 * max(0.0, _refined_max(step.t, step.yn)[1] - 1.0)
@@ -229,6 +265,23 @@ def undershoot(resp: TimeResponse, signal: str, *, command: float | None = None,
 
     For non-minimum-phase responses (e.g. altitude after an elevator step), in the spirit of the
     thesis's THgrad (no nose drop). No response: 0.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    command : float, optional
+        Size of the commanded step, signed, in the signal's unit; default ``resp.meta["command_<signal>"]``,
+        else the signal's change from ``t_cmd`` to the end (module doc).
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Undershoot [%], at least 0.
     """
     step = _Step(resp, signal, command, t_cmd)
     return 100.0 * max(0.0, _refined_max(step.t, -step.yn)[1])
@@ -241,6 +294,23 @@ def peak_time(resp: TimeResponse, signal: str, *, command: float | None = None,
 
     A response that still rises at the end (never peaks): the duration ``t[-1] - t_cmd``; one that
     never moves in the command direction: 0.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    command : float, optional
+        Size of the commanded step, signed, in the signal's unit; default ``resp.meta["command_<signal>"]``,
+        else the signal's change from ``t_cmd`` to the end (module doc).
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Peak time [s] after ``t_cmd``.
     """
     step = _Step(resp, signal, command, t_cmd)
     return _refined_max(step.t, step.yn)[0] - step.t_cmd
@@ -270,6 +340,22 @@ def settling_time(resp: TimeResponse, signal: str, *, threshold: float = 0.02,
     ``t[-1] - t_cmd``. As the band is centred on the last sample, the response always ends inside
     it: one still moving at the end (slow, oscillating, diverging) settles only near its last
     samples, a value close to the duration, never above it.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    threshold : float, default 0.02
+        Half-width of the settling band as a fraction [-].
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Settling time [s] after ``t_cmd``.
     """
     step = _Step(resp, signal, 1.0, t_cmd)
     return _settling(step, threshold * abs(step.y[-1] - step.y0))
@@ -283,6 +369,22 @@ def settling_time_peak(resp: TimeResponse, signal: str, *, threshold: float = 0.
     Differs from :func:`settling_time` when the response undershoots (the peak error exceeds the step
     size). A response that never moves: the duration ``t[-1] - t_cmd``; one still moving at the end:
     close to the duration (the band is centred on the last sample, as in :func:`settling_time`).
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    threshold : float, default 0.02
+        Half-width of the settling band as a fraction [-].
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Settling time [s] after ``t_cmd``.
     """
     step = _Step(resp, signal, 1.0, t_cmd)
     return _settling(step, threshold * float(np.max(np.abs(step.y - step.y[-1]))))
@@ -294,6 +396,28 @@ def max_error_after(resp: TimeResponse, signal: str, *, after: float, target: fl
 
     ``target``: a number, the name of a reference signal, or None for ``y0 + command`` of the step
     (see module doc). A design that never follows: its (finite) error from the data.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    after : float
+        Start of the window [s, absolute time].
+    target : float or str, optional
+        The value to follow: a number in the signal's unit, the name of a reference signal, or None for
+        ``y0 + command``.
+    command : float, optional
+        Size of the commanded step, signed, in the signal's unit; default ``resp.meta["command_<signal>"]``,
+        else the signal's change from ``t_cmd`` to the end (module doc).
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Largest error [signal unit].
     """
     t, y = _samples(resp, signal)
     ref = _target(resp, signal, t, y, target, command, t_cmd)
@@ -307,6 +431,28 @@ def steady_state_error(resp: TimeResponse, signal: str, *, target: float | str |
 
     ``last = 0`` takes the last sample. ``target`` as in :func:`max_error_after`. No response: the
     whole command.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    target : float or str, optional
+        The value to follow: a number in the signal's unit, the name of a reference signal, or None for
+        ``y0 + command``.
+    command : float, optional
+        Size of the commanded step, signed, in the signal's unit; default ``resp.meta["command_<signal>"]``,
+        else the signal's change from ``t_cmd`` to the end (module doc).
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+    last : float, default 0.0
+        Length of the averaging window at the end [s].
+
+    Returns
+    -------
+    float
+        Steady-state error [signal unit], at least 0.
     """
     t, y = _samples(resp, signal)
     ref = _target(resp, signal, t, y, target, command, t_cmd)
@@ -325,6 +471,24 @@ def coupling(resp: TimeResponse, signal: str, *, reference: str, command: float 
     command). Unit: the signal's unit per unit of the reference command (e.g. (m/s)/rad). The command
     size of ``reference`` comes from ``command`` or ``resp.meta['command_<reference>']``. An
     uncoupled design gives 0.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    reference : str
+        Name of the commanded reference signal.
+    command : float, optional
+        Size of the reference's command step; default ``resp.meta["command_<reference>"]``.
+    t_cmd : float, optional
+        Time of the command step [s]; default ``resp.meta["t_cmd"]``, else ``t[0]``.
+
+    Returns
+    -------
+    float
+        Largest excursion per unit command [signal unit per reference unit], at least 0.
     """
     size = _command_of(resp, reference, command)
     step = _Step(resp, signal, 1.0, t_cmd)
@@ -340,6 +504,22 @@ def peak(resp: TimeResponse, signal: str, *, after: float | None = None, before:
 
     One-sided peaks (e.g. the highest load factor, THgrad-style checks on a signed signal); a
     diverging design gives its (large, finite) extreme sample.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    after : float, optional
+        Start of the window [s, absolute time]; default the first sample.
+    before : float, optional
+        End of the window [s, absolute time]; default the last sample.
+
+    Returns
+    -------
+    float
+        Largest value [signal unit].
     """
     t, y = _samples(resp, signal)
     return _refined_max(*_window(t, y, after, before))[1]
@@ -349,6 +529,22 @@ def peak_abs(resp: TimeResponse, signal: str, *, after: float | None = None, bef
     """Largest |signal| in the window [signal unit] (thesis phwe, drpeak: ``max_{t<5s} |dR|``).
 
     Refined between samples as :func:`peak`; a diverging design gives its (large, finite) extreme sample.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    after : float, optional
+        Start of the window [s, absolute time]; default the first sample.
+    before : float, optional
+        End of the window [s, absolute time]; default the last sample.
+
+    Returns
+    -------
+    float
+        Largest absolute value [signal unit].
     """
     t, y = _samples(resp, signal)
     tw, yw = _window(t, y, after, before)
@@ -363,6 +559,24 @@ def max_deviation(resp: TimeResponse, signal: str, *, about: float | str = "mean
     value at the window start), a number, or the name of another signal. Sample values, not refined
     between samples. A signal that never moves: 0 about ``"mean"`` or ``"start"``; a diverging
     design: its (large, finite) deviation from the data.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    about : float or str, default "mean"
+        ``"mean"``, ``"start"``, a number [signal unit] or the name of another signal.
+    after : float, optional
+        Start of the window [s, absolute time]; default the first sample.
+    before : float, optional
+        End of the window [s, absolute time]; default the last sample.
+
+    Returns
+    -------
+    float
+        Largest deviation [signal unit], at least 0.
     """
     t, y = _samples(resp, signal)
     if isinstance(about, str) and about not in ("mean", "start"):
@@ -382,6 +596,22 @@ def max_rate_after(resp: TimeResponse, signal: str, *, after: float, before: flo
     """Largest |d signal / dt| in the window [signal unit / s], the slope of the interpolant.
 
     Thesis dda, ddr (``max_{t > t_s + 0.2 s} |d delta / dt|``), DEdot. Always finite.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    after : float
+        Start of the window [s, absolute time].
+    before : float, optional
+        End of the window [s, absolute time]; default the last sample.
+
+    Returns
+    -------
+    float
+        Largest rate [signal unit / s], at least 0.
     """
     t, y = _samples(resp, signal)
     tw, yw = _window(t, y, after, before)
@@ -394,6 +624,24 @@ def mean_abs_error(resp: TimeResponse, signal: str, *, target: float | str = 0.0
 
     Exact for the linear interpolant (sign changes inside a sample interval included). A design
     that never follows the target: its (finite) mean error from the data.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    target : float or str, default 0.0
+        A number [signal unit] or the name of a reference signal.
+    after : float, optional
+        Start of the window [s, absolute time]; default the first sample.
+    before : float, optional
+        End of the window [s, absolute time]; default the last sample.
+
+    Returns
+    -------
+    float
+        Mean absolute error [signal unit].
     """
     t, y = _samples(resp, signal)
     ref = _samples(resp, target)[1] if isinstance(target, str) else float(target)
@@ -405,6 +653,22 @@ def window_mean(resp: TimeResponse, signal: str, *, after: float | None = None, 
     """Time mean of the signal over the window [signal unit] (trapezoidal; thesis meanGLDdev).
 
     Always finite; a response that never moves gives its constant value.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The analysis's time response (times in s, signals in SI units and rad).
+    signal : str
+        Name of the signal to measure.
+    after : float, optional
+        Start of the window [s, absolute time]; default the first sample.
+    before : float, optional
+        End of the window [s, absolute time]; default the last sample.
+
+    Returns
+    -------
+    float
+        Time mean [signal unit].
     """
     t, y = _samples(resp, signal)
     tw, yw = _window(t, y, after, before)

@@ -312,7 +312,18 @@ def _pydantic_path(loc: Sequence[Any]) -> list[str | int]:
 
 
 def resolve_function(spec: str) -> Callable[..., Any]:
-    """Import ``"package.module:name"`` and return the callable (ValueError with a clear message)."""
+    """Import ``"package.module:name"`` and return the callable (ValueError with a clear message).
+
+    Parameters
+    ----------
+    spec : str
+        ``"package.module:name"``.
+
+    Returns
+    -------
+    callable
+        The function.
+    """
     if ":" not in spec:
         raise ValueError(f"function {spec!r} must be written as 'module:name'")
     mod_name, _, attr = spec.partition(":")
@@ -503,7 +514,18 @@ def _matches(pattern: str, name: str) -> bool:
 
 
 def load_run(path: str | Path) -> LoadedRun:
-    """Read, validate and cross-check a run file; raise :class:`ConfigError` naming file, line and key."""
+    """Read, validate and cross-check a run file; raise :class:`ConfigError` naming file, line and key.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file (YAML, docs/run-file.md).
+
+    Returns
+    -------
+    LoadedRun
+        The validated run: its config, path, text, SHA-256 of the text and the expanded cases.
+    """
     path = Path(path)
     try:
         text = path.read_text()

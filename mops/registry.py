@@ -70,17 +70,56 @@ def _decorator_or_call(kind: str, name: str, obj: F | None) -> F | Callable[[F],
 
 
 def register_model(name: str, obj: Any = None) -> Any:
-    """Register a model plug-in (see module docstring); usable as a decorator."""
+    """Register a model plug-in (see module docstring); usable as a decorator.
+
+    Parameters
+    ----------
+    name : str
+        The model's name (``mops trim NAME``).
+    obj : object, optional
+        The plug-in; omitted: return a decorator.
+
+    Returns
+    -------
+    object
+        ``obj`` (or the decorator).
+    """
     return _decorator_or_call("models", name, obj)
 
 
 def register_benchmark(name: str, obj: Callable[[list[str]], dict] | None = None) -> Any:
-    """Register a benchmark ``main(argv) -> dict``; usable as a decorator."""
+    """Register a benchmark ``main(argv) -> dict``; usable as a decorator.
+
+    Parameters
+    ----------
+    name : str
+        The benchmark's name (``mops bench NAME``).
+    obj : callable, optional
+        ``main(argv) -> dict``; omitted: return a decorator.
+
+    Returns
+    -------
+    object
+        ``obj`` (or the decorator).
+    """
     return _decorator_or_call("benchmarks", name, obj)
 
 
 def register_figure(name: str, obj: Callable[..., list] | None = None) -> Any:
-    """Register a report figure ``draw(run_dir, out_dir) -> list[Path]``; usable as a decorator."""
+    """Register a report figure ``draw(run_dir, out_dir) -> list[Path]``; usable as a decorator.
+
+    Parameters
+    ----------
+    name : str
+        The figure's name (``report: {figures: [NAME]}``).
+    obj : callable, optional
+        ``draw(run_dir, out_dir) -> list[Path]``; omitted: return a decorator.
+
+    Returns
+    -------
+    object
+        ``obj`` (or the decorator).
+    """
     return _decorator_or_call("figures", name, obj)
 
 
@@ -89,14 +128,38 @@ def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:
 
 
 def names(kind: str) -> list[str]:
-    """All known plug-in names of a kind (registered and declared), sorted."""
+    """All known plug-in names of a kind (registered and declared), sorted.
+
+    Parameters
+    ----------
+    kind : {"models", "benchmarks", "figures"}
+        The plug-in kind.
+
+    Returns
+    -------
+    list of str
+        The names, sorted.
+    """
     if kind not in KINDS:
         raise ValueError(f"unknown plug-in kind {kind!r}; expected one of {KINDS}")
     return sorted(set(_registered[kind]) | set(_entry_points(kind)))
 
 
 def get(kind: str, name: str) -> Any:
-    """The plug-in ``name`` of ``kind``, loading its entry point on first use."""
+    """The plug-in ``name`` of ``kind``, loading its entry point on first use.
+
+    Parameters
+    ----------
+    kind : {"models", "benchmarks", "figures"}
+        The plug-in kind.
+    name : str
+        The plug-in's name.
+
+    Returns
+    -------
+    object
+        The plug-in (``UnknownPlugin`` if neither registered nor declared).
+    """
     if kind not in KINDS:
         raise ValueError(f"unknown plug-in kind {kind!r}; expected one of {KINDS}")
     if name in _registered[kind]:

@@ -155,6 +155,32 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     the run file changed, unless ``force``); ``jobs``/``backend``/``scheduler`` set the parallel level
     for expensive analyses; ``report`` writes ``report/`` at the end; ``progress`` is True for a
     progress line on stderr, a stream to write it to, or None/False for none.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file (YAML).
+    out : str or Path, optional
+        The run folder; default ``runs/<run name>``.
+    resume : bool, default False
+        Continue a killed run from its record.
+    force : bool, default False
+        Resume despite a changed run file, or start afresh over an old record (kept aside).
+    jobs : int, default 1
+        Parallel jobs for expensive analyses (-1: all cores).
+    backend : {"loky", "dask"}
+        The parallel backend.
+    scheduler : str, optional
+        Address of a Dask scheduler (default: a local cluster).
+    report : bool, default True
+        Write ``report/`` at the end.
+    progress : bool or text stream, optional
+        True: a progress line on stderr; a stream: written there; None or False: none.
+
+    Returns
+    -------
+    dict
+        The content of ``result.json`` (docs/run-folder.md).
     """
     stream = sys.stderr if progress is True else (progress or None)
     loaded = load_run(path)
