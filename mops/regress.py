@@ -131,7 +131,18 @@ class Outcome:
 
 
 def load_suite(path: str | Path) -> Suite:
-    """Read and validate a suite file; :class:`mops.config.ConfigError` names file, line and key."""
+    """Read and validate a suite file; :class:`mops.config.ConfigError` names file, line and key.
+
+    Parameters
+    ----------
+    path : str or Path
+        The suite file (docs/regress.md).
+
+    Returns
+    -------
+    Suite
+        The validated suite.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -279,7 +290,18 @@ def _num(v: float | None) -> str:
 
 
 def changes_table(outcome: Outcome) -> str:
-    """A plain-text table of the checks that did not pass (empty when all passed)."""
+    """A plain-text table of the checks that did not pass (empty when all passed).
+
+    Parameters
+    ----------
+    outcome : Outcome
+        The checks of :func:`regress`.
+
+    Returns
+    -------
+    str
+        The table, one line per failed check.
+    """
     bad = [c for c in outcome.checks if not c.passed]
     if not bad:
         return ""
@@ -295,14 +317,33 @@ def changes_table(outcome: Outcome) -> str:
 
 
 def summary_line(outcome: Outcome) -> str:
-    """One line: how many checks, changes and new violations, and the verdict."""
+    """One line: how many checks, changes and new violations, and the verdict.
+
+    Parameters
+    ----------
+    outcome : Outcome
+        The checks of :func:`regress`.
+
+    Returns
+    -------
+    str
+        The line, ending in PASS or FAIL.
+    """
     s = outcome.summary()
     return (f"regress {s['suite']}: {s['checked']} checked, {s['changed']} changed, "
             f"{s['new_violations']} new violations: {'PASS' if s['pass'] else 'FAIL'}")
 
 
 def write_junit(outcome: Outcome, path: str | Path) -> None:
-    """JUnit XML: one test suite per entry, one test case per (design, criterion, case)."""
+    """JUnit XML: one test suite per entry, one test case per (design, criterion, case).
+
+    Parameters
+    ----------
+    outcome : Outcome
+        The checks of :func:`regress`.
+    path : str or Path
+        The XML file to write.
+    """
     root = ET.Element("testsuites", name=outcome.suite.name, tests=str(len(outcome.checks)),
                       failures=str(sum(not c.passed for c in outcome.checks)))
     suites: dict[str, ET.Element] = {}

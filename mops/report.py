@@ -62,7 +62,18 @@ def _fmt(v: Any) -> str:
 
 
 def criteria_table(step: Step) -> str:
-    """A markdown table of one step's criteria (status judged with the step's feasibility tolerance)."""
+    """A markdown table of one step's criteria (status judged with the step's feasibility tolerance).
+
+    Parameters
+    ----------
+    step : Step
+        A completed step of a run folder.
+
+    Returns
+    -------
+    str
+        Markdown: header, tunables and one row per criterion and case.
+    """
     head = "| set-up | criterion | case | role | unit | value | scaled | demand | status |\n|---|---|---|---|---|---|---|---|---|\n"
     rows = []
     for c in step.criteria:
@@ -84,7 +95,18 @@ def _scaled_names(steps: Sequence[Step]) -> list[str]:
 
 def parallel_coordinates(folder: RunFolder) -> Any:
     """A plotly parallel-coordinates figure of the worst-case scaled criteria: the recorded history
-    (grey), each step's result (coloured) and the reference line at 1 (red)."""
+    (grey), each step's result (coloured) and the reference line at 1 (red).
+
+    Parameters
+    ----------
+    folder : RunFolder
+        The run folder.
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+        The figure (write it with ``write_html``).
+    """
     import plotly.graph_objects as go
 
     steps = folder.steps
