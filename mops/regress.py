@@ -272,7 +272,10 @@ def regress(suite_path: str | Path, *, update: bool = False) -> Outcome:
     here = suite_path.parent
     out = Outcome(suite_path)
     for name, entry in suite.entries.items():
-        now = _entry_now(entry, here)
+        try:
+            now = _entry_now(entry, here)
+        except (KeyError, IndexError) as exc:  # a tunable, step or case the run file does not have
+            raise ValueError(f"{suite_path}: entry {name!r}: {exc.args[0] if exc.args else exc}") from None
         path = here / entry.baseline
         if update:
             path.parent.mkdir(parents=True, exist_ok=True)

@@ -112,3 +112,12 @@ def test_designs_under_runs_are_refused_with_file_and_line(tmp_path):
     suite.write_text(yaml.safe_dump(spec))
     with pytest.raises(ConfigError, match=r"suite.yaml:\d+: entries.example.designs.tuned.result: .*runs/"):
         load_suite(suite)
+
+
+def test_unknown_tunable_in_a_design_is_a_clear_error(tmp_path, capsys):
+    suite = _suite(tmp_path, "example")
+    spec = yaml.safe_load(suite.read_text())
+    spec["entries"]["example"]["designs"]["start"]["tunables"]["kd"] = 1.0
+    suite.write_text(yaml.safe_dump(spec))
+    assert main(["regress", str(suite)]) == 2
+    assert "entry 'example': run 'example' has no tunables kd" in capsys.readouterr().err
