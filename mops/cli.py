@@ -178,7 +178,18 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``mops`` console script; returns the exit code."""
+    """Entry point of the ``mops`` console script; returns the exit code.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after ``mops``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 success, 1 a regression found, 2 bad input.
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
     from mops.config import ConfigError
     from mops.recorder import RecordMismatch, SchemaMismatch

@@ -37,7 +37,18 @@ class AnalysisFailure:
 
 
 def tunables_key(values: Mapping[str, float]) -> tuple[tuple[str, float], ...]:
-    """A hashable, order-independent key of physical tunable values (exact floats)."""
+    """A hashable, order-independent key of physical tunable values (exact floats).
+
+    Parameters
+    ----------
+    values : mapping of str to float
+        Physical tunable values by name.
+
+    Returns
+    -------
+    tuple
+        Sorted (name, value) pairs.
+    """
     return tuple(sorted((k, float(v)) for k, v in values.items()))
 
 

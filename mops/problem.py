@@ -88,7 +88,18 @@ class StepProblem:
 
 
 def tunable_objects(run: LoadedRun) -> dict[str, Tunable]:
-    """The run's tunables as :class:`Tunable` objects."""
+    """The run's tunables as :class:`Tunable` objects.
+
+    Parameters
+    ----------
+    run : LoadedRun
+        The validated run file.
+
+    Returns
+    -------
+    dict of str to Tunable
+        The tunables by name.
+    """
     return {n: Tunable(n, t.start, t.lower, t.upper, t.unit, t.scale, t.description) for n, t in run.config.tunables.items()}
 
 
@@ -97,7 +108,22 @@ def _criterion_unit(fn: Callable[..., Any], declared_in_file: str | None) -> str
 
 
 def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> StepProblem:
-    """Build step ``index`` of ``run`` starting from the physical tunable values ``current``."""
+    """Build step ``index`` of ``run`` starting from the physical tunable values ``current``.
+
+    Parameters
+    ----------
+    run : LoadedRun
+        The validated run file.
+    index : int
+        The step's position in ``steps``.
+    current : mapping of str to float
+        Physical values of the tunables the step starts from (those it does not free are held).
+
+    Returns
+    -------
+    StepProblem
+        Free tunables, criteria per case with their roles, the analyses they need.
+    """
     cfg = run.config
     step = cfg.steps[index]
     active = run.case_names(step.cases)

@@ -178,7 +178,18 @@ def _read_only(path: str | Path) -> sqlite3.Connection:
 
 
 def read_meta(path: str | Path) -> dict[str, str]:
-    """The ``meta`` table of a record (``run``, ``sha256``, ``schema``), its schema version checked."""
+    """The ``meta`` table of a record (``run``, ``sha256``, ``schema``), its schema version checked.
+
+    Parameters
+    ----------
+    path : str or Path
+        The record (``history.sqlite``).
+
+    Returns
+    -------
+    dict of str to str
+        The meta table.
+    """
     db = _read_only(path)
     try:
         return dict(db.execute("SELECT key, value FROM meta"))
@@ -187,7 +198,18 @@ def read_meta(path: str | Path) -> dict[str, str]:
 
 
 def read_steps(path: str | Path) -> list[dict[str, Any]]:
-    """The results of the completed steps, in step order (the ``steps`` entries of ``result.json``)."""
+    """The results of the completed steps, in step order (the ``steps`` entries of ``result.json``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The record (``history.sqlite``).
+
+    Returns
+    -------
+    list of dict
+        The completed steps' results.
+    """
     db = _read_only(path)
     try:
         return [json.loads(r) for (r,) in db.execute("SELECT result FROM steps ORDER BY step_index")]
@@ -198,7 +220,18 @@ def read_steps(path: str | Path) -> list[dict[str, Any]]:
 def read_history(path: str | Path) -> list[dict[str, Any]]:
     """All recorded evaluations: ``{"id", "step", "step_index", "tunables", "minmax", "maxcv", "seconds",
     "criteria": [{"setup", "name", "case", "role", "unit", "demand", "target", "value", "scaled", "error"}]}``
-    (``value`` None where the criterion failed)."""
+    (``value`` None where the criterion failed).
+
+    Parameters
+    ----------
+    path : str or Path
+        The record (``history.sqlite``).
+
+    Returns
+    -------
+    list of dict
+        One dict per evaluation, in commit order (values in each criterion's unit, ``seconds`` in s).
+    """
     db = _read_only(path)
     try:
         layouts: dict[int, list[tuple]] = {}

@@ -19,7 +19,15 @@ __all__ = ["Tunable", "TunableSpace", "check_tunable"]
 
 def check_tunable(start: float, lower: float, upper: float, scale: str) -> None:
     """Raise ValueError unless the bounds are finite and ordered, start lies within them and a log
-    scale has a positive lower bound."""
+    scale has a positive lower bound.
+
+    Parameters
+    ----------
+    start, lower, upper : float
+        Start value and bounds, in the tunable's unit.
+    scale : {"linear", "log"}
+        The solver's scale for the tunable.
+    """
     if not (math.isfinite(lower) and math.isfinite(upper)):
         raise ValueError(f"bounds must be finite, got [{lower}, {upper}]")
     if not lower < upper:
