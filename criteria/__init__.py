@@ -1,6 +1,6 @@
 """The criteria library: plain functions from analysis results to numbers in declared units.
 
-Each criterion is ``g(result, **args) -> float`` (DESIGN.md contract); ``g.unit`` declares its unit
+Each criterion is ``g(result, **args) -> float`` (docs/architecture.md contract); ``g.unit`` declares its unit
 where it is fixed (:mod:`criteria._declare`). Modules:
 
 * :mod:`criteria.time` -- step and window metrics on a :class:`~criteria.types.TimeResponse`.

@@ -1,4 +1,4 @@
-"""Unit declaration for criterion functions (DESIGN.md contract: the engine reads ``fn.unit``)."""
+"""Unit declaration for criterion functions (docs/architecture.md contract: the engine reads ``fn.unit``)."""
 
 from __future__ import annotations
 

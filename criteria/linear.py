@@ -572,7 +572,7 @@ def max_modulus(sys: System, *, max_damping: float | None = None) -> float:
 @unit("rad/s")
 def pole_region_distance(sys: System, *, zeta_min: float, sigma_max: float, omega_max: float,
                          max_damping: float | None = None, smoothing: float | None = None) -> float:
-    """Signed distance [rad/s] of the worst pole to the region Gamma (reference/flutter.md).
+    """Signed distance [rad/s] of the worst pole to the region Gamma (docs/models/flutter.md).
 
     Gamma = damping sector (zeta >= ``zeta_min``) AND half plane Re <= ``sigma_max`` AND disc
     |lambda| <= ``omega_max`` (the disc only for poles selected by ``max_damping`` as in

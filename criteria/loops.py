@@ -14,7 +14,7 @@ injection at the cut)``, so that the closed loop is ``1 + L`` (a plant ``P`` wit
 gives ``L = P``). All other loops stay closed.
 
 The algebra is plain numpy (about 0.05 ms per break point against 0.4 ms for ``control.feedback``
-and 1.2 ms for ``control.interconnect``, reference/stack.md); tests and the benchmark check it
+and 1.2 ms for ``control.interconnect``, docs/stack.md); tests and the benchmark check it
 against loop gains built with ``control.feedback``.
 """
 

@@ -136,7 +136,7 @@ def stdev(samples: SampleSet, name: str) -> float:
 def risk_factor(probability: float) -> float:
     """One-sided normal quantile k with P(Z > k) = ``probability`` [-].
 
-    4.265, 4.753, 5.199 and 5.612 at 1e-5, 1e-6, 1e-7, 1e-8 (reference/autoland.md Sec. 2).
+    4.265, 4.753, 5.199 and 5.612 at 1e-5, 1e-6, 1e-7, 1e-8 (docs/models/autoland.md sec. 2).
 
     Parameters
     ----------

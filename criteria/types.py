@@ -1,4 +1,4 @@
-"""The shared analysis-result types of the engine contract (DESIGN.md, "The contract between the parts").
+"""The shared analysis-result types of the engine contract (docs/architecture.md, "The contract between the parts").
 
 Analyses return these; criterion functions ``g(result, **args) -> float`` read them. They are plain,
 picklable containers: numpy arrays and python-control state-space objects with named signals.

@@ -1,6 +1,6 @@
 """A simple stand-in autopilot for the landing model: glide path and speed hold, fixed-gain flare, retard.
 
-Not the thesis's controller (that is the set-ups' job, autoland_setups.md); a plain classical law,
+Not the thesis's controller (that is the set-ups' job, docs/autoland-setups.md); a plain classical law,
 written as CasADi expressions of the sampled measurements so that it runs inside the compiled
 simulation, with its own discrete states and tunable gains (all named below, values are project
 choices giving a stable approach of the RCAM at 50 Hz; assumption, not tuned for certification).
@@ -42,9 +42,9 @@ PARAMETERS = ParameterSet([
     Parameter("ap_K_h", 0.15, "1/s", "known", _T, 0.0, 5.0, "sink-rate command per metre above the beam"),
     Parameter("ap_K_v", 0.01, "rad/(m/s)", "known", _T, 0.0, 1.0, "throttle per airspeed error"),
     Parameter("ap_K_v_i", 0.001, "rad/(m s)", "known", _T, 0.0, 1.0, "integral gain of the speed loop"),
-    Parameter("ap_H_flare", 15.0, "m", "known", "assumption: autoland.md sec. 3 (flare near 15 m radio height)",
+    Parameter("ap_H_flare", 15.0, "m", "known", "assumption: docs/models/autoland.md sec. 3 (flare near 15 m radio height)",
               0.0, 50.0, "radio height of flare initiation"),
-    Parameter("ap_H_retard", 6.0, "m", "known", "thesis's tuned value (autoland_setups.md)", 0.0, 50.0,
+    Parameter("ap_H_retard", 6.0, "m", "known", "thesis's tuned value (docs/autoland-setups.md)", 0.0, 50.0,
               "radio height of the throttle retard"),
     Parameter("ap_H_bias", -2.9, "m", "known",
               "assumption: the RCAM's radio antenna is about 4.3 m above the main gear at touchdown, so the "

@@ -19,7 +19,7 @@ last gear path (negative).
 Start: each sample is trimmed on its own glide path (beam incl. bias) at ``x_start`` with wings
 level, zero sideslip and the track along the runway, at its approach speed
 V_app = approach_speed_ref sqrt(mass / approach_speed_mass) + approach_speed_error (calibrated,
-rcam.md sec. 6), in its mean wind (steady straight flight; wings level follows from zero sideslip).
+docs/models/rcam.md sec. 6), in its mean wind (steady straight flight; wings level follows from zero sideslip).
 The whole batch is trimmed by one :func:`models.trim.trim_function` of :meth:`LandingModel.approach_model`,
 mapped over the samples; turbulence starts from its stationary distribution.
 """
@@ -56,15 +56,15 @@ __all__ = ["APPROACH_PARAMETERS", "AUTOLAND_MONTE_CARLO", "LandingBatch", "Landi
            "TOUCHDOWN_NAMES", "approach_speed", "landing_model"]
 
 APPROACH_PARAMETERS = ParameterSet([
-    Parameter("approach_speed_ref", 70.0, "m/s", "known", "rcam.md sec. 6: 70 m/s calibrated at 120 t",
+    Parameter("approach_speed_ref", 70.0, "m/s", "known", "docs/models/rcam.md sec. 6: 70 m/s calibrated at 120 t",
               40.0, 120.0, "calibrated approach speed at approach_speed_mass"),
-    Parameter("approach_speed_mass", 120_000.0, "kg", "known", "rcam.md sec. 6", 50_000.0, 200_000.0),
+    Parameter("approach_speed_mass", 120_000.0, "kg", "known", "docs/models/rcam.md sec. 6", 50_000.0, 200_000.0),
     Parameter("approach_speed_error", 0.0, "m/s", "environment",
-              "autoland.md sec. 5: normal, sd 1.3 m/s", -10.0, 10.0, "error of the flown calibrated airspeed"),
+              "docs/models/autoland.md sec. 5: normal, sd 1.3 m/s", -10.0, 10.0, "error of the flown calibrated airspeed"),
 ])
 
 AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
-    # autoland.md sec. 5, the project's default distributions (assumed); the turbulence intensity
+    # docs/models/autoland.md sec. 5, the project's default distributions (assumed); the turbulence intensity
     # follows from the drawn mean wind (models.environment.turbulence), the seeds from the landing index
     "mass": Uniform(100_000.0, 150_000.0),
     "x_cg": Uniform(0.15, 0.31),
@@ -83,7 +83,7 @@ AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
     "wind_shear_rate": Uniform(0.0, 8 * KT / (100 * FT)),
     "fcc_delay_frames": IntegerUniform(2, 4),
 }
-"""The 16 operational parameters drawn per landing (thesis Ch. 6; autoland.md sec. 5)."""
+"""The 16 operational parameters drawn per landing (thesis Ch. 6; docs/models/autoland.md sec. 5)."""
 
 TOUCHDOWN_NAMES = ("touched", "x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60", "htp60_set",
                    "gear_clearance_prev", "x_gear_prev")
@@ -91,7 +91,7 @@ TOUCHDOWN_NAMES = ("touched", "x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_t
 [m/s, positive down], time [s], bank [rad], ground speed [m/s], HTP60 [m] and its flag, and the
 previous frame's gear clearance [m] and gear x [m] for the interpolation."""
 
-_X60 = 60.0  # m past the threshold (autoland.md sec. 1)
+_X60 = 60.0  # m past the threshold (docs/models/autoland.md sec. 1)
 # approach trim (besides x = x_start): on the centreline, at the approach speed, on the beam, track along
 # the runway, zero sideslip
 _APPROACH_CONDITION = {"y": 0.0, "Vcas_error": 0.0, "glide_path_error": 0.0, "gs_error": 0.0, "chi": 0.0,

@@ -1,4 +1,4 @@
-"""Monte Carlo sampling of model parameters with common random numbers (thesis Ch. 6, autoland.md sec. 5).
+"""Monte Carlo sampling of model parameters with common random numbers (thesis Ch. 6, docs/models/autoland.md sec. 5).
 
 Every random stream of sample i has its own generator: each parameter one seeded by
 (seed, i, PARAMETER_STREAM, crc32 of its name), each disturbance stream (turbulence, sensor noise)

@@ -1,13 +1,13 @@
 """The flight control computer's measurements: 50 Hz sampling, transport delay, noise, bias, quantisation.
 
-The sensor set follows the thesis's Table 2.2 and rcam.md sec. 6: air data, inertial data, ILS
+The sensor set follows the thesis's Table 2.2 and docs/models/rcam.md sec. 6: air data, inertial data, ILS
 deviations, radio and barometric altitude, engine thrust. At every frame each channel is sampled as
 ``quantise(true + bias + sd * n)`` with ``n`` a unit normal sample (a disturbance input, drawn from
 the landing's own generator), and the computer reads the sample taken ``fcc_delay_frames`` frames
 earlier (2 frames = 0.04 s by default; the Monte Carlo set draws 2 to 4).
 
 Noise levels and quanta are project assumptions (typical of ARINC 429 data words and transport
-sensors); biases follow autoland.md sec. 5.
+sensors); biases follow docs/models/autoland.md sec. 5.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from models.parameters import Parameter, ParameterSet
 __all__ = ["Channel", "FCC_CHANNELS", "CHANNEL_NAMES", "NOISY_CHANNELS", "MAX_DELAY_FRAMES",
            "SENSOR_PARAMETERS", "sample", "delay", "initial_buffer"]
 
-MAX_DELAY_FRAMES = 4  # the longest transport delay the buffer holds (autoland.md sec. 5: 2 to 4)
+MAX_DELAY_FRAMES = 4  # the longest transport delay the buffer holds (docs/models/autoland.md sec. 5: 2 to 4)
 
 
 @dataclass(frozen=True)
@@ -63,15 +63,15 @@ NOISY_CHANNELS = tuple(c.name for c in FCC_CHANNELS if c.noise)  # one unit norm
 _AS = "assumption: typical transport sensor, white at 50 Hz"
 SENSOR_PARAMETERS = ParameterSet([
     Parameter("fcc_delay_frames", 2.0, "frames", "known",
-              "rcam.md sec. 6 (2 frames of 50 Hz); autoland.md sec. 5: uniform 2 to 4", 0.0, MAX_DELAY_FRAMES,
+              "docs/models/rcam.md sec. 6 (2 frames of 50 Hz); docs/models/autoland.md sec. 5: uniform 2 to 4", 0.0, MAX_DELAY_FRAMES,
               "transport delay of every measurement, whole frames"),
     Parameter("noise_airspeed", 0.2, "m/s", "known", _AS, 0.0, 5.0, "sd of Vcas and Vtas noise"),
     Parameter("noise_alpha", 0.05 * DEG, "rad", "known", _AS, 0.0, 2 * DEG, "sd of angle-of-attack noise"),
-    Parameter("bias_alpha", 0.0, "rad", "uncertain", "autoland.md sec. 5: normal, sd 0.2 deg", -2 * DEG, 2 * DEG),
+    Parameter("bias_alpha", 0.0, "rad", "uncertain", "docs/models/autoland.md sec. 5: normal, sd 0.2 deg", -2 * DEG, 2 * DEG),
     Parameter("noise_gs", 2.0, "uA", "environment", _AS, 0.0, 30.0, "sd of glide slope receiver noise"),
     Parameter("noise_loc", 2.0, "uA", "environment", _AS, 0.0, 30.0, "sd of localiser receiver noise"),
     Parameter("noise_radio_altimeter", 0.1, "m", "known", _AS, 0.0, 3.0, "sd of radio height noise"),
-    Parameter("bias_radio_altimeter", 0.0, "m", "uncertain", "autoland.md sec. 5: normal, sd 0.3 m", -3.0, 3.0),
+    Parameter("bias_radio_altimeter", 0.0, "m", "uncertain", "docs/models/autoland.md sec. 5: normal, sd 0.3 m", -3.0, 3.0),
     Parameter("bias_baro", 0.0, "m", "uncertain", "assumption: QFE set correctly (no bias)", -30.0, 30.0,
               "barometric height error"),
 ])

@@ -6,7 +6,7 @@ frame (50 Hz by default) a discrete part reads the continuous plant state, advan
 the plant inputs, which are then held while the plant is integrated with classical RK4 over
 ``n_sub`` sub-steps (100 Hz by default).
 
-:class:`Simulator` compiles the whole batched simulation (stack.md): the frame step is built from SX,
+:class:`Simulator` compiles the whole batched simulation (docs/stack.md): the frame step is built from SX,
 the parts that depend on the parameters alone are hoisted out of the time loop and common
 subexpressions merged, the time loop is a nested ``mapaccum`` on MX in chunks, the single-sample
 simulator is generated as C and compiled with the machine's C compiler into a shared library cached
@@ -160,7 +160,7 @@ def _check_inputs(model: FrameModel, x0, params, disturbances, n_frames: int):
 
 def _chunks(frame: ca.Function, c: int, n: int) -> ca.Function:
     """``(x, D (nd x n c), *q) -> (x at each chunk end, Y)``: n chunks of c frames, the state kept only at
-    chunk ends (a ``mapaccum`` over chunks of a ``mapaccum`` over frames, on MX: stack.md)."""
+    chunk ends (a ``mapaccum`` over chunks of a ``mapaccum`` over frames, on MX: docs/stack.md)."""
     inner = frame.mapaccum("inner", c)
     x = ca.MX.sym("x", frame.size1_in(0))
     dc = ca.MX.sym("dc", frame.size1_in(1), c)

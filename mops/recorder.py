@@ -1,7 +1,7 @@
 """The run record: one SQLite file per run (``history.sqlite``), every evaluation committed as it completes.
 
 WAL journal with ``synchronous=NORMAL``: a killed process loses nothing that was committed, and a
-commit costs about 0.15 ms (stack.md). Tables:
+commit costs about 0.15 ms (docs/stack.md). Tables:
 
 ``meta(key, value)``
     ``run``, ``sha256`` of the run file, ``schema`` version.

@@ -1,4 +1,4 @@
-"""Scaling of criteria by good and bad values (thesis Sec. 6.4; DESIGN.md "Scaling").
+"""Scaling of criteria by good and bad values (thesis Sec. 6.4; docs/architecture.md "Scaling").
 
 A raw criterion value x becomes a scaled value c^ with c^ <= 1 meaning "satisfied":
 

@@ -1,4 +1,4 @@
-"""Flutter damping augmentation set-up: analyses on the typical section (issue 5, flutter.md).
+"""Flutter damping augmentation set-up: analyses on the typical section (issue 5, docs/models/flutter.md).
 
 Controller (paper eq. 15): a static state feedback on the wing states added to the aileron command,
 zeta_c_total = zeta_c + k_h h + k_theta theta + k_hdot h_dot + k_thetadot theta_dot, with the
@@ -44,7 +44,7 @@ __all__ = ["GAINS", "CASE_PARAMETERS", "OSCILLATORY_DAMPING", "case_plant", "gai
 
 GAINS = ("k_h", "k_theta", "k_hdot", "k_thetadot")  # tunable names, in WING_STATES order
 CASE_PARAMETERS = ("eas", "mass_factor")  # the model parameters a case sets, as models.flutter names them
-OSCILLATORY_DAMPING = 0.5  # OMEGA counts complex poles below this damping (flutter.md)
+OSCILLATORY_DAMPING = 0.5  # OMEGA counts complex poles below this damping (docs/models/flutter.md)
 _WING = [OUTPUTS.index(n) for n in WING_STATES]
 _ZETA_C, _ALPHA0 = INPUTS.index("zeta_c"), INPUTS.index("alpha0")
 

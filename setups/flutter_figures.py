@@ -38,7 +38,7 @@ from setups.flutter_lmi import regional_pole_placement  # noqa: E402
 __all__ = ["draw_root_locus", "draw_poles", "draw_gain_plane", "draw_step", "draw_actuators",
            "draw_comparison"]
 
-DIVE_SPEED = 250.0  # m/s EAS, U_D (reference/flutter.md)
+DIVE_SPEED = 250.0  # m/s EAS, U_D (docs/models/flutter.md)
 GRID_POINTS = 61  # per axis of the gain plane
 PLANE = ("k_theta", "k_thetadot")  # the invariance plane (two gains), the others held
 REFINE_CELLS = 3  # half-width of the refined window, in coarse grid cells
@@ -150,7 +150,7 @@ def draw_root_locus(run_dir: Path, out_dir: Path) -> list[Path]:
 
 
 def _model_checks(path: Path) -> Path:
-    """The section checks of flutter.md, recomputed: coupled frequencies, flutter, divergence."""
+    """The section checks of docs/models/flutter.md, recomputed: coupled frequencies, flutter, divergence."""
     m, _, k = (np.array(x) for x in structural_matrices()(PARAMETERS.vector()))
     w = np.sqrt(np.sort(np.linalg.eigvals(np.linalg.solve(m, k)).real))
     locked = flutter_speed(lambda u: locked_aileron_matrix(u), 0.0, 1000.0)
@@ -162,7 +162,7 @@ def _model_checks(path: Path) -> Path:
         f = flutter_speed(lambda u, n=name: plant(u, actuator=n).A, 0.0, 1000.0)
         rows.append([f"7-state flutter, {name} holding zero command [m/s]", f"{f.speed:.1f}",
                      "about 272.0" if name == "robust_12hz" else "-"])
-    return _write_table(path, ["check (root-crossing search to 0.1 m/s)", "this model", "flutter.md"], rows)
+    return _write_table(path, ["check (root-crossing search to 0.1 m/s)", "this model", "docs/models/flutter.md"], rows)
 
 
 # -- 2. closed-loop poles with Gamma ---------------------------------------------------------------

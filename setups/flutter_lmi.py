@@ -13,7 +13,7 @@ approach", IEEE TAC 41(3), 1996): with M_i = A_i P + B_i Y,
 
 The circle |s| <= omega_max is not imposed: as an LMI region it would hold every pole, and the
 12 Hz actuator poles lie near 75 to 100 rad/s. Solved with cvxpy and CLARABEL (SCS is unreliable
-here, reference/stack.md); the closed-loop poles are then verified by the caller.
+here, docs/stack.md); the closed-loop poles are then verified by the caller.
 """
 
 from __future__ import annotations

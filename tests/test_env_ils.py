@@ -1,4 +1,4 @@
-"""ILS and radio altimeter: the reference points of autoland.md section 3."""
+"""ILS and radio altimeter: the reference points of docs/models/autoland.md section 3."""
 
 import casadi as ca
 import numpy as np

@@ -1,4 +1,4 @@
-"""Dryden turbulence: intensities, spectra and the exact discretisation (autoland.md sec. 4)."""
+"""Dryden turbulence: intensities, spectra and the exact discretisation (docs/models/autoland.md sec. 4)."""
 
 import casadi as ca
 import numpy as np

@@ -1,4 +1,4 @@
-"""Mean wind profile and shear (autoland.md sec. 4)."""
+"""Mean wind profile and shear (docs/models/autoland.md sec. 4)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""The typical section against flutter.md's checked numbers and an independent numpy reference."""
+"""The typical section against docs/models/flutter.md's checked numbers and an independent numpy reference."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ import scipy.linalg
 from models.flutter import (PARAMETERS, STATES, WING_STATES, divergence_speed, flutter_speed,
                             linear_matrices, locked_aileron_matrix, plant, structural_matrices)
 
-# independent reference: flutter.md's table written out in numpy (not the model's code path)
+# independent reference: docs/models/flutter.md's table written out in numpy (not the model's code path)
 RHO, B, A_EA, X_T, R2, MU = 1.225, 1.5, -0.45, 0.03, 0.25, 340.0
 M0 = MU * np.pi * RHO * B**2
 I0 = M0 * R2 * B**2
@@ -35,7 +35,7 @@ def test_natural_frequencies_at_zero_speed():
     w_ref = np.sqrt(scipy.linalg.eigh(np.diag([K_H, K_T]), np.array([[M0, S0], [S0, I0]]),
                                       eigvals_only=True))
     np.testing.assert_allclose(w_model, w_ref, rtol=1e-12)
-    np.testing.assert_allclose(w_model, [8.79, 18.89], atol=0.006)  # flutter.md, rad/s
+    np.testing.assert_allclose(w_model, [8.79, 18.89], atol=0.006)  # docs/models/flutter.md, rad/s
     ev = np.linalg.eigvals(locked_aileron_matrix(0.0, structural_damping=0.0))
     np.testing.assert_allclose(np.sort(np.abs(ev.imag))[::2], w_ref, rtol=1e-10)
     np.testing.assert_allclose(ev.real, 0.0, atol=1e-9)
@@ -51,7 +51,7 @@ def test_locked_flutter_and_divergence():
     f = flutter_speed(lambda u: locked_aileron_matrix(u), 0.0, 1000.0)
     ref = flutter_speed(reference_locked, 0.0, 1000.0, tol=0.001)
     assert abs(f.speed - ref.speed) <= 0.1
-    assert abs(f.speed - 272.4) <= 0.2 and abs(f.frequency - 16.95) <= 0.05  # flutter.md
+    assert abs(f.speed - 272.4) <= 0.2 and abs(f.frequency - 16.95) <= 0.05  # docs/models/flutter.md
     d = divergence_speed(lambda u: locked_aileron_matrix(u), 0.0, 1500.0)
     # divergence where k_theta = 2 pi rho b^2 (1/2 + a) U^2 (quasi-steady, closed form)
     assert abs(d.speed - np.sqrt(K_T / (2 * np.pi * RHO * B**2 * (0.5 + A_EA)))) <= 0.1
@@ -64,7 +64,7 @@ def test_seven_state_plant_structure_and_flutter():
     np.testing.assert_allclose(p.A[np.ix_(wing, wing)], reference_locked(250.0), rtol=1e-10, atol=1e-9)
     assert np.linalg.eigvals(p.A).real.max() < 0  # stable below the flutter speed
     f7 = flutter_speed(lambda u: plant(u).A, 0.0, 1000.0)
-    assert abs(f7.speed - 272.0) <= 3.0  # flutter.md: within a few m/s of the locked value
+    assert abs(f7.speed - 272.0) <= 3.0  # docs/models/flutter.md: within a few m/s of the locked value
     # the actuator holds a unit command at steady state (G_c(0) = 1, no airspeed)
     dc = linear_matrices("robust", eas=0.0)
     x_ss = -np.linalg.solve(dc[0], dc[1][:, 0])
@@ -86,7 +86,7 @@ def test_unstable_at_the_lower_bound_is_reported_not_missed():
     f = flutter_speed(lambda u: plant(u).A, 280.0, 1000.0)
     assert f is not None and f.unstable_at_lower and f.speed == 280.0
     assert np.linalg.eigvals(plant(280.0).A).real.max() > 0  # the reason: already fluttering
-    assert abs(f.frequency - 16.9) <= 0.3  # the torsion-bending flutter mode (flutter.md: 16.95 rad/s)
+    assert abs(f.frequency - 16.9) <= 0.3  # the torsion-bending flutter mode (docs/models/flutter.md: 16.95 rad/s)
     below = flutter_speed(lambda u: plant(u).A, 0.0, 1000.0)
     assert not below.unstable_at_lower and below.speed < 280.0
     d = divergence_speed(lambda u: locked_aileron_matrix(u), 900.0, 1500.0)
@@ -107,8 +107,8 @@ def test_divergence_search_on_known_real_crossings():
 
 
 def test_feasible_gain_of_flutter_md_on_the_simplified_plant():
-    """flutter.md's check: no hinge-moment load, no aileron inertia, 12 Hz actuator, nominal mass."""
-    k = np.array([-0.024, -2.98, 0.00075, 0.59])  # (h, theta, h', theta'), flutter.md
+    """docs/models/flutter.md's check: no hinge-moment load, no aileron inertia, 12 Hz actuator, nominal mass."""
+    k = np.array([-0.024, -2.98, 0.00075, 0.59])  # (h, theta, h', theta'), docs/models/flutter.md
     wing = [STATES.index(n) for n in WING_STATES]
     damp, sigma, omega = [], [], []
     for u in np.linspace(200.0, 330.0, 100):

@@ -1,4 +1,4 @@
-"""RCAM right-hand side: against an independent numpy transcription of rcam.md sec. 1-4, and physics."""
+"""RCAM right-hand side: against an independent numpy transcription of docs/models/rcam.md sec. 1-4, and physics."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ IY = {n: i for i, n in enumerate(OUTPUT_NAMES)}
 
 
 def reference_rcam(x9: np.ndarray, controls: np.ndarray) -> np.ndarray:
-    """Published RCAM (rcam.md sec. 1-4, Lum's matrix form): derivatives of u..psi, rho = 1.225."""
+    """Published RCAM (docs/models/rcam.md sec. 1-4, Lum's matrix form): derivatives of u..psi, rho = 1.225."""
     u, v, w, p, q, r, phi, theta, psi = x9
     dA, dT, dR, th1, th2 = controls
     m, g, cbar, S_, St, lt = 120000.0, 9.81, 6.6, 260.0, 64.0, 24.8
@@ -144,7 +144,7 @@ def test_gear_and_antenna_points_at_level_attitude(rcam):
     x = np.zeros(len(STATE_NAMES))
     x[[0, 9, 10, 11]] = [70.0, -500.0, 3.0, 40.0]
     y = np.array(rcam(x, np.zeros(5), np.zeros(3), PARAMETERS.vector(), 0.0)[1]).ravel()
-    # rcam.md sec. 6: gear 2.5 m aft of and 5.0 m below the nominal CG; antennas 15 m ahead, 2 m below
+    # docs/models/rcam.md sec. 6: gear 2.5 m aft of and 5.0 m below the nominal CG; antennas 15 m ahead, 2 m below
     assert (y[IY["x_gear"]], y[IY["y_gear"]], y[IY["h_gear"]]) == pytest.approx((-502.5, 3.0, 35.0), abs=1e-9)
     assert (y[IY["x_ils"]], y[IY["h_ils"]], y[IY["x_ra"]], y[IY["h_ra"]]) == pytest.approx(
         (-485.0, 38.0, -485.0, 38.0), abs=1e-9)
@@ -154,7 +154,7 @@ def test_gear_and_antenna_points_at_level_attitude(rcam):
 
 
 def test_published_cg_transfer_inverts_the_x_cg_effect():
-    """rcam.md notes: static margin about 0.40, 0.48, 0.57 cbar at x_cg = 0.15, 0.23, 0.31 (grows aft)."""
+    """docs/models/rcam.md notes: static margin about 0.40, 0.48, 0.57 cbar at x_cg = 0.15, 0.23, 0.31 (grows aft)."""
     pv, p = PARAMETERS.symbols()
     a = ca.SX.sym("alpha")
     c = aerodynamics.coefficients(a, 0.0, ca.DM.zeros(3), 85.0, ca.vertcat(0, -0.178, 0), None, p)

@@ -1,4 +1,4 @@
-"""Layout (DESIGN.md): ``models/`` imports only casadi, numpy, scipy, control, itself and the standard library."""
+"""Layout (docs/architecture.md): ``models/`` imports only casadi, numpy, scipy, control, itself and the standard library."""
 
 import ast
 import sys

@@ -3,7 +3,7 @@
 Every function accepts CasADi SX/MX symbols or floats; parameters are read by name from a mapping
 (``ParameterSet.symbols()[1]`` in a model, nominal floats in tests). Each module declares its
 parameters as a :class:`models.parameters.ParameterSet`; :data:`ENVIRONMENT_PARAMETERS` joins them.
-Frame (rcam.md sec. 6): runway frame, x along the runway from the threshold in the landing direction,
+Frame (docs/models/rcam.md sec. 6): runway frame, x along the runway from the threshold in the landing direction,
 y to the right of the centreline, h up from the threshold elevation.
 """
 

@@ -1,4 +1,4 @@
-"""ILS glide slope and localiser deviations in micro-amps (autoland.md sec. 3).
+"""ILS glide slope and localiser deviations in micro-amps (docs/models/autoland.md sec. 3).
 
 Glide slope: the deviation angle is the elevation of the aircraft's antenna seen from the foot of the
 glide path antenna (286.2 m past the threshold, 120 m to the right, at threshold elevation whatever
@@ -22,26 +22,26 @@ from models.parameters import Parameter, ParameterSet
 __all__ = ["ILS_PARAMETERS", "FULL_SCALE_UA", "glide_slope_error", "glide_slope_deviation",
            "localiser_deviation"]
 
-FULL_SCALE_UA = 150.0  # uA, full-scale deflection of both ILS receivers (autoland.md sec. 3)
-_GS_UA_AT_SECTOR = 75.0  # uA at 0.12 theta_GS (ICAO sector width; scale assumed, autoland.md sec. 3)
+FULL_SCALE_UA = 150.0  # uA, full-scale deflection of both ILS receivers (docs/models/autoland.md sec. 3)
+_GS_UA_AT_SECTOR = 75.0  # uA at 0.12 theta_GS (ICAO sector width; scale assumed, docs/models/autoland.md sec. 3)
 _GS_SECTOR = 0.12  # fraction of theta_GS giving 75 uA
 _LOC_UA_AT_SECTOR = 150.0  # uA (0.155 DDM) at the localiser half-sector edge
 _LOC_HALF_SECTOR_MAX = 3.0 * DEG  # rad, sector width at most 6 deg
 
 ILS_PARAMETERS = ParameterSet([
     Parameter("glide_path_angle", 3.0 * DEG, "rad", "environment",
-              "autoland.md sec. 3 (3 deg); sec. 5: uniform 2.5 to 3.25 deg", lower=2.0 * DEG, upper=4.0 * DEG),
+              "docs/models/autoland.md sec. 3 (3 deg); sec. 5: uniform 2.5 to 3.25 deg", lower=2.0 * DEG, upper=4.0 * DEG),
     Parameter("gs_beam_bias_ratio", 0.0, "1", "environment",
-              "autoland.md sec. 5: normal, sd 0.04 theta_GS", lower=-0.3, upper=0.3,
+              "docs/models/autoland.md sec. 5: normal, sd 0.04 theta_GS", lower=-0.3, upper=0.3,
               description="beam angle bias as a fraction of theta_GS (positive: beam steeper)"),
     Parameter("gs_antenna_x", 286.2, "m", "environment",
-              "autoland.md sec. 3: 15 m reference datum height / tan 3 deg", lower=0.0, upper=600.0),
-    Parameter("gs_antenna_y", 120.0, "m", "environment", "assumption: autoland.md sec. 3 (120 m right)",
+              "docs/models/autoland.md sec. 3: 15 m reference datum height / tan 3 deg", lower=0.0, upper=600.0),
+    Parameter("gs_antenna_y", 120.0, "m", "environment", "assumption: docs/models/autoland.md sec. 3 (120 m right)",
               lower=-300.0, upper=300.0),
     Parameter("loc_antenna_beyond_end", 300.0, "m", "environment",
-              "assumption: autoland.md sec. 3 (300 m beyond the runway end)", lower=0.0, upper=1000.0),
+              "assumption: docs/models/autoland.md sec. 3 (300 m beyond the runway end)", lower=0.0, upper=1000.0),
     Parameter("loc_course_width", 105.0, "m", "environment",
-              "autoland.md sec. 3: 150 uA at +-105 m from the centreline at the threshold",
+              "docs/models/autoland.md sec. 3: 150 uA at +-105 m from the centreline at the threshold",
               lower=50.0, upper=200.0),
 ])
 

@@ -1,4 +1,4 @@
-"""Radio altimeter: height of its antenna over the ground below it (autoland.md sec. 3).
+"""Radio altimeter: height of its antenna over the ground below it (docs/models/autoland.md sec. 3).
 
 Noise, bias and quantisation are added by :mod:`models.sensors`.
 """

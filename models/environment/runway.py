@@ -1,4 +1,4 @@
-"""Runway with slope, and the terrain before the threshold (autoland.md sec. 3, rcam.md sec. 6).
+"""Runway with slope, and the terrain before the threshold (docs/models/autoland.md sec. 3, docs/models/rcam.md sec. 6).
 
 Heights are above the threshold elevation. The runway surface rises by ``runway_slope`` per metre in
 the landing direction from the threshold (x = 0) on; before the threshold the terrain is the named
@@ -17,12 +17,12 @@ __all__ = ["RUNWAY_PARAMETERS", "surface_height"]
 
 RUNWAY_PARAMETERS = ParameterSet([
     Parameter("runway_slope", 0.0, "1", "environment",
-              "autoland.md sec. 5: uniform -0.8 % to +0.8 % (bounds widened to 2 %)",
+              "docs/models/autoland.md sec. 5: uniform -0.8 % to +0.8 % (bounds widened to 2 %)",
               lower=-0.02, upper=0.02, description="runway gradient, positive rising in the landing direction"),
-    Parameter("runway_length", 3000.0, "m", "environment", "assumption: autoland.md sec. 3 (3000 m)",
+    Parameter("runway_length", 3000.0, "m", "environment", "assumption: docs/models/autoland.md sec. 3 (3000 m)",
               lower=1000.0, upper=5000.0),
     Parameter("terrain_offset", 0.0, "m", "environment",
-              "assumption: autoland.md sec. 3 (flat at threshold elevation by default)",
+              "assumption: docs/models/autoland.md sec. 3 (flat at threshold elevation by default)",
               lower=-100.0, upper=100.0, description="terrain height just before the threshold"),
     Parameter("terrain_slope", 0.0, "1", "environment", "assumption: flat by default", lower=-0.2, upper=0.2,
               description="terrain gradient before the threshold, rising in the landing direction"),

@@ -1,4 +1,4 @@
-"""Dryden turbulence, MIL-F-8785C low altitude, as exactly discretised shaping filters (autoland.md sec. 4).
+"""Dryden turbulence, MIL-F-8785C low altitude, as exactly discretised shaping filters (docs/models/autoland.md sec. 4).
 
 Scales (h in ft, h < 1000 ft): L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2,
 sigma_w = 0.1 W20, sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4.
@@ -31,15 +31,15 @@ __all__ = ["TURBULENCE_PARAMETERS", "N_STATES", "N_NOISE", "dryden_scales", "dry
 
 N_STATES = 5
 N_NOISE = 5
-_H_FLOOR_FT = 10.0  # ft, autoland.md sec. 4: height floor of the turbulence model
+_H_FLOOR_FT = 10.0  # ft, docs/models/autoland.md sec. 4: height floor of the turbulence model
 _H_TOP_FT = 1000.0  # ft, top of the MIL-F-8785C low-altitude model
 _SQ3 = 3.0 ** 0.5
 
 TURBULENCE_PARAMETERS = ParameterSet([
     Parameter("turbulence_w20_floor", 5.0 * KT, "m/s", "environment",
-              "autoland.md sec. 5: W20 is the mean wind magnitude at 20 ft, at least 5 kt", lower=0.0, upper=25.0),
+              "docs/models/autoland.md sec. 5: W20 is the mean wind magnitude at 20 ft, at least 5 kt", lower=0.0, upper=25.0),
     Parameter("turbulence_gain", 1.0, "1", "environment",
-              "assumption: 1 gives the autoland.md sec. 5 intensity, 0 switches turbulence off", lower=0.0, upper=5.0,
+              "assumption: 1 gives the docs/models/autoland.md sec. 5 intensity, 0 switches turbulence off", lower=0.0, upper=5.0,
               description="factor on W20 (15 kt light, 30 kt moderate, 45 kt severe)"),
 ])
 
@@ -58,7 +58,7 @@ def dryden_scales(h: ca.SX | float, w20: ca.SX | float) -> tuple:
 def dryden_psd(omega: np.ndarray, sigma: float, length: float, v: float, component: str) -> np.ndarray:
     """Dryden PSD Phi(omega) [(m/s)^2 / (rad/s)], one-sided: its integral over omega from 0 to inf is sigma^2.
 
-    autoland.md sec. 4 form with Omega = omega / V; ``component`` "u" (first order) or "v"/"w"
+    docs/models/autoland.md sec. 4 form with Omega = omega / V; ``component`` "u" (first order) or "v"/"w"
     (second order); omega [rad/s], length [m], V [m/s]."""
     t = length / v
     if component == "u":

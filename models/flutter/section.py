@@ -2,7 +2,7 @@
 
 One CasADi symbolic model (Carl & Gojny, "Damping augmentation of flexible structures -- a robust
 state space approach", eqs. 3 to 13; numbers from the project's equivalent section,
-``reference/flutter.md``) gives every run-time form: the right-hand side, the exact Jacobians
+``docs/models/flutter.md``) gives every run-time form: the right-hand side, the exact Jacobians
 (A, B, C, D) of the linear plant and, through them, the simulation.
 
 States x = [h, theta, zeta, h_dot, theta_dot, zeta_dot, zeta_ddot] (paper eq. 12): plunge h [m]
@@ -46,7 +46,7 @@ INPUTS = ("zeta_c", "alpha0")
 OUTPUTS = ("h", "theta", "h_dot", "theta_dot", "zeta", "zeta_dot")
 WING_STATES = ("h", "theta", "h_dot", "theta_dot")
 
-_REF = "reference/flutter.md, equivalent section"
+_REF = "docs/models/flutter.md, equivalent section"
 PARAMETERS = ParameterSet([
     Parameter("eas", 250.0, "m/s", "environment", "case parameter (U_D = 250 m/s, " + _REF + ")",
               lower=0.0, upper=2000.0, description="equivalent airspeed U"),
@@ -87,7 +87,7 @@ PARAMETERS = ParameterSet([
 
 @dataclass(frozen=True)
 class Actuator:
-    """An actuator-loop variant: its bandwidth [Hz] and compliance [rad/(N m)] (flutter.md)."""
+    """An actuator-loop variant: its bandwidth [Hz] and compliance [rad/(N m)] (docs/models/flutter.md)."""
 
     kind: str  # "robust" (state-controlled, 3rd order) or "conventional" (proportional 2nd order + lag)
     bandwidth_hz: float
@@ -132,7 +132,7 @@ def _section(p: dict[str, ca.SX]) -> dict[str, ca.SX]:
 
 
 def _flap_coefficients(c: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """Thin-airfoil plain-flap lift and quarter-chord moment slopes (flutter.md, Theodorsen)."""
+    """Thin-airfoil plain-flap lift and quarter-chord moment slopes (docs/models/flutter.md, Theodorsen)."""
     c_l_zeta = 2 * (ca.sqrt(1 - c**2) + ca.acos(c))
     c_m_zeta = -0.5 * (1 - c) * ca.sqrt(1 - c**2)
     return c_l_zeta, c_m_zeta

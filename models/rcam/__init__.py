@@ -1,1 +1,1 @@
-"""The GARTEUR RCAM transport, extended for approach and landing (reference: rcam.md)."""
+"""The GARTEUR RCAM transport, extended for approach and landing (reference: docs/models/rcam.md)."""

@@ -1,19 +1,19 @@
-"""Surface actuators and engines of the extended RCAM (rcam.md sec. 6), as CasADi expressions.
+"""Surface actuators and engines of the extended RCAM (docs/models/rcam.md sec. 6), as CasADi expressions.
 
 Surfaces (aileron dA, tailplane dT, rudder dR): the command is clipped to the position limits of
-rcam.md sec. 4, then a first-order lag whose rate is limited:
+docs/models/rcam.md sec. 4, then a first-order lag whose rate is limited:
 ``delta' = sat_rate((clip(delta_c) - delta) / tau_surface)``.
 
 Engines, per engine i, two states:
 
 * ``thr_i``, the throttle position at the fuel control unit [rad, RCAM throttle scale]: a fast
   first-order servo (time constant ``tau_throttle``, an assumption) on the command clipped to
-  0.5..10 deg, rate limited to ``throttle_rate``, with the backlash of rcam.md sec. 6 as a dead band
+  0.5..10 deg, rate limited to ``throttle_rate``, with the backlash of docs/models/rcam.md sec. 6 as a dead band
   of total width ``throttle_backlash`` between command and servo: the servo moves only when the
   command leaves the band [thr - w/2, thr + w/2]. With a fast servo this is the classic backlash
   (hysteresis) element.
 * ``dth_i``, the engine's throttle-equivalent thrust state: first-order lag ``tau_engine`` on thr_i;
-  the thrust is dth_i m_ref g (rcam.md sec. 3).
+  the thrust is dth_i m_ref g (docs/models/rcam.md sec. 3).
 
 The dead band has no derivative at its centre, so trim and linearisation use ``backlash=False``
 (band width treated as zero); every equilibrium of that model is an equilibrium of the full one.
@@ -32,7 +32,7 @@ from models.parameters import Parameter, ParameterSet
 __all__ = ["ACTUATOR_PARAMETERS", "SURFACES", "surface_rates", "throttle_rate", "engine_rate", "dead_band"]
 
 _DEG = np.pi / 180.0
-_SIX = "assumption: rcam.md sec. 6 (values commonly quoted for the RCAM challenge)"
+_SIX = "assumption: docs/models/rcam.md sec. 6 (values commonly quoted for the RCAM challenge)"
 
 SURFACES = ("dA", "dT", "dR")  # aileron, tailplane, rudder
 
@@ -41,25 +41,25 @@ ACTUATOR_PARAMETERS = ParameterSet([
     Parameter("rate_dA", 25 * _DEG, "rad/s", "known", _SIX, 1 * _DEG, 200 * _DEG, "aileron rate limit"),
     Parameter("rate_dT", 15 * _DEG, "rad/s", "known", _SIX, 1 * _DEG, 200 * _DEG, "tailplane rate limit"),
     Parameter("rate_dR", 25 * _DEG, "rad/s", "known", _SIX, 1 * _DEG, 200 * _DEG, "rudder rate limit"),
-    Parameter("min_dA", -25 * _DEG, "rad", "known", "rcam.md sec. 4", -90 * _DEG, 0.0, "aileron lower limit"),
-    Parameter("max_dA", 25 * _DEG, "rad", "known", "rcam.md sec. 4", 0.0, 90 * _DEG, "aileron upper limit"),
-    Parameter("min_dT", -25 * _DEG, "rad", "known", "rcam.md sec. 4", -90 * _DEG, 0.0, "tailplane lower limit"),
-    Parameter("max_dT", 10 * _DEG, "rad", "known", "rcam.md sec. 4", 0.0, 90 * _DEG, "tailplane upper limit"),
-    Parameter("min_dR", -30 * _DEG, "rad", "known", "rcam.md sec. 4", -90 * _DEG, 0.0, "rudder lower limit"),
-    Parameter("max_dR", 30 * _DEG, "rad", "known", "rcam.md sec. 4", 0.0, 90 * _DEG, "rudder upper limit"),
-    Parameter("min_throttle", 0.5 * _DEG, "rad", "known", "rcam.md sec. 3", 0.0, 10 * _DEG, "idle throttle"),
-    Parameter("max_throttle", 10 * _DEG, "rad", "known", "rcam.md sec. 3", 0.5 * _DEG, 20 * _DEG,
+    Parameter("min_dA", -25 * _DEG, "rad", "known", "docs/models/rcam.md sec. 4", -90 * _DEG, 0.0, "aileron lower limit"),
+    Parameter("max_dA", 25 * _DEG, "rad", "known", "docs/models/rcam.md sec. 4", 0.0, 90 * _DEG, "aileron upper limit"),
+    Parameter("min_dT", -25 * _DEG, "rad", "known", "docs/models/rcam.md sec. 4", -90 * _DEG, 0.0, "tailplane lower limit"),
+    Parameter("max_dT", 10 * _DEG, "rad", "known", "docs/models/rcam.md sec. 4", 0.0, 90 * _DEG, "tailplane upper limit"),
+    Parameter("min_dR", -30 * _DEG, "rad", "known", "docs/models/rcam.md sec. 4", -90 * _DEG, 0.0, "rudder lower limit"),
+    Parameter("max_dR", 30 * _DEG, "rad", "known", "docs/models/rcam.md sec. 4", 0.0, 90 * _DEG, "rudder upper limit"),
+    Parameter("min_throttle", 0.5 * _DEG, "rad", "known", "docs/models/rcam.md sec. 3", 0.0, 10 * _DEG, "idle throttle"),
+    Parameter("max_throttle", 10 * _DEG, "rad", "known", "docs/models/rcam.md sec. 3", 0.5 * _DEG, 20 * _DEG,
               "maximum throttle"),
     Parameter("throttle_rate", 1.6 * _DEG, "rad/s", "known", _SIX, 0.1 * _DEG, 20 * _DEG,
               "throttle rate limit"),
     Parameter("throttle_backlash", 0.3 * _DEG, "rad", "uncertain",
-              "assumption: rcam.md sec. 6; Monte Carlo range 0.2 to 0.5 deg from autoland.md sec. 5",
+              "assumption: docs/models/rcam.md sec. 6; Monte Carlo range 0.2 to 0.5 deg from docs/models/autoland.md sec. 5",
               0.0, 2 * _DEG, "total width of the throttle dead band"),
     Parameter("tau_throttle", 0.1, "s", "known",
-              "assumption: fast throttle servo, not in rcam.md (only its rate limit is given)", 0.01, 1.0,
+              "assumption: fast throttle servo, not in docs/models/rcam.md (only its rate limit is given)", 0.01, 1.0,
               "throttle servo time constant"),
     Parameter("tau_engine", 1.5, "s", "uncertain",
-              "assumption: rcam.md sec. 6; Monte Carlo range 1.2 to 1.8 s from autoland.md sec. 5",
+              "assumption: docs/models/rcam.md sec. 6; Monte Carlo range 1.2 to 1.8 s from docs/models/autoland.md sec. 5",
               0.2, 5.0, "engine thrust lag"),
 ])
 

@@ -1,4 +1,4 @@
-"""RCAM aerodynamics (rcam.md sec. 2) with multiplicative tolerances and ground effect (sec. 6).
+"""RCAM aerodynamics (docs/models/rcam.md sec. 2) with multiplicative tolerances and ground effect (sec. 6).
 
 Each published term of a coefficient is multiplied by a tolerance factor ``tol_<term>`` (nominal 1):
 longitudinal terms within 10 %, lateral ones within 30 %, as the thesis's Table 2.5 (Sec. 5.2).
@@ -18,13 +18,13 @@ from models.rcam.airframe import CBAR, L_T, S, S_T, X_AC
 
 __all__ = ["AERO_PARAMETERS", "Coefficients", "coefficients", "forces_moments"]
 
-ALPHA_L0 = -11.5 * np.pi / 180  # rad, zero-lift angle of the wing-body (rcam.md sec. 2)
-ALPHA_SWITCH = 14.5 * np.pi / 180  # rad, start of the cubic lift branch (rcam.md sec. 2)
+ALPHA_L0 = -11.5 * np.pi / 180  # rad, zero-lift angle of the wing-body (docs/models/rcam.md sec. 2)
+ALPHA_SWITCH = 14.5 * np.pi / 180  # rad, start of the cubic lift branch (docs/models/rcam.md sec. 2)
 
 _LON = "assumption: longitudinal tolerance up to 10 % (thesis Table 2.5)"
 _LAT = "assumption: lateral tolerance up to 30 % (thesis Table 2.5)"
-_GE = "assumption: rcam.md sec. 6 (ground-effect increments; 30 % tolerance as thesis Table 2.5)"
-_GE_K = "rcam.md sec. 6 (decay matched to NASA flight measurements of a large transport)"
+_GE = "assumption: docs/models/rcam.md sec. 6 (ground-effect increments; 30 % tolerance as thesis Table 2.5)"
+_GE_K = "docs/models/rcam.md sec. 6 (decay matched to NASA flight measurements of a large transport)"
 
 
 def _tol(name: str, source: str, width: float, what: str) -> Parameter:
@@ -50,7 +50,7 @@ AERO_PARAMETERS = ParameterSet([
     _tol("Cn_p", _LAT, 0.3, "yaw due to roll rate"),
     _tol("Cn_r", _LAT, 0.3, "yaw damping"),
     _tol("Cn_dR", _LAT, 0.3, "rudder yaw effectiveness"),
-    Parameter("span", 44.84, "m", "known", "assumption: rcam.md sec. 6 (A300-size wing)", 30.0, 60.0,
+    Parameter("span", 44.84, "m", "known", "assumption: docs/models/rcam.md sec. 6 (A300-size wing)", 30.0, 60.0,
               "wing span, scales the ground-effect height"),
     Parameter("ge_dCL", 0.12, "1", "uncertain", _GE, 0.084, 0.156, "lift increment at h = 0"),
     Parameter("ge_dCD", -0.025, "1", "uncertain", _GE, -0.0325, -0.0175, "drag increment at h = 0"),

@@ -106,7 +106,7 @@ def aircraft_rhs(x: ca.SX, u: ca.SX, wind: ca.SX, p: Mapping[str, ca.SX], h_grou
     alpha = ca.atan2(V_a[2], V_a[0])
     beta = ca.asin(V_a[1] / Vtas)
     if const_density:
-        air = atmosphere.Air(T=atmosphere.T0, p=atmosphere.P0, rho=1.225, a=atmosphere.A0)  # rcam.md sec. 1
+        air = atmosphere.Air(T=atmosphere.T0, p=atmosphere.P0, rho=1.225, a=atmosphere.A0)  # docs/models/rcam.md sec. 1
     else:
         air = atmosphere.isa(p["airport_elevation"] + h, p["isa_dT"])
     q_bar = 0.5 * air.rho * Vtas**2

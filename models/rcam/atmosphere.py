@@ -40,11 +40,11 @@ _EXPONENT = G0 / (LAPSE * R_AIR)  # 5.2559, pressure exponent of the troposphere
 
 ATMOSPHERE_PARAMETERS = ParameterSet([
     Parameter("airport_elevation", 0.0, "m", "environment",
-              "rcam.md sec. 6 (atmosphere); range from autoland.md sec. 5 (0 to 1800 m) widened",
+              "docs/models/rcam.md sec. 6 (atmosphere); range from docs/models/autoland.md sec. 5 (0 to 1800 m) widened",
               lower=-500.0, upper=4000.0,
               description="geometric elevation of the runway threshold above mean sea level"),
     Parameter("isa_dT", 0.0, "K", "environment",
-              "rcam.md sec. 6; range from autoland.md sec. 5 (-15 to +30 K) widened",
+              "docs/models/rcam.md sec. 6; range from docs/models/autoland.md sec. 5 (-15 to +30 K) widened",
               lower=-40.0, upper=45.0, description="temperature offset from ISA"),
 ])
 

@@ -1,4 +1,4 @@
-"""Rigid-body equations of motion (rcam.md sec. 4): flat, non-rotating earth, body axes.
+"""Rigid-body equations of motion (docs/models/rcam.md sec. 4): flat, non-rotating earth, body axes.
 
 Frames: body F_b (x forward, y right, z down, origin at the CG); runway frame (x along the runway in
 the landing direction, 0 at the threshold; y right of the centreline; z down); Euler angles 3-2-1
