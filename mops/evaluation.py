@@ -37,7 +37,18 @@ class AnalysisFailure:
 
 
 def tunables_key(values: Mapping[str, float]) -> tuple[tuple[str, float], ...]:
-    """A hashable, order-independent key of physical tunable values (exact floats)."""
+    """A hashable, order-independent key of physical tunable values (exact floats).
+
+    Parameters
+    ----------
+    values : mapping of str to float
+        Physical tunable values by name.
+
+    Returns
+    -------
+    tuple
+        Sorted (name, value) pairs.
+    """
     return tuple(sorted((k, float(v)) for k, v in values.items()))
 
 
@@ -131,6 +142,11 @@ class Evaluator:
             self._evaluations[tunables_key(p)] = self._summary(p, values, scaled, errors, 0.0)
             n += 1
         return n
+
+    def result(self, analysis: str, case: str, tunables: Mapping[str, float]) -> Any:
+        """The cached result of ``analysis`` on ``case`` at the physical ``tunables`` of an evaluated point
+        (an :class:`AnalysisFailure` where it raised; KeyError if not computed or evicted)."""
+        return self._cache[(analysis, case, tunables_key(tunables))]
 
     def at(self, z: Sequence[float]) -> Evaluation:
         """The evaluation at normalised vector z."""
