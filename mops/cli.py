@@ -1,6 +1,7 @@
 """The ``mops`` command line.
 
-``mops run FILE.yaml [--out DIR] [--resume] [--force] [--jobs N] [--backend loky|dask --scheduler ADDR] [--json]``
+``mops run FILE.yaml [--out DIR] [--resume] [--force] [--jobs N] [--backend loky|dask --scheduler ADDR]
+[--live-report-every S | --no-live-report] [--json]``
 ``mops report RUN_DIR``
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
@@ -65,7 +66,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
-                     scheduler=a.scheduler, report=not a.no_report)
+                     scheduler=a.scheduler, report=not a.no_report,
+                     live_report_every=None if a.no_live_report else a.live_report_every)
     summary = {"run": result["run"], "steps": [{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
                                                                    "success", "message")}
                                               for s in result["steps"]],
@@ -160,6 +162,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--backend", choices=["loky", "dask"], default="loky")
     r.add_argument("--scheduler", help="dask scheduler address (default: a local cluster)")
     r.add_argument("--no-report", action="store_true", help="skip writing report/")
+    r.add_argument("--live-report-every", type=float, default=10.0, metavar="S",
+                   help="rewrite report/ from the record at most every S seconds while the run goes (default 10)")
+    r.add_argument("--no-live-report", action="store_true", help="write report/ only at the end")
     r.add_argument("--json", action="store_true", help="print a one-line JSON summary on stdout")
     rp = sub.add_parser("report", help="(re)write the report of a run folder")
     rp.add_argument("run_dir")

@@ -1,6 +1,6 @@
 """Plug-in registry: how `models` and `setups` contribute to the engine without `mops` importing them.
 
-Three kinds of plug-in, each found in two ways:
+Four kinds of plug-in, each found in two ways (views by registration only):
 
 * entry points declared in a distribution's ``pyproject.toml`` (groups ``mops.models``,
   ``mops.benchmarks``, ``mops.figures``); they are loaded lazily, on first use of their name;
@@ -21,6 +21,10 @@ Protocols (plain callables, no base classes):
     ``draw(run_dir: pathlib.Path, out_dir: pathlib.Path) -> list[pathlib.Path]``: reads a run folder
     (``result.json``, ``history.sqlite``, ``run.yaml``) and writes report files into ``out_dir``;
     a run file lists the figures its report draws under ``report: {figures: [NAME, ...]}``.
+``view``
+    ``view(result, *, ax=None) -> matplotlib.figure.Figure``: draws one analysis result (into ``ax``
+    where given); registered with :func:`register_view` for an analysis function or a result type,
+    under the name ``module:qualname`` of that function or type (the run file's ``function:`` form).
 """
 
 from __future__ import annotations
@@ -34,12 +38,13 @@ __all__ = [
     "register_model",
     "register_benchmark",
     "register_figure",
+    "register_view",
     "get",
     "names",
     "UnknownPlugin",
 ]
 
-KINDS = ("models", "benchmarks", "figures")
+KINDS = ("models", "benchmarks", "figures", "views")
 _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
@@ -123,6 +128,25 @@ def register_figure(name: str, obj: Callable[..., list] | None = None) -> Any:
     return _decorator_or_call("figures", name, obj)
 
 
+def register_view(target: type | Callable[..., Any], obj: Callable[..., Any] | None = None) -> Any:
+    """Register a view ``view(result, *, ax=None) -> Figure`` of an analysis's results; usable as a decorator.
+
+    Parameters
+    ----------
+    target : type or callable
+        The result type (subclasses included) or the analysis function whose results the view draws;
+        registered under the name ``module:qualname``.
+    obj : callable, optional
+        The view; omitted: return a decorator.
+
+    Returns
+    -------
+    object
+        ``obj`` (or the decorator).
+    """
+    return _decorator_or_call("views", f"{target.__module__}:{target.__qualname__}", obj)
+
+
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:
     return {ep.name: ep for ep in metadata.entry_points(group=f"mops.{kind}")}
 
@@ -132,7 +156,7 @@ def names(kind: str) -> list[str]:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures"}
+    kind : {"models", "benchmarks", "figures", "views"}
         The plug-in kind.
 
     Returns
@@ -150,7 +174,7 @@ def get(kind: str, name: str) -> Any:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures"}
+    kind : {"models", "benchmarks", "figures", "views"}
         The plug-in kind.
     name : str
         The plug-in's name.

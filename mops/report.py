@@ -5,52 +5,38 @@
 
 * ``criteria.md``: a table per step (set-up, criterion, case, role, unit, raw value, scaled value,
   demand, status);
-* ``parallel_coordinates.html``: standalone plotly parallel coordinates of the worst-case scaled value
-  of each criterion (max over cases), one line per step result, the recorded history faint behind,
-  and the reference line at 1 (every criterion exactly satisfied);
+* ``parallel_coordinates.html``: plotly parallel coordinates over the tunables and the worst-case
+  scaled value of each criterion (max over cases), one line per step result drawn over the recorded
+  history, and the reference line at 1 (every criterion exactly satisfied); it loads
+  ``plotly.min.js`` from beside it (written once), so it opens offline;
 * ``scaled_criteria.png``: worst-case scaled criteria per step with the line at 1;
-* ``convergence.png``: min-max value over the evaluations of each step;
+* ``convergence.png``: min-max value over the evaluations of each step with the best feasible so far;
 * the figures the run file names under ``report.figures`` (plug-ins, see :mod:`mops.registry`).
+
+* ``index.html``: one page with the step summary, the parallel coordinates and the convergence.
+
+Every file is written atomically (temporary file, then rename). :class:`LiveReport` rewrites
+``criteria.md``, ``parallel_coordinates.html`` and ``index.html`` (which then reloads itself) during
+``mops run``; a half-finished run's report says so.
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Iterable, Sequence
+import os
+import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from mops import registry
-from mops.record import Criterion, RunFolder, Step
+from mops.explore import axes, axis_table, scaled_names, worst_case
+from mops.record import RunFolder, Step
 
-__all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates"]
+__all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates", "convergence_figure", "LiveReport"]
 
 _ROLE_MARK = {"objective": "obj", "inequality": "ineq", "equality": "eq", "passive": "pass"}
-
-
-def worst_case(criteria: Iterable[Criterion], *, scaled_only: Sequence[str] | None = None) -> dict[str, float]:
-    """Max over cases of the scaled value of each ``setup.criterion``.
-
-    Parameters
-    ----------
-    criteria
-        Criteria of one step result or one recorded evaluation.
-    scaled_only
-        Keep only criteria whose ``setup.criterion`` name is in it (e.g. those with good/bad values).
-
-    Returns
-    -------
-    dict
-        Worst-case scaled value (dimensionless) by ``setup.criterion``.
-    """
-    out: dict[str, float] = {}
-    for c in criteria:
-        if scaled_only is not None and c.key not in scaled_only:
-            continue
-        out[c.key] = max(out.get(c.key, -np.inf), c.scaled)
-    return out
 
 
 def _fmt(v: Any) -> str:
@@ -86,21 +72,41 @@ def criteria_table(step: Step) -> str:
             f"{step.message}\n\nTunables: {tun}\n\n" + head + "\n".join(rows) + "\n")
 
 
-def _scaled_names(steps: Sequence[Step]) -> list[str]:
-    """``setup.criterion`` names whose scaled value means something: those with good/bad values and
-    the objectives and inequalities (unscaled passive and equality numbers are left out)."""
-    return list(dict.fromkeys(c.key for s in steps for c in s.criteria
-                              if c.scaling or c.role in ("objective", "inequality")))
+def _atomic_write(path: Path, data: str | bytes) -> Path:
+    """Write ``path`` through a temporary file in the same folder and a rename: a reader (a browser
+    refreshing the live report) sees the old file or the new one, never half of one."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    if isinstance(data, bytes):
+        tmp.write_bytes(data)
+    else:
+        tmp.write_text(data)
+    os.replace(tmp, path)
+    return path
+
+
+def _state(folder: RunFolder) -> str:
+    """"" for a finished run, else a note that the run is half-finished (for titles and tables)."""
+    if folder.finished:
+        return ""
+    total = len(folder.config.steps) if (folder.path / "run.yaml").exists() else "?"
+    return (f"half-finished run: {len(folder.steps)} of {total} steps completed, "
+            f"{len(folder.evaluations)} evaluations recorded")
+
+
+def _axis_label(folder: RunFolder, name: str) -> str:
+    tunables = folder.config.tunables
+    return f"{name} [{tunables[name].unit}]" if name in tunables else f"{name} c^"
 
 
 def parallel_coordinates(folder: RunFolder) -> Any:
-    """A plotly parallel-coordinates figure of the worst-case scaled criteria: the recorded history
-    (grey), each step's result (coloured) and the reference line at 1 (red).
+    """A plotly parallel-coordinates figure over the tunables and the worst-case scaled criteria: the
+    recorded history (light grey), each step's result (coloured, drawn over the history) and the
+    reference line at 1 (red); the colour bar names every line.
 
     Parameters
     ----------
     folder : RunFolder
-        The run folder.
+        The run folder (finished or half-finished).
 
     Returns
     -------
@@ -110,35 +116,65 @@ def parallel_coordinates(folder: RunFolder) -> Any:
     import plotly.graph_objects as go
 
     steps = folder.steps
-    names = _scaled_names(steps)
-    history = folder.evaluations
-    lines: list[tuple[float, dict[str, float]]] = []  # (colour value, worst-case values)
-    for h in history:
-        lines.append((0.0, worst_case(h.criteria, scaled_only=names)))
-    for i, s in enumerate(steps):
-        lines.append((1.0 + i, worst_case(s.criteria, scaled_only=names)))
-    lines.append((-1.0, dict.fromkeys(names, 1.0)))  # the reference line at 1
-    values = np.array([[w.get(n, np.nan) for n in names] for _, w in lines], dtype=float)
-    colour = np.array([c for c, _ in lines])
-    n_steps = len(steps)
-    palette = ["#d62728"] + ["rgba(150,150,150,0.25)"] + [f"hsl({int(220 - 180 * i / max(1, n_steps - 1))},70%,40%)" for i in range(n_steps)]
-    scale = [[(v + 1) / (n_steps + 1), palette[k]] for k, v in enumerate([-1.0, 0.0, *range(1, n_steps + 1)])]
-    # each axis spans 0 (or lower) to twice the worst step result (at least 2); worse history
-    # designs are drawn at the top of the axis, so that they do not squash the region around 1
-    steps_rows = values[len(history):len(history) + n_steps]
+    names = axes(folder)
+    tunables = folder.config.tunables
+    history = axis_table(folder, names=names)
+    results = np.array([[s.values.get(n, np.nan) if n in tunables else worst_case(s.criteria).get(n, np.nan)
+                         for n in names] for s in steps]).reshape(-1, len(names))
+    # the line at 1 on every criterion axis, through the last step's tunables (or the start values)
+    at = steps[-1].values if steps else {n: t.start for n, t in tunables.items()}
+    reference = np.array([[at[n] if n in tunables else 1.0 for n in names]])
+    values = np.vstack([history, results, reference])
+    # plotly draws lines of larger colour values over smaller ones: history 0, steps 1.., the line at 1 last
+    colour = np.concatenate([np.zeros(len(history)), 1.0 + np.arange(len(steps)), [len(steps) + 1.0]])
+    palette = ["#d9d9d9", *[_STEP_COLOURS[i % len(_STEP_COLOURS)] for i in range(len(steps))], "#d62728"]
+    n = len(palette)
+    scale = [[(k + edge) / n, c] for k, c in enumerate(palette) for edge in (0, 1)]  # one band per line kind
     dims = []
-    for j, n in enumerate(names):
-        col = values[:, j][np.isfinite(values[:, j])]
-        lo = min(0.0, float(col.min())) if col.size else 0.0
-        top = max(2.0, 2.0 * float(np.nanmax(steps_rows[:, j], initial=0.0)))
-        clipped = bool((col > top).any())
-        dims.append({"label": f"{n} (worse at top)" if clipped else n, "values": np.minimum(values[:, j], top),
-                     "range": [lo, top]})
-    fig = go.Figure(go.Parcoords(line={"color": colour, "colorscale": scale, "cmin": -1, "cmax": n_steps},
-                                 dimensions=dims))
-    steps_txt = ", ".join(f"{s.name} (line {i + 1})" for i, s in enumerate(steps))
-    fig.update_layout(title=f"Worst-case scaled criteria: {steps_txt}; red: the line at 1; grey: history")
+    for j, name in enumerate(names):
+        col = values[:, j]
+        if name in tunables:
+            dims.append(_tunable_axis(folder, name, col))
+            continue
+        # each criterion axis spans 0 to twice the worst step result (at least 2); worse designs are
+        # drawn at the top, designs of steps without the criterion just below 0 ("not in step")
+        top = max(2.0, 2.0 * float(np.nanmax(results[:, j], initial=0.0)))
+        absent = -0.08 * top
+        clipped = bool((col[np.isfinite(col)] > top).any())
+        ticks = [absent, 0.0, 0.5 * top, 1.0, top] if top > 2.0 else [absent, 0.0, 0.5, 1.0, 1.5, 2.0]
+        dims.append({"label": _axis_label(folder, name) + (" (worse at top)" if clipped else ""),
+                     "values": np.where(np.isfinite(col), np.minimum(col, top), absent), "range": [absent, top],
+                     "tickvals": ticks, "ticktext": ["not in step" if t == absent else "1 (limit)" if t == 1.0
+                                                     else f"{t:.3g}" for t in ticks]})
+    labels = ["history", *[f"step {s.name}" for s in steps], "c^ = 1"]
+    fig = go.Figure(go.Parcoords(
+        line={"color": colour, "colorscale": scale, "cmin": -0.5, "cmax": n - 0.5, "showscale": True,
+              "colorbar": {"tickvals": list(range(n)), "ticktext": labels, "title": {"text": "line"}}},
+        dimensions=dims, labelangle=-15))
+    note = _state(folder)
+    fig.update_layout(title=f"Run {folder.name}: tunables and worst-case scaled criteria c^ (c^ <= 1: met)"
+                      + (f"<br><sub>{note}</sub>" if note else ""), margin={"t": 110})
     return fig
+
+
+def _tunable_axis(folder: RunFolder, name: str, col: np.ndarray) -> dict[str, Any]:
+    """A tunable's axis over its bounds; a log-scale tunable on a log axis (ticks at its values)."""
+    t = folder.config.tunables[name]
+    if t.scale != "log":
+        return {"label": _axis_label(folder, name), "values": col, "range": [t.lower, t.upper]}
+    ticks = [v for v in 10.0 ** np.arange(np.floor(np.log10(t.lower)), np.ceil(np.log10(t.upper)) + 1)
+             if t.lower <= v <= t.upper] or [t.lower, t.upper]
+    return {"label": _axis_label(folder, name) + " (log)", "values": np.log10(col),
+            "range": [np.log10(t.lower), np.log10(t.upper)], "tickvals": list(np.log10(ticks)),
+            "ticktext": [f"{v:g}" for v in ticks]}
+
+
+_STEP_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b"]
+_FLOOR = 1e-3  # scaled values below are drawn at this value on the log axes
+
+
+def _log_clip(values: np.ndarray, top: float) -> np.ndarray:
+    return np.clip(np.where(np.isfinite(values), values, top), _FLOOR, top)
 
 
 def _pngs(folder: RunFolder, out: Path) -> list[Path]:
@@ -148,45 +184,159 @@ def _pngs(folder: RunFolder, out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     steps = folder.steps
-    names = _scaled_names(steps)
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.45 * len(names) + 2), 4.2))
-    for s in steps:
-        w = worst_case(s.criteria, scaled_only=names)
-        ax.plot(range(len(names)), [w.get(n, np.nan) for n in names], "o-", label=s.name, alpha=0.85)
-    ax.axhline(1.0, color="r", lw=1.2, label="limit (1)")
+    names = scaled_names(steps)
+    note = _state(folder)
+    files = []
+    fig, ax = plt.subplots(figsize=(max(6.5, 0.5 * len(names) + 2.5), 4.5), layout="constrained")
+    worst = [worst_case(s.criteria, scaled_only=names) for s in steps]
+    top = 10.0 * max([1.0, *(v for w in worst for v in w.values() if np.isfinite(v) and v < 1e6)])
+    for i, (s, w) in enumerate(zip(steps, worst, strict=True)):
+        ax.plot(range(len(names)), _log_clip(np.array([w.get(n, np.nan) for n in names]), top), "o-",
+                color=_STEP_COLOURS[i % len(_STEP_COLOURS)], label=f"step {s.name}", alpha=0.85)
+    ax.axhline(1.0, color="r", lw=1.2, label="c^ = 1 (criterion just met)")
     ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=8)
-    ax.set_ylabel("worst-case scaled value c^")
-    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_yscale("log")
+    ax.set_ylim(_FLOOR / 1.5, top * 1.5)
+    ax.set_ylabel(f"worst-case scaled value c^ [-] (clipped to {_FLOOR:g}..{top:g})")
+    ax.grid(alpha=0.3, which="major")
     ax.legend(fontsize=8)
-    ax.set_title(f"run {folder.name}: scaled criteria per step")
-    fig.tight_layout()
-    files = [out / "scaled_criteria.png"]
-    fig.savefig(files[0], dpi=110)
+    ax.set_title(f"run {folder.name}: scaled criteria at each step's result" + (f"\n{note}" if note else ""), fontsize=9)
+    files.append(out / "scaled_criteria.png")
+    _save_png(fig, files[-1])
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    for s in steps:
-        mm = [h.minmax for h in folder.evaluations if h.step == s.name]
-        ax.plot(np.arange(1, len(mm) + 1), [np.nan if m is None else m for m in mm], ".", ms=3, label=s.name)
-    ax.axhline(1.0, color="r", lw=1)
-    ax.set_xlabel("evaluation within step")
-    ax.set_ylabel("min-max value (max scaled objective)")
-    ax.set_yscale("symlog", linthresh=1.0)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig, ax = plt.subplots(figsize=(7.0, 4.3), layout="constrained")
+    series = _convergence(folder)
+    finite = [v for _, _, mm, _ in series for v in mm if np.isfinite(v)]
+    top = 10.0 * max([1.0, *np.quantile(finite, [0.9])]) if finite else 10.0
+    for i, (name, k, mm, best) in enumerate(series):
+        colour = _STEP_COLOURS[i % len(_STEP_COLOURS)]
+        ax.plot(k, _log_clip(mm, top), ".", ms=3, color=colour, alpha=0.5, label=f"{name}: each evaluation")
+        ax.step(k, np.where(np.isfinite(best), _log_clip(best, top), np.nan), where="post", color=colour, lw=1.6,
+                label=f"{name}: best feasible so far")
+    ax.axhline(1.0, color="r", lw=1, label="min-max value 1 (every objective met)")
+    ax.set_yscale("log")
+    ax.set_ylim(_FLOOR / 1.5, top * 1.5)
+    ax.set_xlabel("evaluation within step [-]")
+    ax.set_ylabel(f"min-max value (max scaled objective) [-]\n(clipped to {_FLOOR:g}..{top:.3g})")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(f"run {folder.name}: convergence" + (f"\n{note}" if note else ""), fontsize=9)
     files.append(out / "convergence.png")
-    fig.savefig(files[1], dpi=110)
+    _save_png(fig, files[-1])
     plt.close(fig)
     return files
 
 
-def write_report(run_dir: str | Path) -> list[Path]:
+def _convergence(folder: RunFolder) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
+    """Per step with recorded evaluations: (step, evaluation number within the step, min-max value,
+    best feasible min-max value so far (inf before the first feasible)); NaN where not computed."""
+    by_step: dict[str, list] = {}
+    for e in folder.evaluations:
+        by_step.setdefault(e.step, []).append(e)
+    tol = {s.name: s.feas_tol for s in folder.steps}
+    out = []
+    for name, es in by_step.items():
+        mm = np.array([np.nan if e.minmax is None else e.minmax for e in es], dtype=float)
+        feasible = np.array([e.max_violation is not None and e.max_violation <= tol.get(name, 1e-6) for e in es])
+        best = np.fmin.accumulate(np.where(feasible & np.isfinite(mm), mm, np.inf))
+        out.append((name, np.arange(1, len(es) + 1), mm, best))
+    return out
+
+
+def convergence_figure(folder: RunFolder) -> Any:
+    """A plotly figure of the min-max value over the evaluations of each step (log axis), the best
+    feasible value so far and the line at 1.
+
+    Parameters
+    ----------
+    folder : RunFolder
+        The run folder (finished or half-finished).
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+    """
+    import plotly.graph_objects as go
+
+    fig = go.Figure()
+    for i, (name, k, mm, best) in enumerate(_convergence(folder)):
+        colour = _STEP_COLOURS[i % len(_STEP_COLOURS)]
+        fig.add_scatter(x=k, y=np.where(mm > 0, mm, np.nan), mode="markers", marker={"size": 4, "color": colour},
+                        opacity=0.5, name=f"{name}: each evaluation")
+        fig.add_scatter(x=k, y=np.where(np.isfinite(best), best, np.nan), mode="lines", line={"shape": "hv", "color": colour},
+                        name=f"{name}: best feasible so far")
+    fig.add_hline(y=1.0, line={"color": "#d62728", "width": 1})
+    fig.add_scatter(x=[None], y=[None], mode="lines", line={"color": "#d62728"}, name="min-max value 1 (every objective met)")
+    fig.update_layout(title="Convergence", xaxis_title="evaluation within step [-]",
+                      yaxis={"title": "min-max value (max scaled objective) [-]", "type": "log"}, height=420)
+    return fig
+
+
+def _live_page(folder: RunFolder, refresh_s: float | None) -> str:
+    """One HTML page: state, step summary, parallel coordinates, convergence; reloads itself every
+    ``refresh_s`` seconds while the run goes (None: a finished run, no reload)."""
+    import html
+
+    import plotly.graph_objects as go
+
+    steps = folder.steps
+    table = go.Figure(go.Table(
+        header={"values": ["step", "solver", "status", "min-max", "max violation", "evaluations", "tunables"]},
+        cells={"values": [[s.name for s in steps], [s.solver for s in steps], [s.status for s in steps],
+                          [_fmt(s.minmax) for s in steps], [_fmt(s.max_violation) for s in steps],
+                          [s.nfev for s in steps],
+                          [", ".join(f"{k} = {v:.4g}" for k, v in s.values.items()) for s in steps]]},
+        columnwidth=[1, 1, 1, 1, 1, 1, 4]))
+    table.update_layout(title="Completed steps (criteria per case: criteria.md)", height=120 + 30 * len(steps))
+    divs = "\n".join(f.to_html(full_html=False, include_plotlyjs=False)
+                     for f in (table, parallel_coordinates(folder), convergence_figure(folder)))
+    meta = f'<meta http-equiv="refresh" content="{max(1, round(refresh_s))}">' if refresh_s else ""
+    state = _state(folder) or "finished"
+    return (f'<!DOCTYPE html><html><head><meta charset="utf-8">{meta}<title>mops run {html.escape(folder.name)}</title>'
+            f'<script src="plotly.min.js"></script></head><body style="font-family: sans-serif">'
+            f"<h2>Run {html.escape(folder.name)}: {html.escape(state)}</h2>"
+            f"<p>{len(folder.evaluations)} evaluations recorded; "
+            f"{'reloads every ' + str(max(1, round(refresh_s))) + ' s' if refresh_s else 'final report'}.</p>"
+            f"{divs}</body></html>")
+
+
+def _save_png(fig: Any, path: Path) -> None:
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    _atomic_write(path, buf.getvalue())
+
+
+def _write_live(folder: RunFolder, out: Path, refresh_s: float | None) -> list[Path]:
+    """criteria.md, parallel_coordinates.html and index.html (plotly.js written once beside them), atomically."""
+    note = _state(folder)
+    files = [_atomic_write(out / "criteria.md", f"# Run {folder.name}\n\n" + (f"**{note}**\n\n" if note else "")
+                           + "\n".join(criteria_table(s) for s in folder.steps))]
+    bundle = out / "plotly.min.js"
+    if not bundle.exists():
+        import plotly.offline
+
+        _atomic_write(bundle, plotly.offline.get_plotlyjs())
+    html = parallel_coordinates(folder).to_html(include_plotlyjs="directory", full_html=True)
+    files.append(_atomic_write(out / "parallel_coordinates.html", html))
+    files.append(_atomic_write(out / "index.html", _live_page(folder, refresh_s)))
+    return files
+
+
+def write_report(run_dir: str | Path, *, live_every: float | None = None) -> list[Path]:
     """(Re)write ``run_dir/report/`` from the run folder.
 
     Parameters
     ----------
     run_dir
-        A run folder (finished, or half-finished: its completed steps are reported).
+        A run folder (finished, or half-finished: its completed steps and evaluations so far are
+        reported, and the files say so).
+    live_every
+        None: the whole report (PNGs and the run's own figures included). A number [s]: the live
+        report only (``criteria.md``, ``parallel_coordinates.html``, ``index.html`` reloading itself
+        every ``live_every`` seconds).
 
     Returns
     -------
@@ -196,10 +346,9 @@ def write_report(run_dir: str | Path) -> list[Path]:
     folder = RunFolder(run_dir)
     out = folder.path / "report"
     out.mkdir(exist_ok=True)
-    files = [out / "criteria.md"]
-    files[0].write_text(f"# Run {folder.name}\n\n" + "\n".join(criteria_table(s) for s in folder.steps))
-    files.append(out / "parallel_coordinates.html")
-    parallel_coordinates(folder).write_html(files[-1], include_plotlyjs=True, full_html=True)
+    files = _write_live(folder, out, live_every)
+    if live_every is not None:
+        return files
     files += _pngs(folder, out)
     if (folder.path / "run.yaml").exists():
         for mod in folder.config.modules:
@@ -207,3 +356,44 @@ def write_report(run_dir: str | Path) -> list[Path]:
         for name in folder.config.report.figures:
             files += list(registry.get("figures", name)(folder.path, out))
     return files
+
+
+class LiveReport:
+    """The report of a run while it runs: rewritten from the record at most every ``every_s`` seconds.
+
+    Call it once per evaluation (the runner's ``on_evaluation`` path); once ``every_s`` has passed since
+    the start or the last refresh it rewrites ``criteria.md``, ``parallel_coordinates.html`` and
+    ``index.html`` (step summary, parallel coordinates, convergence; the page reloads itself), and
+    counts the time it takes. The PNGs and the run's own figures are drawn by the final report.
+
+    Parameters
+    ----------
+    run_dir
+        The run folder being written.
+    every_s
+        Least time between refreshes [s]; None: never refresh (the call is a no-op).
+    """
+
+    def __init__(self, run_dir: str | Path, every_s: float | None = 10.0):
+        self.run_dir, self.every_s = Path(run_dir), every_s
+        self.refreshes, self.seconds = 0, 0.0
+        self._last = time.perf_counter()  # the first refresh after every_s: a short run pays nothing
+
+    def __call__(self, *_: Any) -> None:
+        """Refresh if ``every_s`` has passed since the last refresh."""
+        if self.every_s is not None and time.perf_counter() - self._last >= self.every_s:
+            self.refresh()
+
+    def refresh(self) -> None:
+        """Rewrite the live report now."""
+        start = time.perf_counter()
+        write_report(self.run_dir, live_every=self.every_s)
+        self._last = time.perf_counter()
+        self.refreshes += 1
+        self.seconds += self._last - start
+
+    def summary(self, run_seconds: float) -> str:
+        """One line: refreshes, their time [s] and its share of ``run_seconds``."""
+        share = 100.0 * self.seconds / run_seconds if run_seconds > 0 else float("nan")
+        return (f"live report: {self.refreshes} refreshes in {self.seconds:.2f} s, "
+                f"{share:.1f} % of the run's {run_seconds:.1f} s")

@@ -148,7 +148,7 @@ def _prepare_folder(out: Path, resume: bool, force: bool) -> None:
 
 def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False, force: bool = False,
         jobs: int = 1, backend: str = "loky", scheduler: str | None = None, report: bool = True,
-        progress: bool | TextIO | None = True) -> dict[str, Any]:
+        progress: bool | TextIO | None = True, live_report_every: float | None = 10.0) -> dict[str, Any]:
     """Run the run file at ``path`` into the folder ``out`` (default ``runs/<run name>``).
 
     Returns the ``result.json`` content. ``resume`` continues a killed run from its record (refused if
@@ -176,6 +176,9 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         Write ``report/`` at the end.
     progress : bool or text stream, optional
         True: a progress line on stderr; a stream: written there; None or False: none.
+    live_report_every : float or None, default 10.0
+        Rewrite ``report/`` from the record at most this often [s] while the run goes
+        (:class:`mops.report.LiveReport`); None: no live report (nor without ``report``).
 
     Returns
     -------
@@ -192,6 +195,10 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     (out / "run.sha256").write_text(loaded.sha256 + "\n")
     current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
     steps: list[dict[str, Any]] = []
+    from mops.report import LiveReport, write_report  # imported here: mops.report reads through mops.record
+
+    live = LiveReport(out, live_report_every if report else None)
+    started = time.perf_counter()
     try:
         for index in range(len(loaded.config.steps)):
             done = recorder.step_result(index) if resume else None
@@ -202,7 +209,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
             problem = build_step(loaded, index, current)
             shown = Progress(problem.config.name, stream, feas_tol=feas_tol(problem))
             evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
-                                  on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev)))
+                                  on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev), live(ev)))
             if resume:
                 n = evaluator.preload(recorder.recorded(problem))
                 if stream is not None and n:
@@ -225,8 +232,8 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     result = {"run": loaded.config.run, "sha256": loaded.sha256, "steps": steps}
     (out / "result.json").write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     if report:
-        from mops.report import write_report
-
         write_report(out)
+        if stream is not None and live.refreshes:
+            stream.write(live.summary(time.perf_counter() - started) + "\n")
     return result
 
