@@ -119,7 +119,8 @@ def axis_table(run: RunFolder | str | Path, evaluations: Sequence[RecordedEvalua
     folder = _folder(run)
     evaluations = folder.evaluations if evaluations is None else evaluations
     names = axes(folder) if names is None else names
-    return np.array([_row(names, e.tunables, e.criteria) for e in evaluations], dtype=float).reshape(-1, len(names))
+    rows = [_row(names, e.tunables, e.criteria) for e in evaluations]
+    return np.array(rows, dtype=float).reshape(len(evaluations), len(names))
 
 
 def select(run: RunFolder | str | Path, ranges: Mapping[str, tuple[float, float]],

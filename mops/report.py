@@ -25,6 +25,7 @@ from __future__ import annotations
 import importlib
 import os
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,9 +33,10 @@ import numpy as np
 
 from mops import registry
 from mops.explore import axes, axis_table, scaled_names, worst_case
-from mops.record import RunFolder, Step
+from mops.record import RecordedEvaluation, RunFolder, Step
 
-__all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates", "convergence_figure", "LiveReport"]
+__all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates", "convergence_figure",
+           "brushed_ranges", "evaluations_table", "LiveReport"]
 
 _ROLE_MARK = {"objective": "obj", "inequality": "ineq", "equality": "eq", "passive": "pass"}
 
@@ -142,7 +144,7 @@ def parallel_coordinates(folder: RunFolder) -> Any:
         absent = -0.08 * top
         clipped = bool((col[np.isfinite(col)] > top).any())
         ticks = [absent, 0.0, 0.5 * top, 1.0, top] if top > 2.0 else [absent, 0.0, 0.5, 1.0, 1.5, 2.0]
-        dims.append({"label": _axis_label(folder, name) + (" (worse at top)" if clipped else ""),
+        dims.append({"name": name, "label": _axis_label(folder, name) + (" (worse at top)" if clipped else ""),
                      "values": np.where(np.isfinite(col), np.minimum(col, top), absent), "range": [absent, top],
                      "tickvals": ticks, "ticktext": ["not in step" if t == absent else "1 (limit)" if t == 1.0
                                                      else f"{t:.3g}" for t in ticks]})
@@ -157,14 +159,69 @@ def parallel_coordinates(folder: RunFolder) -> Any:
     return fig
 
 
+def brushed_ranges(folder: RunFolder, dimensions: Sequence[Any]) -> dict[str, tuple[float, float]]:
+    """The ranges brushed on the axes of :func:`parallel_coordinates`, as :func:`mops.explore.select` takes them.
+
+    Parameters
+    ----------
+    folder : RunFolder
+        The run folder the figure shows.
+    dimensions
+        The figure's ``data[0].dimensions`` (each with ``name`` and, where brushed, ``constraintrange``).
+
+    Returns
+    -------
+    dict
+        ``{axis: (low, high)}``: tunables in their units (log axes converted back), criteria as scaled
+        values, a range reaching an axis's top open upwards (worse designs are drawn there).
+    """
+    tunables = folder.config.tunables
+    ranges = {}
+    for d in dimensions:
+        brushed = d.constraintrange
+        if brushed is None or d.name is None:
+            continue
+        low, high = (brushed[0] if isinstance(brushed[0], (list, tuple)) else brushed)[:2]
+        if d.name in tunables and tunables[d.name].scale == "log":
+            low, high = 10.0**low, 10.0**high
+        elif d.name not in tunables and high >= d.range[1]:
+            high = np.inf
+        ranges[d.name] = (float(low), float(high))
+    return ranges
+
+
+def evaluations_table(folder: RunFolder, evaluations: Sequence[RecordedEvaluation], names: Sequence[str] | None = None) -> str:
+    """A markdown table of recorded evaluations: id, step, min-max value and their values on the axes.
+
+    Parameters
+    ----------
+    folder : RunFolder
+        The run folder.
+    evaluations
+        Recorded evaluations (e.g. from :func:`mops.explore.select`).
+    names
+        The axes (default all, :func:`mops.explore.axes`).
+
+    Returns
+    -------
+    str
+        Markdown; tunables in their units, criteria as worst-case scaled values c^.
+    """
+    names = axes(folder) if names is None else list(names)
+    table = axis_table(folder, evaluations, names)
+    head = ["evaluation", "step", "min-max", *(_axis_label(folder, n).replace("|", "/") for n in names)]
+    rows = [[str(e.id), e.step, _fmt(e.minmax), *(_fmt(float(v)) for v in row)] for e, row in zip(evaluations, table, strict=True)]
+    return "\n".join(["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]) + "\n"
+
+
 def _tunable_axis(folder: RunFolder, name: str, col: np.ndarray) -> dict[str, Any]:
     """A tunable's axis over its bounds; a log-scale tunable on a log axis (ticks at its values)."""
     t = folder.config.tunables[name]
     if t.scale != "log":
-        return {"label": _axis_label(folder, name), "values": col, "range": [t.lower, t.upper]}
+        return {"name": name, "label": _axis_label(folder, name), "values": col, "range": [t.lower, t.upper]}
     ticks = [v for v in 10.0 ** np.arange(np.floor(np.log10(t.lower)), np.ceil(np.log10(t.upper)) + 1)
              if t.lower <= v <= t.upper] or [t.lower, t.upper]
-    return {"label": _axis_label(folder, name) + " (log)", "values": np.log10(col),
+    return {"name": name, "label": _axis_label(folder, name) + " (log)", "values": np.log10(col),
             "range": [np.log10(t.lower), np.log10(t.upper)], "tickvals": list(np.log10(ticks)),
             "ticktext": [f"{v:g}" for v in ticks]}
 
@@ -291,13 +348,13 @@ def _live_page(folder: RunFolder, refresh_s: float | None) -> str:
     table.update_layout(title="Completed steps (criteria per case: criteria.md)", height=120 + 30 * len(steps))
     divs = "\n".join(f.to_html(full_html=False, include_plotlyjs=False)
                      for f in (table, parallel_coordinates(folder), convergence_figure(folder)))
-    meta = f'<meta http-equiv="refresh" content="{max(1, round(refresh_s))}">' if refresh_s else ""
+    meta = f"<meta http-equiv=\"refresh\" content=\"{max(1, round(refresh_s))}\">" if refresh_s is not None else ""
     state = _state(folder) or "finished"
     return (f'<!DOCTYPE html><html><head><meta charset="utf-8">{meta}<title>mops run {html.escape(folder.name)}</title>'
             f'<script src="plotly.min.js"></script></head><body style="font-family: sans-serif">'
             f"<h2>Run {html.escape(folder.name)}: {html.escape(state)}</h2>"
             f"<p>{len(folder.evaluations)} evaluations recorded; "
-            f"{'reloads every ' + str(max(1, round(refresh_s))) + ' s' if refresh_s else 'final report'}.</p>"
+            f"{'reloads every ' + str(max(1, round(refresh_s))) + ' s' if refresh_s is not None else 'final report'}.</p>"
             f"{divs}</body></html>")
 
 
