@@ -17,6 +17,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import matplotlib
+import yaml
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -29,14 +30,15 @@ from models.flutter import (ACTUATORS, PARAMETERS, WING_STATES, divergence_speed
 from mops.cases import Case  # noqa: E402
 from mops.config import RunConfig, StepConfig, effective  # noqa: E402
 from mops.record import RunFolder  # noqa: E402
-from mops.registry import register_figure  # noqa: E402
+from mops.registry import names, register_figure, register_view  # noqa: E402
 from mops.scaling import Scaling  # noqa: E402
 from setups.flutter import (GAINS, alpha0_step, case_plant, closed_loop,  # noqa: E402
                             closed_loop_poles, gain_plane, gamma_values, retune)
 from setups.flutter_lmi import regional_pole_placement  # noqa: E402
+from setups.views import poles_view  # noqa: E402
 
 __all__ = ["draw_root_locus", "draw_poles", "draw_gain_plane", "draw_step", "draw_actuators",
-           "draw_comparison"]
+           "draw_comparison", "closed_loop_view"]
 
 DIVE_SPEED = 250.0  # m/s EAS, U_D (docs/models/flutter.md)
 GRID_POINTS = 61  # per axis of the gain plane
@@ -101,23 +103,26 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 
 
 def _write_table(path: Path, header: list[str], rows: list[list[str]]) -> Path:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    """A markdown table; a ``|`` inside a cell is escaped, so that it stays one cell."""
+    def line(cells: list[str]) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    lines = [line(header), "|" + "---|" * len(header)] + [line(r) for r in rows]
     path.write_text("\n".join(lines) + "\n")
     return path
 
 
 def _gamma_boundary(ax: plt.Axes, run: _Run) -> None:
-    """Draw the boundary of Gamma: damping sector, real-part line, circle (rad/s)."""
+    """Draw the boundary of Gamma (damping sector, real-part line, circle, rad/s), each line in the legend."""
     zeta, sigma, omega = run.scalings["DAMP"].bad_low, run.scalings["SIGMA"].bad_high, run.scalings["OMEGA"].bad_high
     r = np.linspace(0, 40, 2)
     for sign in (1, -1):
-        ax.plot(-r * zeta, sign * r * np.sqrt(1 - zeta**2), "k--", lw=0.8)
-    ax.axvline(sigma, color="k", ls=":", lw=0.8)
+        ax.plot(-r * zeta, sign * r * np.sqrt(1 - zeta**2), "k--", lw=0.8,
+                label=f"Gamma: damping = {zeta:g}" if sign == 1 else None)
+    ax.axvline(sigma, color="k", ls=":", lw=0.8, label=f"Gamma: Re s = {sigma:g} rad/s")
     phi = np.linspace(np.pi / 2, 3 * np.pi / 2, 200)
-    ax.plot(omega * np.cos(phi), omega * np.sin(phi), "k-.", lw=0.8)
-    ax.text(0.02, 0.97, f"Gamma: zeta >= {zeta}, Re <= {sigma} rad/s, |s| <= {omega} rad/s (oscillatory)",
-            transform=ax.transAxes, fontsize=7, va="top")
+    ax.plot(omega * np.cos(phi), omega * np.sin(phi), "k-.", lw=0.8,
+            label=f"Gamma: |s| = {omega:g} rad/s (oscillatory poles)")
 
 
 # -- 1. open-loop root loci ---------------------------------------------------------------------------
@@ -136,6 +141,7 @@ def draw_root_locus(run_dir: Path, out_dir: Path) -> list[Path]:
         axes[2].plot(speeds, np.abs(upper[:, j]), label=name)
     axes[0].axvline(0, color="k", lw=0.6)
     axes[0].set(xlabel="Re s [rad/s]", ylabel="Im s [rad/s]", title=f"root loci, U = 0..330 m/s ({run.actuator})")
+    axes[0].set_aspect("equal", adjustable="datalim")
     axes[1].set(xlabel="U [m/s EAS]", ylabel="damping [-]", title="damping")
     axes[2].set(xlabel="U [m/s EAS]", ylabel="|s| [rad/s]", title="frequency")
     for ax in axes[1:]:
@@ -170,7 +176,7 @@ def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
     """Closed-loop poles of every case of the last step with the boundary of Gamma (paper Fig. 10c)."""
     run = _run(run_dir)
     systems = _systems(run)
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), layout="constrained")
     for ax, gains, title in ((axes[0], _ZERO, "open loop (zero gains)"), (axes[1], run.tunables, "closed loop (tuned)")):
         p = closed_loop_poles(np.array([gains[g] for g in GAINS]), systems)[0]
         mf = np.array([c.params["mass_factor"] for c in run.cases])
@@ -180,10 +186,10 @@ def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
         _gamma_boundary(ax, run)
         outside = int(np.sum(np.abs(p) > 30))
         ax.set(xlim=(-30, 2), ylim=(-25, 25), xlabel="Re s [rad/s]", ylabel="Im s [rad/s]")
+        ax.set_aspect("equal")  # the |s| circle stays a circle
         ax.set_title(f"{title}: {len(systems)} cases ({outside} actuator poles beyond |s| = 30)", fontsize=9)
-        ax.legend(fontsize=7, loc="lower left")
         ax.grid(alpha=0.3)
-    fig.tight_layout()
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return [_save(fig, Path(out_dir) / "flutter_poles.png")]
 
 
@@ -228,19 +234,26 @@ def _draw_plane(ax: plt.Axes, level: dict, run: _Run, title: str) -> None:
     ax.contour(xs, ys, g["DAMP"], levels=[run.scalings["DAMP"].bad_low], colors="g", linewidths=0.8)
     ax.contour(xs, ys, g["SIGMA"], levels=[run.scalings["SIGMA"].bad_high, 0.0], colors=["b", "k"], linewidths=0.8)
     ax.contour(xs, ys, g["OMEGA"], levels=[run.scalings["OMEGA"].bad_high], colors="m", linewidths=0.8)
-    ax.plot(run.tunables[x], run.tunables[y], "r+", ms=14, mew=2, label="min-max tuned")
-    ax.plot(level["best"][x], level["best"][y], "kx", ms=9, label="best grid point")
+    ax.plot(run.tunables[x], run.tunables[y], "r+", ms=14, mew=2)
+    ax.plot(level["best"][x], level["best"][y], "kx", ms=9)
     ax.set(xlabel=f"{x} [rad/rad]", ylabel=f"{y} [rad s/rad]", xlim=(xs[0], xs[-1]), ylim=(ys[0], ys[-1]))
     ax.set_title(title, fontsize=8)
-    ax.legend(fontsize=7)
 
 
-def _gain_plane_title(run: _Run) -> str:
-    """The gain-plane figure title, with the run's Gamma boundary values (the lines drawn)."""
+def _gain_plane_key(run: _Run) -> list:
+    """Legend entries of the gain-plane figure: the regions, the boundary lines (run's Gamma values), the points."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     s = run.scalings
-    return (f"all {len(run.cases)} cases stable (light blue), Gamma-stable (green); lines: "
-            f"DAMP = {s['DAMP'].bad_low:g} (g), SIGMA = {s['SIGMA'].bad_high:g} / 0 rad/s (b / k), "
-            f"OMEGA = {s['OMEGA'].bad_high:g} rad/s (m)")
+    return [Patch(color="#d8e8f8", label=f"all {len(run.cases)} cases stable"),
+            Patch(color="#5a9a5a", label="all cases Gamma-stable"),
+            Line2D([], [], color="g", lw=0.8, label=f"worst DAMP = {s['DAMP'].bad_low:g}"),
+            Line2D([], [], color="b", lw=0.8, label=f"worst SIGMA = {s['SIGMA'].bad_high:g} rad/s"),
+            Line2D([], [], color="k", lw=0.8, label="worst SIGMA = 0 rad/s (stability)"),
+            Line2D([], [], color="m", lw=0.8, label=f"worst OMEGA = {s['OMEGA'].bad_high:g} rad/s"),
+            Line2D([], [], color="r", marker="+", ms=10, mew=2, ls="", label="min-max tuned"),
+            Line2D([], [], color="k", marker="x", ms=8, ls="", label="best grid point")]
 
 
 def draw_gain_plane(run_dir: Path, out_dir: Path) -> list[Path]:
@@ -248,11 +261,11 @@ def draw_gain_plane(run_dir: Path, out_dir: Path) -> list[Path]:
     run = _run(run_dir)
     coarse, fine, _ = _plane(run)
     held = ", ".join(f"{n} = {run.tunables[n]:.4g}" for n in GAINS if n not in PLANE)
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.5))
+    fig, axes = plt.subplots(1, 2, figsize=(14, 5.5), layout="constrained")
     _draw_plane(axes[0], coarse, run, f"tunable bounds, {GRID_POINTS}x{GRID_POINTS}; held: {held}")
     _draw_plane(axes[1], fine, run, f"refined around the coarse best point, {GRID_POINTS}x{GRID_POINTS}")
-    fig.suptitle(_gain_plane_title(run), fontsize=9)
-    fig.tight_layout()
+    fig.legend(handles=_gain_plane_key(run), loc="outside right upper", fontsize=8)
+    fig.suptitle(f"worst case over {len(run.cases)} cases in the ({', '.join(PLANE)}) plane", fontsize=9)
     return [_save(fig, Path(out_dir) / "flutter_gain_plane.png")]
 
 
@@ -268,7 +281,7 @@ def draw_step(run_dir: Path, out_dir: Path) -> list[Path]:
         ax.plot(r.t, 10 * r["h"], label="bending h [0.1 m]")
         ax.plot(r.t, np.rad2deg(r["theta"]), label="torsion theta [deg]")
         ax.plot(r.t, np.rad2deg(r["zeta"]), label="aileron zeta [deg]")
-        ax.set(xlabel="t [s]", title=f"{title}, U = U_F = {u_f:.1f} m/s, 1 deg alpha0 step")
+        ax.set(xlabel="t [s]", ylabel="response [0.1 m, deg]", title=f"{title}, U = U_F = {u_f:.1f} m/s, 1 deg alpha0 step")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
@@ -305,28 +318,29 @@ def draw_actuators(run_dir: Path, out_dir: Path) -> list[Path]:
     """Worst damping vs actuator with the gains held (paper Fig. 12) and re-tuned per actuator."""
     run = _run(run_dir)
     rows = _actuator_study(run)
-    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(15, 5.0), layout="constrained")
     names = [r["actuator"] for r in rows]
     pos = np.arange(len(rows))
     axes[0].bar(pos - 0.2, [r["held_DAMP"] for r in rows], 0.4, label=f"gains held (tuned for {run.actuator})")
     axes[0].bar(pos + 0.2, [r["DAMP"] for r in rows], 0.4, label="re-tuned per actuator (min-max)")
-    axes[0].axhline(run.scalings["DAMP"].bad_low, color="k", ls="--", lw=0.8)
-    axes[0].axhline(0, color="k", lw=0.6)
+    axes[0].axhline(run.scalings["DAMP"].bad_low, color="k", ls="--", lw=0.8,
+                    label=f"Gamma: damping = {run.scalings['DAMP'].bad_low:g}")
+    axes[0].axhline(0, color="k", lw=0.6, label="damping 0 (stability)")
     axes[0].set_xticks(pos, names, rotation=20, fontsize=7)
     axes[0].set(ylabel="worst DAMP over all cases [-]", title=f"actuator study ({len(run.cases)} cases)")
     axes[0].legend(fontsize=8)
     u = np.linspace(200.0, 330.0, 27)
-    for name in ("robust_3hz", "robust_8hz", "robust_15hz", "conventional_3hz"):
+    for name in ACTUATORS:
         p = np.concatenate([np.linalg.eigvals(closed_loop(run.tunables, Case("u", {"eas": v, "mass_factor": 1.0}), name).A) for v in u])
         p = p[np.abs(p) < 30]
         axes[1].plot(p.real, p.imag, ".", ms=3, label=name)
     _gamma_boundary(axes[1], run)
     axes[1].set(xlim=(-15, 4), ylim=(0, 25), xlabel="Re s [rad/s]", ylabel="Im s [rad/s]",
                 title="closed loop with the tuned gains held, 200..330 m/s, nominal mass")
-    axes[1].legend(fontsize=7)
+    axes[1].set_aspect("equal")
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.tight_layout()
     header = ["actuator", "DAMP held", "SIGMA held [rad/s]", "DAMP re-tuned", "SIGMA re-tuned [rad/s]",
               "OMEGA re-tuned [rad/s]", *(f"{g}" for g in GAINS), "DZmax re-tuned [rad/s]", "re-tune [s]"]
     table = [[r["actuator"], f"{r['held_DAMP']:.3f}", f"{r['held_SIGMA']:.3f}", f"{r['DAMP']:.3f}",
@@ -380,12 +394,12 @@ def draw_comparison(run_dir: Path, out_dir: Path) -> list[Path]:
     rows.append(_row(f"best point of the two-level {GRID_POINTS}x{GRID_POINTS} grid in ({', '.join(PLANE)})",
                      fine["best"], run, grid_seconds))
     header = ["design", "worst DAMP (all 7 poles)", "max Re aeroelastic poles [rad/s]",
-              "gain norm ||k||_2 [SI]", "peak aileron rate DZmax [rad/s]",
+              "gain norm (2-norm of k) [SI]", "peak aileron rate DZmax [rad/s]",
               "time to compute [s] (min-max: recorded evaluation time)"]
     md = _write_table(Path(out_dir) / "flutter_comparison.md", header, rows)
     fig, ax = plt.subplots(figsize=(14, 1.2 + 0.5 * len(rows)))
     ax.axis("off")
-    short = ["design", "worst DAMP\n(all 7 poles)", "max Re aeroelastic\npoles [rad/s]", "gain norm\n||k||_2 [SI]",
+    short = ["design", "worst DAMP\n(all 7 poles)", "max Re aeroelastic\npoles [rad/s]", "gain norm\n(2-norm of k) [SI]",
              "peak aileron rate\nDZmax [rad/s]", "time to\ncompute [s]"]
     tab = ax.table(cellText=rows, colLabels=short, loc="center", cellLoc="center",
                    colWidths=[0.36, 0.18, 0.12, 0.1, 0.12, 0.1])
@@ -398,6 +412,17 @@ def draw_comparison(run_dir: Path, out_dir: Path) -> list[Path]:
     return [_save(fig, Path(out_dir) / "flutter_comparison.png"), md]
 
 
+def closed_loop_view(result: object, *, ax: plt.Axes | None = None) -> plt.Figure:
+    """View of the analysis :func:`setups.flutter.closed_loop`: its poles with the region Gamma of the
+    repository's run file ``setups/flutter_damping.yaml`` (DAMP, SIGMA, OMEGA bad values)."""
+    crit = RunConfig.model_validate(yaml.safe_load((Path(__file__).parent / "flutter_damping.yaml").read_text())) \
+        .setups["flutter"].criteria
+    region = (crit["DAMP"].bad_low, crit["SIGMA"].bad_high, crit["OMEGA"].bad_high)
+    return poles_view(result, ax=ax, region=region)
+
+
+if "setups.flutter:closed_loop" not in names("views"):
+    register_view(closed_loop, closed_loop_view)
 for _name, _draw in (("flutter_root_locus", draw_root_locus), ("flutter_poles", draw_poles),
                      ("flutter_gain_plane", draw_gain_plane), ("flutter_step", draw_step),
                      ("flutter_actuators", draw_actuators), ("flutter_comparison", draw_comparison)):

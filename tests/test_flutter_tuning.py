@@ -41,8 +41,8 @@ def test_short_tuning_run_reaches_damping_and_draws(tmp_path):
     # a re-run into the same folder (other gains, another damping bound) is read afresh, not cached;
     # the scalings are the drawn step's, its overrides applied, from the set-up holding DAMP/SIGMA/OMEGA
     first = figures._run(tmp_path / "run")
-    assert "DAMP = 0.1 (g)" in figures._gain_plane_title(first)
-    assert "SIGMA = -1.13 / 0 rad/s" in figures._gain_plane_title(first)
+    key = [h.get_label() for h in figures._gain_plane_key(first)]  # the figure's legend
+    assert "worst DAMP = 0.1" in key and "worst SIGMA = -1.13 rad/s" in key
     recorded = yaml.safe_load((tmp_path / "run" / "run.yaml").read_text())
     recorded["setups"]["flutter"]["criteria"]["DAMP"]["bad_low"] = 0.12
     recorded["setups"] = {"aux": {"tunables": ["k_h"], "criteria": {  # listed first, no Gamma criteria
@@ -57,6 +57,6 @@ def test_short_tuning_run_reaches_damping_and_draws(tmp_path):
     assert again.tunables["k_h"] == 0.25 and again.scalings["DAMP"].bad_low == 0.12
     assert again.scalings["SIGMA"].good_high == -1.6 and again.scalings["SIGMA"].bad_high == -1.2
     assert again.scalings["SIGMA"](-1.2) == pytest.approx(1.0, abs=1e-3)
-    assert "DAMP = 0.12 (g)" in figures._gain_plane_title(again)
-    assert "SIGMA = -1.2 / 0 rad/s" in figures._gain_plane_title(again)
+    key = [h.get_label() for h in figures._gain_plane_key(again)]
+    assert "worst DAMP = 0.12" in key and "worst SIGMA = -1.2 rad/s" in key
     assert figures._plane(again)[1]["best"]["k_h"] == 0.25  # the gridding holds the new gains
