@@ -87,7 +87,8 @@ def axes(run: RunFolder | str | Path) -> list[str]:
     folder = _folder(run)
     tunables = list(folder.config.tunables)
     names = scaled_names(folder.steps)
-    recorded = [c.key for e in folder.evaluations for c in e.criteria
+    layouts = {e.step_index: e for e in folder.evaluations}  # one criteria layout per step
+    recorded = [c.key for e in layouts.values() for c in e.criteria
                 if c.scaling or c.role in ("objective", "inequality")]
     return tunables + list(dict.fromkeys([*names, *recorded]))
 

@@ -330,7 +330,7 @@ def convergence_figure(folder: RunFolder) -> Any:
     return fig
 
 
-def _live_page(folder: RunFolder, refresh_s: float | None) -> str:
+def _live_page(folder: RunFolder, refresh_s: float | None, parcoords: Any) -> str:
     """One HTML page: state, step summary, parallel coordinates, convergence; reloads itself every
     ``refresh_s`` seconds while the run goes (None: a finished run, no reload)."""
     import html
@@ -347,7 +347,7 @@ def _live_page(folder: RunFolder, refresh_s: float | None) -> str:
         columnwidth=[1, 1, 1, 1, 1, 1, 4]))
     table.update_layout(title="Completed steps (criteria per case: criteria.md)", height=120 + 30 * len(steps))
     divs = "\n".join(f.to_html(full_html=False, include_plotlyjs=False)
-                     for f in (table, parallel_coordinates(folder), convergence_figure(folder)))
+                     for f in (table, parcoords, convergence_figure(folder)))
     meta = f"<meta http-equiv=\"refresh\" content=\"{max(1, round(refresh_s))}\">" if refresh_s is not None else ""
     state = _state(folder) or "finished"
     return (f'<!DOCTYPE html><html><head><meta charset="utf-8">{meta}<title>mops run {html.escape(folder.name)}</title>'
@@ -376,9 +376,10 @@ def _write_live(folder: RunFolder, out: Path, refresh_s: float | None) -> list[P
         import plotly.offline
 
         _atomic_write(bundle, plotly.offline.get_plotlyjs())
-    html = parallel_coordinates(folder).to_html(include_plotlyjs="directory", full_html=True)
-    files.append(_atomic_write(out / "parallel_coordinates.html", html))
-    files.append(_atomic_write(out / "index.html", _live_page(folder, refresh_s)))
+    parcoords = parallel_coordinates(folder)
+    files.append(_atomic_write(out / "parallel_coordinates.html",
+                               parcoords.to_html(include_plotlyjs="directory", full_html=True)))
+    files.append(_atomic_write(out / "index.html", _live_page(folder, refresh_s, parcoords)))
     return files
 
 
@@ -419,7 +420,7 @@ class LiveReport:
     """The report of a run while it runs: rewritten from the record at most every ``every_s`` seconds.
 
     Call it once per evaluation (the runner's ``on_evaluation`` path); once ``every_s`` has passed since
-    the start or the last refresh it rewrites ``criteria.md``, ``parallel_coordinates.html`` and
+    the start or the last refresh (and the refreshes stay within ``budget`` of the time) it rewrites ``criteria.md``, ``parallel_coordinates.html`` and
     ``index.html`` (step summary, parallel coordinates, convergence; the page reloads itself), and
     counts the time it takes. The PNGs and the run's own figures are drawn by the final report.
 
@@ -429,16 +430,20 @@ class LiveReport:
         The run folder being written.
     every_s
         Least time between refreshes [s]; None: never refresh (the call is a no-op).
+    budget
+        Largest share of the run's time the refreshes may take: after a refresh of d seconds the next
+        waits at least d / budget (a refresh reads the whole record, so it grows with the run).
     """
 
-    def __init__(self, run_dir: str | Path, every_s: float | None = 10.0):
-        self.run_dir, self.every_s = Path(run_dir), every_s
+    def __init__(self, run_dir: str | Path, every_s: float | None = 10.0, budget: float = 0.04):
+        self.run_dir, self.every_s, self.budget = Path(run_dir), every_s, budget
         self.refreshes, self.seconds = 0, 0.0
+        self._wait = every_s
         self._last = time.perf_counter()  # the first refresh after every_s: a short run pays nothing
 
     def __call__(self, *_: Any) -> None:
         """Refresh if ``every_s`` has passed since the last refresh."""
-        if self.every_s is not None and time.perf_counter() - self._last >= self.every_s:
+        if self.every_s is not None and time.perf_counter() - self._last >= self._wait:
             self.refresh()
 
     def refresh(self) -> None:
@@ -448,6 +453,7 @@ class LiveReport:
         self._last = time.perf_counter()
         self.refreshes += 1
         self.seconds += self._last - start
+        self._wait = max(self.every_s or 0.0, (self._last - start) / self.budget)
 
     def summary(self, run_seconds: float) -> str:
         """One line: refreshes, their time [s] and its share of ``run_seconds``."""

@@ -94,10 +94,15 @@ def test_live_report_refreshes_at_most_every_interval(toy_folder):
     live = LiveReport(toy_folder.path, every_s=3600.0)
     live()
     assert live.refreshes == 0 and not (toy_folder.path / "report").exists()
-    live = LiveReport(toy_folder.path, every_s=0.0)
+    live = LiveReport(toy_folder.path, every_s=0.0, budget=float("inf"))
     live()
     live()
     assert live.refreshes == 2 and live.seconds > 0
+    # within its budget: after a refresh of d seconds the next waits d / budget
+    budgeted = LiveReport(toy_folder.path, every_s=0.0, budget=0.04)
+    budgeted()
+    budgeted()
+    assert budgeted.refreshes == 1
     report = toy_folder.path / "report"
     page = (report / "index.html").read_text()
     assert '<meta http-equiv="refresh" content="1">' in page and '<script src="plotly.min.js">' in page
@@ -146,3 +151,18 @@ def test_example_views_draw_every_analysis(tmp_path):
     ax = poles.axes[0]
     assert ax.get_aspect() == 1.0  # equal scales: circles stay circles
     assert any("region" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_declared_figures_are_the_registered_ones():
+    """pyproject declares the flutter figures as entry points (``mops plugins`` lists them once installed)."""
+    import tomllib
+    from pathlib import Path
+
+    import setups.flutter_figures  # noqa: F401  (registers them on import)
+    from mops.config import resolve_function
+
+    pyproject = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())
+    declared = pyproject["project"]["entry-points"]["mops.figures"]
+    assert set(declared) == {n for n in registry.names("figures") if n.startswith("flutter_")}
+    for name, target in declared.items():
+        assert registry.get("figures", name) is resolve_function(target)
