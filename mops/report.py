@@ -230,6 +230,12 @@ _STEP_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b
 _FLOOR = 1e-3  # scaled values below are drawn at this value on the log axes
 
 
+def _bottom(values: Sequence[float]) -> float:
+    """Lower limit of a log axis: below the smallest value drawn (never below the floor) and below 1."""
+    drawn = [v for v in values if np.isfinite(v) and v > 0]
+    return min(1.0, max(_FLOOR, min(drawn, default=_FLOOR))) / 1.5
+
+
 def _log_clip(values: np.ndarray, top: float) -> np.ndarray:
     return np.clip(np.where(np.isfinite(values), values, top), _FLOOR, top)
 
@@ -253,7 +259,7 @@ def _pngs(folder: RunFolder, out: Path) -> list[Path]:
     ax.axhline(1.0, color="r", lw=1.2, label="c^ = 1 (criterion just met)")
     ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=8)
     ax.set_yscale("log")
-    ax.set_ylim(_FLOOR / 1.5, top * 1.5)
+    ax.set_ylim(_bottom([v for w in worst for v in w.values()]), top * 1.5)
     ax.set_ylabel(f"worst-case scaled value c^ [-] (clipped to {_FLOOR:g}..{top:g})")
     ax.grid(alpha=0.3, which="major")
     ax.legend(fontsize=8)
@@ -273,7 +279,7 @@ def _pngs(folder: RunFolder, out: Path) -> list[Path]:
                 label=f"{name}: best feasible so far")
     ax.axhline(1.0, color="r", lw=1, label="min-max value 1 (every objective met)")
     ax.set_yscale("log")
-    ax.set_ylim(_FLOOR / 1.5, top * 1.5)
+    ax.set_ylim(_bottom(finite), top * 1.5)
     ax.set_xlabel("evaluation within step [-]")
     ax.set_ylabel(f"min-max value (max scaled objective) [-]\n(clipped to {_FLOOR:g}..{top:.3g})")
     ax.grid(alpha=0.3)

@@ -176,7 +176,7 @@ def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
     """Closed-loop poles of every case of the last step with the boundary of Gamma (paper Fig. 10c)."""
     run = _run(run_dir)
     systems = _systems(run)
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), layout="constrained")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.4), layout="constrained")
     for ax, gains, title in ((axes[0], _ZERO, "open loop (zero gains)"), (axes[1], run.tunables, "closed loop (tuned)")):
         p = closed_loop_poles(np.array([gains[g] for g in GAINS]), systems)[0]
         mf = np.array([c.params["mass_factor"] for c in run.cases])
