@@ -166,3 +166,13 @@ def test_declared_figures_are_the_registered_ones():
     assert set(declared) == {n for n in registry.names("figures") if n.startswith("flutter_")}
     for name, target in declared.items():
         assert registry.get("figures", name) is resolve_function(target)
+
+
+def test_cli_live_report_flags(toy_run, tmp_path, capsys):
+    from mops.cli import main
+
+    assert main(["run", str(toy_run()), "--out", str(tmp_path / "a"), "--live-report-every", "0"]) == 0
+    assert "live report: " in capsys.readouterr().err
+    assert main(["run", str(toy_run()), "--out", str(tmp_path / "b"), "--no-live-report"]) == 0
+    assert "live report: " not in capsys.readouterr().err
+    assert (tmp_path / "b" / "report" / "index.html").exists()  # the final report as before
