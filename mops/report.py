@@ -444,13 +444,17 @@ class LiveReport:
     def __init__(self, run_dir: str | Path, every_s: float | None = 10.0, budget: float = 0.04):
         self.run_dir, self.every_s, self.budget = Path(run_dir), every_s, budget
         self.refreshes, self.seconds = 0, 0.0
+        self.error: str | None = None  # the first refresh failure (the run goes on without its live report)
         self._wait = every_s
         self._last = time.perf_counter()  # the first refresh after every_s: a short run pays nothing
 
     def __call__(self, *_: Any) -> None:
         """Refresh if ``every_s`` has passed since the last refresh."""
-        if self.every_s is not None and time.perf_counter() - self._last >= self._wait:
-            self.refresh()
+        if self.every_s is not None and self.error is None and time.perf_counter() - self._last >= self._wait:
+            try:
+                self.refresh()
+            except Exception as exc:  # a report must never stop the run it reports
+                self.error = f"{type(exc).__name__}: {exc}"
 
     def refresh(self) -> None:
         """Rewrite the live report now."""
@@ -465,4 +469,5 @@ class LiveReport:
         """One line: refreshes, their time [s] and its share of ``run_seconds``."""
         share = 100.0 * self.seconds / run_seconds if run_seconds > 0 else float("nan")
         return (f"live report: {self.refreshes} refreshes in {self.seconds:.2f} s, "
-                f"{share:.1f} % of the run's {run_seconds:.1f} s")
+                f"{share:.1f} % of the run's {run_seconds:.1f} s"
+                + (f"; stopped after a failure: {self.error}" if self.error else ""))

@@ -233,7 +233,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     (out / "result.json").write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     if report:
         write_report(out)
-        if stream is not None and live.refreshes:
+        if stream is not None and (live.refreshes or live.error):
             stream.write(live.summary(time.perf_counter() - started) + "\n")
     return result
 
