@@ -1,0 +1,185 @@
+"""The stability and command augmentation (SCA) law: attitude loops, PI body-rate loops, NDI (thesis Ch. 5).
+
+Written once in continuous time, ``law(measured, references, states, p) -> (states', commands,
+signals)`` in CasADi expressions: the linearisation takes its Jacobians as they stand and the flight
+control computer integrates its states over the frame (:func:`models.laws.frame.frame_step`). Chain (thesis Fig. 5.2):
+
+1. **State estimation** (thesis Sec. 5.3): the complementary alpha filter (eq. 5.31)
+   alpha^ = alpha / (tau_a s + 1) + tau_a s / (tau_a s + 1) alpha_i, alpha_i = theta - gamma_a,
+   gamma_a = asin(h' / Vtas) (eq. 5.32); the sideslip estimator, second order (Fig. 5.6, gains K1,
+   K2): beta^' = beta_i' + K2 (beta_est - beta^) + z, z' = K1 (beta_est - beta^), with beta_est the
+   sideslip that explains the measured lateral load factor in the on-board model (its side force
+   linearised in beta at beta = 0 by CasADi evaluation and Jacobian, exact for the RCAM) and the
+   inertial rate (eq. 5.34) beta_i' = (ny g + g sin(phi) cos(theta)) / Vtas - r cos(alpha) + p sin(alpha).
+   The thesis prints -ny g; with this model's ny (specific force along body y over g) the kinematic
+   relation needs +ny g (in steady sideslip the specific force balances gravity, ny = -sin(phi) cos(theta)).
+2. **Attitude loops through the kinematics** (eq. 5.27): Theta'_cmd = (K_phi (phi_ref - phi),
+   K_theta (theta_ref - theta), psi'_ref + K_psi (psi_ref - psi)) with the coordinated-turn yaw-rate
+   reference psi'_ref = g tan(phi_ref) / Vtas, and Omega_ref = T_Phi(phi, theta)^-1 Theta'_cmd (the
+   derivative of T_Phi neglected, as in the thesis).
+3. **PI rate loops** (eq. 5.30): Omega'_cmd = Kp (Omega_ref - Omega) + Ki int (Omega_ref - Omega).
+   In pitch this is the law of Sec. 6.3, q'_cmd = K_q (q_ref - q) + K_iq int(...), with
+   q_ref = cos(phi) K_theta (theta_ref - theta) + ... (so K_q K_theta (theta_ref - theta) - K_q q in level flight).
+4. **NDI** (eq. 5.29, :mod:`models.ndi`): surfaces from Omega'_cmd with the on-board model of
+   parameters p* (the case's known parameters, the uncertain ones replaced by the law's ``ndi_tol_*``
+   tunables), engaged incrementally: the stored offsets ``ndi_offset_*`` (set at engagement by
+   :func:`engagement_parameters`) make the command equal the surfaces at engagement.
+
+Inputs to the on-board model are measurements only: air-relative velocity from Vtas, alpha^ and
+beta^, body rates, barometric height (density), engine thrust (thrust / (m_ref g)), no wind.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from models.ndi import MomentInversion, engagement_offset, rcam_moment_inversion
+from models.parameters import Parameter, ParameterSet
+from models.rcam import aircraft
+from models.rcam.airframe import G, M_REF
+
+__all__ = ["PARAMETERS", "STATE_NAMES", "MEASUREMENTS", "REFERENCES", "INVERSE_MODEL_TOLERANCES", "law",
+           "onboard_parameters", "engagement_parameters", "initial_state"]
+
+_GAIN = "assumption: start value of the tuning (project choice), thesis Table 5.3 gives no usable numbers"
+_P = "thesis Sec. 5.4: inverse-model parameter p*_u, bounded by the model tolerance (30 %)"
+_ENGAGE = "computed at engagement (thesis Sec. 5.3 initialisation), not a user setting"
+
+INVERSE_MODEL_TOLERANCES = ("tol_CY_beta", "tol_Cl_beta", "tol_Cn_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cn_p",
+                            "tol_Cn_r", "tol_Cn_dR")
+"""The 8 uncertain parameters of the inverse model tuned in the thesis (its dCY, dClbeta, dCnbeta,
+dClp, dClr, dCnp, dCnr, dCndR; autoland_setups.md)."""
+
+PARAMETERS = ParameterSet([
+    Parameter("sca_K_phi", 0.9, "1/s", "known", _GAIN, 0.1, 10.0, "bank attitude gain of KE (eq. 5.27)"),
+    Parameter("sca_K_theta", 1.0, "1/s", "known", _GAIN, 0.1, 10.0, "pitch attitude gain of KE (Sec. 6.3)"),
+    Parameter("sca_K_psi", 0.3, "1/s", "known", _GAIN, 0.01, 5.0, "heading gain of KE (eq. 5.27)"),
+    Parameter("sca_Kpp", 1.5, "1/s", "known", _GAIN, 0.1, 20.0, "roll-rate proportional gain (eq. 5.30)"),
+    Parameter("sca_Kip", 0.3, "1/s^2", "known", _GAIN, 0.0, 20.0, "roll-rate integral gain (eq. 5.30)"),
+    Parameter("sca_K_q", 2.5, "1/s", "known", _GAIN, 0.1, 20.0, "pitch-rate gain (Sec. 6.3)"),
+    Parameter("sca_Kiq", 0.5, "1/s^2", "known", _GAIN, 0.0, 20.0, "pitch-rate integral gain (eq. 5.30)"),
+    Parameter("sca_Kpr", 1.5, "1/s", "known", _GAIN, 0.1, 20.0, "yaw-rate proportional gain (eq. 5.30)"),
+    Parameter("sca_Kir", 0.3, "1/s^2", "known", _GAIN, 0.0, 20.0, "yaw-rate integral gain (eq. 5.30)"),
+    Parameter("sca_tau_alpha", 1.0, "s", "known", "thesis Sec. 5.3 (eq. 5.31: 1 s)", 0.05, 10.0,
+              "time constant of the complementary alpha filter"),
+    Parameter("sca_K1_beta", 0.2, "1/s^2", "known", "thesis Sec. 5.3 (Fig. 5.6: K1 = 0.2)", 0.0, 10.0,
+              "integral gain of the sideslip estimator"),
+    Parameter("sca_K2_beta", 1.0, "1/s", "known", "thesis Sec. 5.3 (Fig. 5.6: K2 = 1)", 0.0, 10.0,
+              "proportional gain of the sideslip estimator"),
+    *[Parameter(f"ndi_{n}", 1.0, "1", "known", _P, aircraft.PARAMETERS[n].lower, aircraft.PARAMETERS[n].upper,
+                f"inverse model's {aircraft.PARAMETERS[n].description}") for n in INVERSE_MODEL_TOLERANCES],
+    *[Parameter(f"ndi_offset_{s}", 0.0, "rad", "known", _ENGAGE, -1.0, 1.0, f"engagement offset of {s}")
+      for s in ("dA", "dT", "dR")],
+])
+
+STATE_NAMES = ("int_p", "int_q", "int_r", "alpha_filter", "beta_hat", "beta_int")
+"""Integrals of the rate errors [rad], alpha^ - alpha_i [rad], beta^ [rad], estimator integral [rad/s]."""
+MEASUREMENTS = ("p", "q", "r", "phi", "theta", "psi", "Vtas", "alpha", "ny", "h_dot", "h_baro", "thrust1",
+                "thrust2")
+"""Sensor channels the law reads (names of :data:`models.sensors.CHANNEL_NAMES`)."""
+REFERENCES = ("phi_ref", "theta_ref", "psi_ref")
+"""Commanded bank, pitch attitude and heading [rad]."""
+
+
+@lru_cache(maxsize=1)
+def _inversion() -> MomentInversion:
+    return rcam_moment_inversion(ground_effect=False)
+
+
+@lru_cache(maxsize=1)
+def _side_force_map() -> ca.Function:
+    """(Vtas, alpha, x, p) -> (ny, d ny / d beta) at beta = 0 [1, 1/rad] of the on-board model (velocity of x
+    replaced by the air data). The RCAM's side force is linear in beta, so the map is exact there."""
+    inv_rhs = aircraft.aircraft_function(ground_effect=False, backlash=False, limits=False, name="rcam_onboard_ny")
+    vtas, alpha, beta = ca.SX.sym("Vtas"), ca.SX.sym("alpha"), ca.SX.sym("beta")
+    x, p = ca.SX.sym("x", len(aircraft.STATE_NAMES)), ca.SX.sym("p", len(aircraft.PARAMETERS))
+    x_b = ca.vertcat(_air_velocity(vtas, alpha, beta), x[3:])
+    ny = inv_rhs(x_b, ca.DM.zeros(5), ca.DM.zeros(3), p, 0.0)[1][aircraft.OUTPUT_NAMES.index("ny")]
+    at_zero = [ca.substitute(e, beta, 0.0) for e in (ny, ca.jacobian(ny, beta))]
+    return ca.Function("ny_of_beta", [vtas, alpha, x, p], at_zero)
+
+
+def _air_velocity(vtas, alpha, beta):
+    return vtas * ca.vertcat(ca.cos(alpha) * ca.cos(beta), ca.sin(beta), ca.sin(alpha) * ca.cos(beta))
+
+
+def onboard_parameters(p: Mapping[str, ca.SX]) -> ca.SX:
+    """The on-board model's parameter vector p* (:data:`models.rcam.aircraft.PARAMETERS` order): the
+    case's values, with :data:`INVERSE_MODEL_TOLERANCES` replaced by the law's ``ndi_*`` parameters."""
+    return ca.vertcat(*[p[f"ndi_{n}"] if n in INVERSE_MODEL_TOLERANCES else p[n] for n in aircraft.PARAMETERS.names])
+
+
+def _onboard_state(m: Mapping[str, ca.SX], alpha_hat, beta_hat, surfaces) -> ca.SX:
+    """Aircraft state of the on-board model from measurements (air-relative velocity, no wind)."""
+    x = {n: 0.0 for n in aircraft.STATE_NAMES}
+    x.update(p=m["p"], q=m["q"], r=m["r"], phi=m["phi"], theta=m["theta"], h=m["h_baro"],
+             dth1=m["thrust1"] / (M_REF * G), dth2=m["thrust2"] / (M_REF * G))
+    x.update(zip(("dA", "dT", "dR"), surfaces))
+    v = _air_velocity(m["Vtas"], alpha_hat, beta_hat)
+    x.update(u=v[0], v=v[1], w=v[2])
+    return ca.vertcat(*[x[n] for n in aircraft.STATE_NAMES])
+
+
+def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX,
+        p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+    """(state derivative, surface commands (dA_c, dT_c, dR_c) [rad], named signals) of the law.
+
+    ``m``: measurements by name (:data:`MEASUREMENTS`, SI, rad); ``ref``: :data:`REFERENCES`;
+    ``s``: states (:data:`STATE_NAMES`); ``p``: parameters by name (the aircraft's and :data:`PARAMETERS`).
+    The sideslip estimate uses the rudder command of the same frame (the surfaces depend on the
+    states only, so there is no algebraic loop).
+    """
+    int_p, int_q, int_r, a_filt, beta_hat, beta_int = ca.vertsplit(s)
+    p_star = onboard_parameters(p)
+    # 1. estimation: complementary alpha filter (eq. 5.31, 5.32), sideslip estimator (Fig. 5.6, eq. 5.34)
+    alpha_i = m["theta"] - ca.asin(m["h_dot"] / m["Vtas"])
+    alpha_hat = a_filt + alpha_i
+    beta_dot_i = ((m["ny"] * G + G * ca.sin(m["phi"]) * ca.cos(m["theta"])) / m["Vtas"]
+                  - m["r"] * ca.cos(alpha_hat) + m["p"] * ca.sin(alpha_hat))
+    # 2. attitude loops through the kinematics (eq. 5.27), coordinated-turn yaw-rate reference
+    psi_dot_ref = G * ca.tan(ref["phi_ref"]) / m["Vtas"]
+    phi_d = p["sca_K_phi"] * (ref["phi_ref"] - m["phi"])
+    theta_d = p["sca_K_theta"] * (ref["theta_ref"] - m["theta"])
+    psi_d = psi_dot_ref + p["sca_K_psi"] * (ref["psi_ref"] - m["psi"])
+    sf, cf, st, ct = ca.sin(m["phi"]), ca.cos(m["phi"]), ca.sin(m["theta"]), ca.cos(m["theta"])
+    omega_ref = ca.vertcat(phi_d - st * psi_d, cf * theta_d + sf * ct * psi_d, -sf * theta_d + cf * ct * psi_d)
+    # 3. PI rate loops (eq. 5.30)
+    err = omega_ref - ca.vertcat(m["p"], m["q"], m["r"])
+    kp = ca.vertcat(p["sca_Kpp"], p["sca_K_q"], p["sca_Kpr"])
+    ki = ca.vertcat(p["sca_Kip"], p["sca_Kiq"], p["sca_Kir"])
+    nu = kp * err + ki * ca.vertcat(int_p, int_q, int_r)
+    # 4. incremental NDI (eq. 5.29)
+    x_hat = _onboard_state(m, alpha_hat, beta_hat, (0, 0, 0))
+    offset = ca.vertcat(p["ndi_offset_dA"], p["ndi_offset_dT"], p["ndi_offset_dR"])
+    surfaces = _inversion().inverse(nu, x_hat, ca.DM.zeros(3), p_star, 0.0) + offset
+    ny0, ny_beta = _side_force_map()(m["Vtas"], alpha_hat, _onboard_state(m, alpha_hat, 0.0, (0, 0, surfaces[2])),
+                                     p_star)
+    beta_est = (m["ny"] - ny0) / ny_beta
+    s_dot = ca.vertcat(err, (m["alpha"] - alpha_hat) / p["sca_tau_alpha"],
+                       beta_dot_i + p["sca_K2_beta"] * (beta_est - beta_hat) + beta_int,
+                       p["sca_K1_beta"] * (beta_est - beta_hat))
+    signals = {"alpha_hat": alpha_hat, "beta_hat": beta_hat, "beta_est": beta_est, "psi_dot_ref": psi_dot_ref,
+               "p_ref": omega_ref[0], "q_ref": omega_ref[1], "r_ref": omega_ref[2],
+               "p_dot_cmd": nu[0], "q_dot_cmd": nu[1], "r_dot_cmd": nu[2]}
+    return s_dot, surfaces, signals
+
+
+def engagement_parameters(x_trim: np.ndarray, p_vec: np.ndarray, tunables: Mapping[str, float]) -> dict[str, float]:
+    """``ndi_offset_*`` [rad] for engagement at the aircraft state ``x_trim`` (no wind in the air-relative
+    state; :data:`models.rcam.aircraft.STATE_NAMES` order), with the case's parameters ``p_vec``
+    (:data:`models.rcam.aircraft.PARAMETERS` order) and the law's tunables by name (nominal where absent)."""
+    names = aircraft.PARAMETERS.names
+    values = {**dict(zip(names, p_vec)), **{q.name: q.nominal for q in PARAMETERS}, **tunables}
+    p_star = np.array([values[f"ndi_{n}"] if n in INVERSE_MODEL_TOLERANCES else values[n] for n in names])
+    offset = np.array(engagement_offset(_inversion(), x_trim, np.zeros(3), p_star)).ravel()
+    return dict(zip(("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR"), offset.tolist()))
+
+
+def initial_state(alpha: float, theta: float, gamma: float) -> np.ndarray:
+    """Law states at engagement in steady flight at angle of attack ``alpha``, pitch ``theta`` and air-path
+    angle ``gamma`` [rad]: zero integrals and sideslip estimate, alpha^ = alpha (filter state alpha - alpha_i)."""
+    return np.array([0.0, 0.0, 0.0, alpha - (theta - gamma), 0.0, 0.0])

@@ -1,0 +1,1 @@
+"""Scenarios: compositions of aircraft, environment, sensors, flight control computer, law and a scenario definition."""
