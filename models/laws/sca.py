@@ -21,8 +21,8 @@ control computer integrates its states over the frame (:func:`models.laws.frame.
    In pitch this is the law of Sec. 6.3, q'_cmd = K_q (q_ref - q) + K_iq int(...), with
    q_ref = cos(phi) K_theta (theta_ref - theta) + ... (so K_q K_theta (theta_ref - theta) - K_q q in level flight).
 4. **NDI** (eq. 5.29, :mod:`models.ndi`): surfaces from Omega'_cmd with the on-board model of
-   parameters p* (the case's known parameters, the uncertain ones replaced by the law's ``ndi_tol_*``
-   tunables), engaged incrementally: the stored offsets ``ndi_offset_*`` (set at engagement by
+   parameters p* (the case's known parameters; the uncertain ones nominal, or the law's ``ndi_tol_*``
+   tunables for :data:`INVERSE_MODEL_TOLERANCES`), engaged incrementally: the stored offsets ``ndi_offset_*`` (set at engagement by
    :func:`engagement_parameters`) make the command equal the surfaces at engagement.
 
 Inputs to the on-board model are measurements only: air-relative velocity from Vtas, alpha^ and
@@ -107,10 +107,19 @@ def _air_velocity(vtas, alpha, beta):
     return vtas * ca.vertcat(ca.cos(alpha) * ca.cos(beta), ca.sin(beta), ca.sin(alpha) * ca.cos(beta))
 
 
+def _onboard_value(p: Mapping, name: str):
+    """p* of one aircraft parameter: the law's ``ndi_*`` value for :data:`INVERSE_MODEL_TOLERANCES`, the
+    nominal value for the other uncertain ones (the computer cannot know them), the case's otherwise."""
+    if name in INVERSE_MODEL_TOLERANCES:
+        return p[f"ndi_{name}"]
+    q = aircraft.PARAMETERS[name]
+    return q.nominal if q.kind == "uncertain" else p[name]
+
+
 def onboard_parameters(p: Mapping[str, ca.SX]) -> ca.SX:
     """The on-board model's parameter vector p* (:data:`models.rcam.aircraft.PARAMETERS` order): the
-    case's values, with :data:`INVERSE_MODEL_TOLERANCES` replaced by the law's ``ndi_*`` parameters."""
-    return ca.vertcat(*[p[f"ndi_{n}"] if n in INVERSE_MODEL_TOLERANCES else p[n] for n in aircraft.PARAMETERS.names])
+    known and environment parameters p_k of the case, the uncertain ones p*_u of the law (thesis eq. 5.29)."""
+    return ca.vertcat(*[_onboard_value(p, n) for n in aircraft.PARAMETERS.names])
 
 
 def _onboard_state(m: Mapping[str, ca.SX], alpha_hat, beta_hat, surfaces) -> ca.SX:
@@ -174,7 +183,7 @@ def engagement_parameters(x_trim: np.ndarray, p_vec: np.ndarray, tunables: Mappi
     (:data:`models.rcam.aircraft.PARAMETERS` order) and the law's tunables by name (nominal where absent)."""
     names = aircraft.PARAMETERS.names
     values = {**dict(zip(names, p_vec)), **{q.name: q.nominal for q in PARAMETERS}, **tunables}
-    p_star = np.array([values[f"ndi_{n}"] if n in INVERSE_MODEL_TOLERANCES else values[n] for n in names])
+    p_star = np.array([float(_onboard_value(values, n)) for n in names])
     offset = np.array(engagement_offset(_inversion(), x_trim, np.zeros(3), p_star)).ravel()
     return dict(zip(("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR"), offset.tolist()))
 

@@ -4,7 +4,9 @@ The composition (one frame, :class:`models.simulation.FrameModel`):
 
 * **aircraft**: :func:`models.rcam.aircraft.aircraft_function`, without ground effect (at 1000 ft,
   exp(-k h / b) < 1e-20), with actuator limits and throttle backlash unless ``limits=False``;
-* **environment**: still air plus a crosswind step ``wind_step_y`` [m/s, runway y] at ``wind_step_t``;
+* **environment**: a crosswind step ``wind_step_y`` [m/s, runway y] at ``wind_step_t``, plus Dryden
+  turbulence (:func:`models.environment.turbulence.dryden_step`) driven by the disturbance input (none
+  when it is zero and the filters start at rest);
 * **sensors**: :func:`models.sensors.sample` (noise from the disturbance input, bias, quantisation)
   and :func:`models.sensors.delay` (``fcc_delay_frames``); ``ideal_sensors=True`` reads the true
   signals (no noise, bias or quantisation; the delay stays);
@@ -25,7 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import casadi as ca
 import control
@@ -33,10 +35,15 @@ import numpy as np
 
 from criteria.types import LinearLoop
 from models import sensors
+from models.environment.turbulence import N_NOISE as N_TURB_NOISE
+from models.environment.turbulence import N_STATES as N_TURB
+from models.environment.turbulence import TURBULENCE_PARAMETERS, dryden_step
 from models.environment.units import FT
+from models.environment.wind import WIND_PARAMETERS
 from models.laws import sca
 from models.laws.frame import frame_step
 from models.linearize import linearize
+from models.montecarlo import sample_generator
 from models.parameters import Parameter, ParameterSet
 from models.rcam import aircraft
 from models.rcam.airframe import G
@@ -68,6 +75,9 @@ SCENARIO_PARAMETERS = ParameterSet([
     Parameter("at_K_Vi", 0.002, "rad/(m s)", "known", _AT, 0.0, 1.0, "throttle per integral of the Vcas error"),
 ])
 
+_TURBULENCE_PARAMETERS = TURBULENCE_PARAMETERS + ParameterSet(
+    [WIND_PARAMETERS[n] for n in ("wind_head_20ft", "wind_cross_20ft")])  # the mean wind sets the Dryden intensity
+TURBULENCE_STREAM = 1  # disturbance stream of the turbulence noise (as the landing's)
 COMMANDS = aircraft.INPUT_NAMES  # dA_c, dT_c, dR_c, dth1_c, dth2_c [rad]
 MEASUREMENTS = (*sca.MEASUREMENTS, "Vcas")  # channels the FCC reads
 FCC_STATES = (*sca.STATE_NAMES, "int_Vcas")
@@ -116,12 +126,14 @@ class LevelFlight:
 
     def __init__(self, *, dt: float = 0.02, n_sub: int = 2, limits: bool = True, ideal_sensors: bool = False):
         self.dt, self.limits, self.ideal_sensors = dt, limits, ideal_sensors
-        self.parameters = aircraft.PARAMETERS + sensors.SENSOR_PARAMETERS + sca.PARAMETERS + SCENARIO_PARAMETERS
+        self.parameters = (aircraft.PARAMETERS + sensors.SENSOR_PARAMETERS + sca.PARAMETERS + SCENARIO_PARAMETERS
+                           + _TURBULENCE_PARAMETERS)
         self.nxc = len(aircraft.STATE_NAMES)
         self.n_buf = sensors.MAX_DELAY_FRAMES * len(MEASUREMENTS)
         self._ac = aircraft.aircraft_function(ground_effect=False, backlash=limits, limits=limits)
         self._simulators: dict[tuple, Simulator] = {}
         self._trims: dict[tuple, Trim] = {}
+        self._plants: dict[tuple, control.StateSpace] = {}
         self.frame_model = self._build(n_sub)
 
     # ---- the frame
@@ -132,26 +144,32 @@ class LevelFlight:
 
     def _build(self, n_sub: int) -> FrameModel:
         n_fcc = len(FCC_STATES)
-        xc, xd = ca.SX.sym("xc", self.nxc), ca.SX.sym("xd", self.n_buf + n_fcc + 1)
-        d = ca.SX.sym("d", len(sensors.NOISY_CHANNELS))
+        xc, xd = ca.SX.sym("xc", self.nxc), ca.SX.sym("xd", N_TURB + self.n_buf + n_fcc + 1)
+        d = ca.SX.sym("d", N_TURB_NOISE + len(sensors.NOISY_CHANNELS))
         p_vec, p = self.parameters.symbols()
         p_ac = ca.vertcat(*[p[n] for n in aircraft.PARAMETERS.names])
         t = xd[-1]
-        wind = ca.vertcat(0.0, ca.if_else(t >= p["wind_step_t"] - 0.5 * self.dt, p["wind_step_y"], 0.0), 0.0)
+        h = xc[aircraft.STATE_NAMES.index("h")]
+        speed = ca.norm_2(xc[0:3])  # Dryden time scales from the inertial speed (the mean air is still)
+        z_next, (ug, vg, wg) = dryden_step(xd[:N_TURB], d[:N_TURB_NOISE], h, speed, p, self.dt)
+        step = ca.if_else(t >= p["wind_step_t"] - 0.5 * self.dt, p["wind_step_y"], 0.0)
+        wind = ca.vertcat(ug, step + vg, -wg)  # runway frame, z down
         _, y = self._ac(xc, ca.DM.zeros(5), wind, p_ac, 0.0)
         true = _true_measurements(xc, y)
-        seen, buf_next = sensors.delay(self._sampled(true, d, p), xd[: self.n_buf], p["fcc_delay_frames"])
+        buffer = xd[N_TURB: N_TURB + self.n_buf]
+        seen, buf_next = sensors.delay(self._sampled(true, d[N_TURB_NOISE:], p), buffer, p["fcc_delay_frames"])
         measured = dict(zip(MEASUREMENTS, ca.vertsplit(seen)))
         ref = references(t, p, self.dt)
-        s = xd[self.n_buf: self.n_buf + n_fcc]
+        s = xd[N_TURB + self.n_buf: N_TURB + self.n_buf + n_fcc]
         s_next, cmd, law_signals = frame_step(lambda inputs, z: fcc_law(*inputs, z, p), (measured, ref), s, self.dt)
-        xd_next = ca.vertcat(buf_next, s_next, t + self.dt)
+        xd_next = ca.vertcat(z_next, buf_next, s_next, t + self.dt)
         out = dict(zip(aircraft.OUTPUT_NAMES, ca.vertsplit(y)))
         signals = {"t": t, **{n: xc[i] for i, n in enumerate(aircraft.STATE_NAMES)},
                    **{n: out[n] for n in ("Vtas", "Vcas", "alpha", "beta", "ny", "nz", "h_dot")},
                    "psi_dot": (xc[4] * ca.sin(xc[6]) + xc[5] * ca.cos(xc[6])) / ca.cos(xc[7]),
                    **{f"meas_{n}": v for n, v in measured.items()}, **ref,
-                   **{n: cmd[i] for i, n in enumerate(COMMANDS)}, "wind_y": wind[1], **law_signals}
+                   **{n: cmd[i] for i, n in enumerate(COMMANDS)}, "wind_x": wind[0], "wind_y": wind[1], "wind_z": wind[2],
+                   **law_signals}
         discrete = ca.Function("level_flight_fcc", [xc, xd, d, p_vec], [xd_next, ca.vertcat(cmd, wind),
                                                                           ca.vertcat(*signals.values())])
         u = ca.SX.sym("u", 8)
@@ -170,6 +188,13 @@ class LevelFlight:
             self._trims[key] = Trim(point, aircraft.PARAMETERS.vector(ac))
         return self._trims[key]
 
+    def forget(self, case: Mapping[str, float]) -> None:
+        """Drop the cached trim and linear plants of ``case`` (studies over many cases)."""
+        key = tuple(sorted(case.items()))
+        self._trims.pop(key, None)
+        for k in [k for k in self._plants if k[0] == key]:
+            del self._plants[k]
+
     def parameter_vector(self, case: Mapping[str, float], tunables: Mapping[str, float],
                          scenario: Mapping[str, float] | None = None) -> np.ndarray:
         """Frame-model parameters of one case (values by name), the law's ``tunables`` and the scenario's
@@ -181,9 +206,10 @@ class LevelFlight:
                   "trim_dth": v["dth1_c"], "trim_Vtas": v["Vtas"]}
         return self.parameters.vector(values)
 
-    def initial_state(self, trim: Trim, p_vec: np.ndarray) -> np.ndarray:
-        """Frame-model state at engagement: the trim, a sensor buffer full of the trim's readings, the law at
-        rest (:func:`models.laws.sca.initial_state`), time 0."""
+    def initial_state(self, trim: Trim, p_vec: np.ndarray, turbulence: np.ndarray | None = None) -> np.ndarray:
+        """Frame-model state at engagement: the trim, the turbulence filters (``turbulence``, 5 scaled
+        states, or still air), a sensor buffer full of the trim's readings, the law at rest
+        (:func:`models.laws.sca.initial_state`), time 0."""
         v = trim.point.values()
         xc = trim.point.x
         p = dict(zip(self.parameters.names, p_vec))
@@ -192,7 +218,16 @@ class LevelFlight:
             readings = np.array(_sample_function()(readings, np.zeros(len(sensors.NOISY_CHANNELS)),
                                                    [p[n] for n in sensors.SENSOR_PARAMETERS.names])).ravel()
         law0 = sca.initial_state(v["alpha"], v["theta"], v["gamma"])
-        return np.concatenate([xc, sensors.initial_buffer(readings), law0, [0.0], [0.0]])
+        z0 = np.zeros(N_TURB) if turbulence is None else np.asarray(turbulence, dtype=float)
+        return np.concatenate([xc, z0, sensors.initial_buffer(readings), law0, [0.0], [0.0]])
+
+    def disturbances(self, n_frames: int, seed: int | None) -> np.ndarray:
+        """Unit normal inputs (1, n_frames, nd): turbulence noise from stream 1 of sample (seed, 0)
+        (:func:`models.montecarlo.sample_generator`; None: none) and no sensor noise."""
+        d = np.zeros((1, n_frames, self.frame_model.sizes["nd"]))
+        if seed is not None:
+            d[0, :, :N_TURB_NOISE] = sample_generator(seed, 0, TURBULENCE_STREAM).standard_normal((n_frames, N_TURB_NOISE))
+        return d
 
     # ---- run-time forms
     def simulator(self, log: Sequence[str], n_frames: int, **kw) -> Simulator:
@@ -214,7 +249,7 @@ class LevelFlight:
         return SymbolicModel(f, aircraft.STATE_NAMES, COMMANDS, tuple(f"sensed_{n}" for n in MEASUREMENTS))
 
     def linear_loop(self, case: Mapping[str, float], tunables: Mapping[str, float], *,
-                    pade_order: int = 3, hold_frames: float = 0.5) -> LinearLoop:
+                    pade_order: int = 1, hold_frames: float = 0.5) -> LinearLoop:
         """The closed loop linearised at the case's trim as a :class:`~criteria.types.LinearLoop`.
 
         Plant: aircraft with actuators (limits, backlash off), outputs the true measurements named as the
@@ -225,33 +260,45 @@ class LevelFlight:
         :mod:`models.laws.frame`); on every sensor output, the transport delay of ``fcc_delay_frames``
         frames (not on the commands: a reference would then be delayed too). Controller: the FCC law
         (continuous form) with the references as extra inputs. Noise, bias, quantisation, backlash and
-        limits do not enter (their Jacobians are zero or undefined).
+        limits do not enter (their Jacobians are zero or undefined). The default first-order Pade keeps the
+        loop's eigenvectors well conditioned (higher orders repeat near-identical blocks in 19 channels);
+        margins and the step responses of the tests move by less than 0.15 dB and 1e-4 of the peak
+        between orders 1 and 3. The plant is cached per case.
         """
-        tr = self.trim(case)
         p_vec = self.parameter_vector(case, tunables)
-        p = dict(zip(self.parameters.names, p_vec))
+        key = (tuple(sorted(case.items())), pade_order, hold_frames)
+        if key not in self._plants:  # the plant depends on the case only
+            self._plants[key] = self._linear_plant(case, p_vec, pade_order, hold_frames)
+        return LinearLoop(self._plants[key], self._controller(self.trim(case), p_vec))
+
+    def _linear_plant(self, case: Mapping[str, float], p_vec: np.ndarray, pade_order: int,
+                      hold_frames: float) -> control.StateSpace:
+        tr = self.trim(case)
         model = self.plant_model()
         y0 = np.array(model.function(tr.point.x, tr.point.u, np.zeros(0), tr.p_aircraft)[1]).ravel()
         point = TrimPoint(tr.point.x, tr.point.u, np.zeros(0), tr.p_aircraft, y0, tr.point.xdot, model)
         hold = linearize(model, point, delay=hold_frames * self.dt, pade_order=pade_order, name="aircraft")
-        plant = _delayed_outputs(_drop_states(hold, _DROPPED, outputs=MEASUREMENTS),
-                                 p["fcc_delay_frames"] * self.dt, pade_order)
-        return LinearLoop(plant, self._controller(tr.point, y0, p_vec))
+        frames = dict(zip(self.parameters.names, p_vec))["fcc_delay_frames"]
+        return _delayed_outputs(_drop_states(hold, _DROPPED, outputs=MEASUREMENTS), frames * self.dt, pade_order)
 
-    def _controller(self, point: TrimPoint, meas0: np.ndarray, p_vec: np.ndarray) -> control.StateSpace:
+    @cached_property
+    def _law_jacobian(self) -> ca.Function:
+        """(s, [measurements; references], p) -> (A, B, C, D) of the FCC law (built once)."""
         m, r = ca.SX.sym("m", len(MEASUREMENTS)), ca.SX.sym("ref", len(sca.REFERENCES))
         s = ca.SX.sym("s", len(FCC_STATES))
         p_sym, p = self.parameters.symbols()
         s_dot, cmd, _ = fcc_law(dict(zip(MEASUREMENTS, ca.vertsplit(m))), dict(zip(sca.REFERENCES, ca.vertsplit(r))),
                                 s, p)
         w = ca.vertcat(m, r)
-        jac = ca.Function("fcc_jac", [s, w, p_sym], [ca.jacobian(s_dot, s), ca.jacobian(s_dot, w),
-                                                      ca.jacobian(cmd, s), ca.jacobian(cmd, w)])
-        v = point.values()
-        pd = dict(zip(self.parameters.names, p_vec))
-        ref0 = np.array([0.0, pd["trim_theta"], 0.0])
+        return ca.Function("fcc_jacobian", [s, w, p_sym], [ca.jacobian(s_dot, s), ca.jacobian(s_dot, w),
+                                                            ca.jacobian(cmd, s), ca.jacobian(cmd, w)])
+
+    def _controller(self, trim: Trim, p_vec: np.ndarray) -> control.StateSpace:
+        v = trim.point.values()
+        meas0 = np.array([_numeric_true(trim.point.x, trim.point.y)[n] for n in MEASUREMENTS])
+        ref0 = np.array([0.0, v["theta"], 0.0])
         s0 = np.concatenate([sca.initial_state(v["alpha"], v["theta"], v["gamma"]), [0.0]])
-        A, B, C, D = (np.array(x, dtype=float) for x in jac(s0, np.concatenate([meas0, ref0]), p_vec))
+        A, B, C, D = (np.array(x, dtype=float) for x in self._law_jacobian(s0, np.concatenate([meas0, ref0]), p_vec))
         return control.ss(A, B, C, D, name="fcc", states=list(FCC_STATES), inputs=[*MEASUREMENTS, *sca.REFERENCES],
                           outputs=list(COMMANDS))
 

@@ -1,0 +1,183 @@
+"""The SCA set-ups (thesis Ch. 5, Table 5.1; Sec. 6.3): analyses on the level-flight scenario.
+
+Analyses for the run files (``f(tunables, case, **args)``; tunables by the law's parameter names of
+:data:`models.laws.sca.PARAMETERS`, case parameters by the scenario's names of
+:class:`models.scenarios.level_flight.LevelFlight`):
+
+* :func:`linear`: the closed loop linearised at the case's trim (:class:`criteria.types.LinearLoop`,
+  breaks at ``dA_c``, ``dR_c``, ``p``, ``r``, ...);
+* :func:`simulation`: one of the thesis's simulations (:data:`SIMULATIONS`) as a
+  :class:`criteria.types.TimeResponse` (SI, rad), with the command sizes and step time in ``meta``.
+
+Study helpers: :func:`worst_corners` (the worst corners of the tolerances for a design: how the run
+file's worst cases were chosen, and the assessment on a fresh grid) and the benchmark :func:`bench`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import statistics
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from criteria.linear import gain_margin_db, min_damping, phase_margin_deg
+from criteria.types import LinearLoop, TimeResponse
+from models.environment.turbulence import stationary_state
+from models.environment.units import DEG
+from models.montecarlo import sample_generator
+from models.rcam import aircraft
+from models.rcam.airframe import G
+from models.scenarios.level_flight import LevelFlight, level_flight
+from mops.cases import Case
+from mops.scaling import Scaling
+
+__all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "linear", "simulation",
+           "LINEAR_CRITERIA", "linear_worst", "worst_corners", "bench"]
+
+LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cl_dA", "tol_Cl_dR",
+                      "tol_Cn_beta", "tol_Cn_p", "tol_Cn_r", "tol_Cn_dR", "tol_Ixx", "tol_Izz", "tol_Ixz")
+"""The 14 lateral uncertain parameters p_u (thesis eq. 5.16; the RCAM has no Cn_dA, so CY_dR stands in)."""
+
+LATERAL_STATES = ("v", "p", "r", "phi", "psi", "dA", "dR", "int_p", "int_r", "beta_hat", "beta_int")
+"""States whose modes count as lateral for the damping criterion (participation >= 0.1)."""
+
+TURBULENCE_START_STREAM = 3  # stream of the turbulence start state (as the landing's)
+_BREAKS = {"ada": "dA_c", "adr": "dR_c", "asp": "p", "asr": "r"}  # thesis names -> loop breaks
+SIMULATIONS: dict[str, dict] = {
+    # thesis Table 5.1: steps at t_s = 1 s; sim 1 phi_ref 10 deg with the coordinated-turn yaw rate,
+    # sim 2 psi_ref 5 deg with phi_ref 0, sim 3 a crosswind step of 16 m/s at t = 0
+    "roll": {"duration": 20.0, "scenario": {"cmd_phi": 10 * DEG}},
+    "heading": {"duration": 20.0, "scenario": {"cmd_psi": 5 * DEG}},
+    "crosswind": {"duration": 10.0, "scenario": {"wind_step_y": 16.0, "wind_step_t": 0.0}},
+    # longitudinal (thesis Sec. 6.3, Table 6.1 as reconstructed): a 2 deg pitch attitude step, and 30 s
+    # of Dryden turbulence of W20 = 15 kt ("light", MIL-F-8785C; 3 x the 5 kt floor), seed 1
+    "pitch": {"duration": 10.0, "scenario": {"cmd_theta": 2 * DEG}},
+    "turbulence": {"duration": 30.0, "scenario": {"turbulence_gain": 3.0}, "seed": 1},
+}
+LOG = ("t", "phi", "theta", "psi", "psi_dot", "beta", "dA", "dT", "dR", "dA_c", "dT_c", "dR_c", "Vcas", "phi_ref",
+       "psi_ref", "psi_dot_ref", "theta_ref", "q", "nz")
+"""Signals of every simulation (SI, rad)."""
+
+
+def _scenario(case: Case) -> LevelFlight:
+    return level_flight()
+
+
+def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1) -> LinearLoop:
+    """Analysis: the closed loop of the level-flight scenario linearised at the case's trim."""
+    return _scenario(case).linear_loop(dict(case.params), dict(tunables), pade_order=pade_order)
+
+
+def simulation(tunables: Mapping[str, float], case: Case, sim: str) -> TimeResponse:
+    """Analysis: simulation ``sim`` of :data:`SIMULATIONS` (nonlinear, 50 Hz FCC, limits on, noise-free
+    quantised sensors) from the case's trim; with a ``seed``, Dryden turbulence from its streams (start in
+    the stationary state). Meta: ``t_cmd`` [s] and ``command_phi``, ``command_psi``, ``command_psi_dot``,
+    ``command_theta`` [rad, rad/s] where the simulation commands them."""
+    spec = SIMULATIONS[sim]
+    lf = _scenario(case)
+    params = dict(case.params)
+    trim = lf.trim(params)
+    p = lf.parameter_vector(params, dict(tunables), spec["scenario"])
+    n = int(round(spec["duration"] / lf.dt))
+    seed = spec.get("seed")
+    turbulence = None if seed is None else stationary_state(sample_generator(seed, 0, TURBULENCE_START_STREAM))
+    x0 = lf.initial_state(trim, p, turbulence)
+    res = lf.simulator(LOG, n).run(x0[:, None], p[:, None], lf.disturbances(n, seed))
+    if res.failed[0]:
+        raise ValueError(f"simulation {sim!r} diverged")
+    signals = {k: v[0] for k, v in res.logs.items()}
+    scen = spec["scenario"]
+    meta = {"t_cmd": 1.0}
+    if scen.get("cmd_phi"):
+        meta["command_phi"] = scen["cmd_phi"]
+        meta["command_psi_dot"] = G * np.tan(scen["cmd_phi"]) / trim.point.values()["Vtas"]
+    if scen.get("cmd_psi"):
+        meta["command_psi"] = scen["cmd_psi"]
+    if scen.get("cmd_theta"):
+        meta["command_theta"] = scen["cmd_theta"]
+    if "wind_step_t" in scen:
+        meta["t_cmd"] = scen["wind_step_t"]
+    return TimeResponse(signals["t"], signals, meta)
+
+
+LINEAR_CRITERIA: dict[str, tuple] = {
+    # name: (criterion function, break point or None, Scaling): the linear part of Table 5.1 with the
+    # scalings of setups/sca_lateral.yaml (for the corner study; the run file is what the run uses)
+    **{f"gm{k}": (gain_margin_db, b, Scaling(good_low=6.0, bad_low=4.0)) for k, b in _BREAKS.items()},
+    **{f"pm{k}": (phase_margin_deg, b, Scaling(good_low=60.0, bad_low=45.0)) for k, b in _BREAKS.items()},
+    "damp": (min_damping, None, Scaling(good_low=0.5, bad_low=0.4)),
+}
+
+
+def linear_worst(tunables: Mapping[str, float], params: Mapping[str, float]) -> tuple[float, str]:
+    """The largest scaled linear criterion c^ of :data:`LINEAR_CRITERIA` at model parameters ``params``
+    (by name) and its name."""
+    loop = linear(tunables, Case("corner", dict(params)))
+    worst = (-np.inf, "")
+    for name, (fn, brk, scaling) in LINEAR_CRITERIA.items():
+        value = fn(loop, break_at=brk) if brk else fn(loop, states=list(LATERAL_STATES))
+        worst = max(worst, (float(scaling(value)), name))
+    return worst
+
+
+def worst_corners(tunables: Mapping[str, float], n_influential: int = 9, n_cases: int = 3,
+                  base: Mapping[str, float] | None = None) -> dict:
+    """The thesis's worst-case search (Sec. 5.4): rank the :data:`LATERAL_TOLERANCES` by how far moving
+    one to either bound raises the worst scaled linear criterion (:func:`linear_worst`), grid the corners
+    of the ``n_influential`` most influential ones (the others nominal) and return the ``n_cases`` worst
+    corners, with the ranking and the number of corners. ``base``: other model parameters by name."""
+    base = dict(base or {})
+    nominal = linear_worst(tunables, base)[0]
+    influence = {}
+    for n in LATERAL_TOLERANCES:
+        q = aircraft.PARAMETERS[n]
+        influence[n] = max(linear_worst(tunables, {**base, n: v})[0] for v in (q.lower, q.upper)) - nominal
+    chosen = sorted(LATERAL_TOLERANCES, key=lambda n: -influence[n])[:n_influential]
+    corners = []
+    lf = level_flight()
+    for upper in itertools.product((False, True), repeat=len(chosen)):
+        corner = {**base, **{n: aircraft.PARAMETERS[n].upper if u else aircraft.PARAMETERS[n].lower
+                             for n, u in zip(chosen, upper)}}
+        corners.append((*linear_worst(tunables, corner), corner))
+        lf.forget(corner)  # one trim and plant per corner: do not keep hundreds
+    corners.sort(key=lambda c: -c[0])
+    return {"influence": influence, "chosen": chosen, "n_corners": len(corners), "worst": corners[:n_cases]}
+
+
+def bench(argv: Sequence[str]) -> dict:
+    """``mops bench sca [--repeat N]``: median seconds [s] over N runs (default 5) of one evaluation of the
+    lateral set-up's last step (4 cases x (linear set + 3 simulations) and their criteria: ``eval_s``),
+    of one SQP gradient batch (14 perturbed designs: ``grad_s``), of one linear set (``linear_s``) and of
+    one simulation (``sim_s``); building and compiling once per process is not timed."""
+    from mops.config import load_run  # noqa: PLC0415 - benchmark-only imports
+    from mops.evaluation import Evaluator  # noqa: PLC0415
+    from mops.problem import build_step, tunable_objects  # noqa: PLC0415
+
+    repeat = int(argv[list(argv).index("--repeat") + 1]) if "--repeat" in argv else 5
+    run = load_run(Path(__file__).with_name("sca_lateral.yaml"))
+    start = {n: t.start for n, t in tunable_objects(run).items()}
+    problem = build_step(run, len(run.config.steps) - 1, start)
+    z0 = problem.space.z0(start)
+    Evaluator(problem).at(z0)  # build and compile (not timed)
+    shift = itertools.count(1)
+
+    def timed(fn) -> float:
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            fn(next(shift))
+            times.append(time.perf_counter() - t0)
+        return statistics.median(times)
+
+    def gradient(k: int) -> None:
+        h = 1e-6 * k
+        Evaluator(problem).batch_objectives([z0 + h * e for e in np.eye(len(z0))])
+
+    case = next(iter(problem.cases.values()))
+    tun = problem.space.values(z0)
+    return {"eval_s": timed(lambda k: Evaluator(problem).at(z0 + 1e-7 * k)), "grad_s": timed(gradient),
+            "linear_s": timed(lambda k: linear(tun, case)), "sim_s": timed(lambda k: simulation(tun, case, "roll")),
+            "designs_per_gradient": len(z0), "cases": len(problem.cases)}

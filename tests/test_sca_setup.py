@@ -1,0 +1,48 @@
+"""The lateral SCA set-up (thesis Table 5.1): run file, analyses, benchmark."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from criteria import time as tc
+from mops.cases import Case
+from mops.config import load_run
+from setups import sca_lateral
+
+TABLE_5_1 = ("gmada", "pmada", "gmadr", "pmadr", "gmasp", "pmasp", "gmasr", "pmasr", "damp", "phrt", "phos",
+             "phst", "psdd", "phds", "dda", "psrt", "psos", "psst", "pher", "ddr", "phwe", "drpeak")
+RUN_FILE = sca_lateral.Path(sca_lateral.__file__).with_name("sca_lateral.yaml")
+
+
+def test_run_file_has_the_thesis_study():
+    run = load_run(RUN_FILE)
+    cfg = run.config
+    assert tuple(cfg.setups["sca"].criteria) == TABLE_5_1
+    assert len(cfg.tunables) == 14 and len(run.cases) == 4
+    assert [s.name for s in cfg.steps] == ["controller1", "controller2", "controller3"]
+    assert cfg.steps[0].cases == ["nominal"] and cfg.steps[0].setups == ["sca"]
+    assert cfg.steps[1].setups == ["sca"] and cfg.steps[2].setups == ["sca", "sca_inverse"]
+    damp = cfg.setups["sca"].criteria["damp"].scaling()
+    assert damp(0.25) == pytest.approx(2.5, abs=1e-3)  # the thesis's scaled 2.5 at a damping of 0.25
+
+
+def test_roll_simulation_turns_coordinated():
+    r = sca_lateral.simulation({}, Case("nominal", {}), "roll")
+    assert r.meta["command_phi"] == pytest.approx(np.radians(10.0))
+    assert tc.max_error_after(r, "phi", after=15.0, target="phi_ref") < np.radians(0.5)
+    assert tc.max_error_after(r, "psi_dot", after=15.0, target="psi_dot_ref") < np.radians(0.1)
+    assert np.max(np.abs(r["beta"])) < np.radians(2.0)
+
+
+def test_crosswind_simulation_sees_the_step():
+    r = sca_lateral.simulation({}, Case("nominal", {}), "crosswind")
+    assert abs(r["beta"][1]) > np.radians(10.0)  # 16 m/s across 71 m/s
+    assert tc.peak_abs(r, "dR", before=5.0) > np.radians(2.0)
+
+
+def test_benchmark_reports_the_issue_keys():
+    out = sca_lateral.bench(["--repeat", "1"])
+    assert {"eval_s", "grad_s", "linear_s", "sim_s"} <= set(out)
+    assert all(out[k] > 0 for k in ("eval_s", "grad_s", "linear_s", "sim_s"))
+    assert out["designs_per_gradient"] == 14 and out["cases"] == 4
