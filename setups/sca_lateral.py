@@ -35,7 +35,7 @@ from mops.cases import Case
 from mops.scaling import Scaling
 
 __all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "linear", "simulation",
-           "LINEAR_CRITERIA", "linear_worst", "worst_corners", "bench"]
+           "LINEAR_CRITERIA", "linear_worst", "worst_corners", "fresh_corner_damping", "bench"]
 
 LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cl_dA", "tol_Cl_dR",
                       "tol_Cn_beta", "tol_Cn_p", "tol_Cn_r", "tol_Cn_dR", "tol_Ixx", "tol_Izz", "tol_Ixz")
@@ -51,7 +51,12 @@ SIMULATIONS: dict[str, dict] = {
     # sim 2 psi_ref 5 deg with phi_ref 0, sim 3 a crosswind step of 16 m/s at t = 0
     "roll": {"duration": 20.0, "scenario": {"cmd_phi": 10 * DEG}},
     "heading": {"duration": 20.0, "scenario": {"cmd_psi": 5 * DEG}},
-    "crosswind": {"duration": 10.0, "scenario": {"wind_step_y": 16.0, "wind_step_t": 0.0}},
+    # sim 3 at 6 m/s, not the thesis's 16 m/s (ATTAS): with the heading held, 16 m/s across 71 m/s is
+    # 12.7 deg of sideslip, whose dihedral moment (Cl_beta -1.4/rad) exceeds the full-aileron moment
+    # (0.6 x 25 deg) of the RCAM already at 10.6 deg nominal and at 5.7 deg in the worst corners
+    # (Cl_beta x 1.3, Cl_dA x 0.7): phwe then measured the aileron's authority, not the law (a tuning
+    # with 16 m/s ended at min-max 3.4, phwe 17 deg). 6 m/s is 4.8 deg of sideslip, within it.
+    "crosswind": {"duration": 10.0, "scenario": {"wind_step_y": 6.0, "wind_step_t": 0.0}},
     # longitudinal (thesis Sec. 6.3, Table 6.1 as reconstructed): a 2 deg pitch attitude step, and 30 s
     # of Dryden turbulence of W20 = 15 kt ("light", MIL-F-8785C; 3 x the 5 kt floor), seed 1
     "pitch": {"duration": 10.0, "scenario": {"cmd_theta": 2 * DEG}},
@@ -68,7 +73,7 @@ def _scenario(case: Case) -> LevelFlight:
 
 def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1) -> LinearLoop:
     """Analysis: the closed loop of the level-flight scenario linearised at the case's trim."""
-    return _scenario(case).linear_loop(dict(case.params), dict(tunables), pade_order=pade_order)
+    return LinearLoop(*_scenario(case).linear_loop(dict(case.params), dict(tunables), pade_order=pade_order))
 
 
 def simulation(tunables: Mapping[str, float], case: Case, sim: str) -> TimeResponse:
@@ -145,6 +150,23 @@ def worst_corners(tunables: Mapping[str, float], n_influential: int = 9, n_cases
         lf.forget(corner)  # one trim and plant per corner: do not keep hundreds
     corners.sort(key=lambda c: -c[0])
     return {"influence": influence, "chosen": chosen, "n_corners": len(corners), "worst": corners[:n_cases]}
+
+
+def fresh_corner_damping(tunables: Mapping[str, float], n: int = 64, seed: int = 2026,
+                         base: Mapping[str, float] | None = None) -> tuple[float, dict[str, float]]:
+    """Worst lateral damping [-] and its corner over ``n`` random corners of all 14
+    :data:`LATERAL_TOLERANCES` (each at its lower or upper bound, seeded), a grid not used in tuning
+    (the thesis's assessment after synthesis, Sec. 5.5)."""
+    rng = np.random.default_rng(seed)
+    lf = level_flight()
+    worst: tuple[float, dict[str, float]] = (np.inf, {})
+    for upper in rng.integers(0, 2, size=(n, len(LATERAL_TOLERANCES))):
+        corner = {**(base or {}), **{t: aircraft.PARAMETERS[t].upper if u else aircraft.PARAMETERS[t].lower
+                                     for t, u in zip(LATERAL_TOLERANCES, upper)}}
+        damping = min_damping(linear(tunables, Case("corner", corner)), states=list(LATERAL_STATES))
+        lf.forget(corner)
+        worst = min(worst, (float(damping), corner), key=lambda w: w[0])
+    return worst
 
 
 def bench(argv: Sequence[str]) -> dict:

@@ -109,10 +109,11 @@ setups:
       # as dda (the command's rate): clear of the 25 deg/s rudder rate limit
       ddr: {analysis: heading, function: "criteria.time:max_rate_after", args: {signal: dR_c, after: 1.2}, unit: "rad/s",
                good_high: 0.174533, bad_high: 0.349066, description: "max rudder command rate after t_s + 0.2 s"}
-      # 4 deg good, 8 deg bad: the 16 m/s step is 13 deg of sideslip at 71 m/s, an extreme upset; a bank
-      # below 8 deg needs no pilot action (assumption)
+      # 2 deg good, 4 deg bad: the 6 m/s step (not the thesis's 16 m/s: the RCAM's aileron cannot hold
+      # its sideslip, see setups/sca_lateral.py SIMULATIONS) is 4.8 deg of sideslip; a bank upset below
+      # 4 deg needs no pilot action (assumption)
       phwe: {analysis: crosswind, function: "criteria.time:peak_abs", args: {signal: phi}, unit: "rad",
-               good_high: 0.0698132, bad_high: 0.139626, description: "max |phi| after the 16 m/s crosswind step"}
+               good_high: 0.0349066, bad_high: 0.0698132, description: "max |phi| after the 6 m/s crosswind step"}
       # 10 deg good, 20 deg bad: keep a third of the 30 deg rudder travel (rcam.md sec. 4) in reserve
       drpeak: {analysis: crosswind, function: "criteria.time:peak_abs", args: {signal: dR, before: 5.0}, unit: "rad",
                good_high: 0.174533, bad_high: 0.349066, description: "peak |dR| in the first 5 s of the crosswind step"}
@@ -126,4 +127,4 @@ steps:
   # finite differences stalled at min-max 1.5 on step 1 where pattern search reached 0.55
   - {name: controller1, setups: [sca], cases: [nominal], solver: {method: pattern, max_evals: 400}}
   - {name: controller2, setups: [sca], solver: {method: pattern, max_evals: 400}}
-  - {name: controller3, setups: [sca, sca_inverse], solver: {method: pattern, max_evals: 600}}
+  - {name: controller3, setups: [sca, sca_inverse], solver: {method: pattern, max_evals: 800}}

@@ -8,6 +8,7 @@ import scipy.signal
 
 from criteria import linear
 from criteria.loops import break_points, closed_loop, loop_gain_matrices
+from criteria.types import LinearLoop
 from models.scenarios.level_flight import COMMANDS, MEASUREMENTS, LevelFlight
 
 N_FRAMES = 500  # 10 s
@@ -37,7 +38,7 @@ def test_engaged_at_trim_the_aircraft_stays_there(ideal):
 
 
 def test_loop_breaks_at_every_actuator_command_and_sensor_output(ideal):
-    loop = ideal.linear_loop({}, GAINS)
+    loop = LinearLoop(*ideal.linear_loop({}, GAINS))
     assert break_points(loop) == [*COMMANDS, *MEASUREMENTS]
     w = np.logspace(-2, 2, 200)
     for name in break_points(loop):
@@ -52,7 +53,7 @@ def test_loop_breaks_at_every_actuator_command_and_sensor_output(ideal):
 def test_linear_closed_loop_matches_the_nonlinear_step(ideal, name, command):
     amplitude = np.radians(0.5)
     trim, p, logs = _simulate(ideal, {command: amplitude}, [name, "phi_ref", "theta_ref", "psi_ref"])
-    cl = closed_loop(ideal.linear_loop({}, GAINS))
+    cl = closed_loop(LinearLoop(*ideal.linear_loop({}, GAINS)))
     inputs = list(cl.input_labels)
     u = np.zeros((N_FRAMES, len(inputs)))
     theta0 = dict(zip(ideal.parameters.names, p))["trim_theta"]

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from criteria import time as tc
+from mops import registry
 from mops.cases import Case
+from mops.cli import main
 from mops.config import load_run
 from setups import sca_lateral
 
@@ -37,12 +41,19 @@ def test_roll_simulation_turns_coordinated():
 
 def test_crosswind_simulation_sees_the_step():
     r = sca_lateral.simulation({}, Case("nominal", {}), "crosswind")
-    assert abs(r["beta"][1]) > np.radians(10.0)  # 16 m/s across 71 m/s
-    assert tc.peak_abs(r, "dR", before=5.0) > np.radians(2.0)
+    assert abs(r["beta"][1]) > np.radians(4.0)  # 6 m/s across 71 m/s
+    assert tc.peak_abs(r, "dR", before=5.0) > np.radians(1.0)
 
 
-def test_benchmark_reports_the_issue_keys():
-    out = sca_lateral.bench(["--repeat", "1"])
+def test_benchmark_reports_the_issue_keys(capsys):
+    # `mops bench sca` reaches setups.sca_lateral:bench through pyproject's entry point once the package is
+    # reinstalled; here the same function is registered in-process and run through the command line
+    if "sca" not in registry.names("benchmarks"):
+        registry.register_benchmark("sca", sca_lateral.bench)
+    assert main(["bench", "sca", "--json", "--repeat", "1"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1
+    out = json.loads(lines[0])
     assert {"eval_s", "grad_s", "linear_s", "sim_s"} <= set(out)
     assert all(out[k] > 0 for k in ("eval_s", "grad_s", "linear_s", "sim_s"))
     assert out["designs_per_gradient"] == 14 and out["cases"] == 4

@@ -19,7 +19,8 @@ The composition (one frame, :class:`models.simulation.FrameModel`):
 
 The trim depends on the case only (incremental engagement makes the law's tunables irrelevant to it)
 and is cached per case (:meth:`LevelFlight.trim`). :meth:`LevelFlight.linear_loop` linearises the same
-composition as a :class:`criteria.types.LinearLoop` (continuous time, the transport delay and the
+composition into plant and controller with named signals, the parts of a ``criteria.types.LinearLoop``
+(continuous time, the transport delay and the
 half-frame of the zero-order hold as Pade approximations of order ``pade_order``).
 """
 
@@ -33,7 +34,6 @@ import casadi as ca
 import control
 import numpy as np
 
-from criteria.types import LinearLoop
 from models import sensors
 from models.environment.turbulence import N_NOISE as N_TURB_NOISE
 from models.environment.turbulence import N_STATES as N_TURB
@@ -85,12 +85,18 @@ _TRUE_FROM_OUTPUTS = ("Vtas", "Vcas", "alpha", "ny", "h_dot", "thrust1", "thrust
 _DROPPED = ("x", "y")  # runway position: nothing in level flight depends on it
 
 
-@dataclass(frozen=True)
+@dataclass
 class Trim:
     """The trim of one case: the aircraft's :class:`~models.trim.TrimPoint` and the case's parameter vector."""
 
     point: TrimPoint
     p_aircraft: np.ndarray
+
+    @cached_property
+    def readings(self) -> np.ndarray:
+        """True values of :data:`MEASUREMENTS` at the trim (SI, rad)."""
+        vals = _true_measurements(ca.DM(self.point.x), ca.DM(self.point.y))
+        return np.array([float(vals[n]) for n in MEASUREMENTS])
 
 
 def _true_measurements(xc: ca.SX, y: ca.SX) -> dict[str, ca.SX]:
@@ -213,7 +219,7 @@ class LevelFlight:
         v = trim.point.values()
         xc = trim.point.x
         p = dict(zip(self.parameters.names, p_vec))
-        readings = np.array([_numeric_true(xc, trim.point.y)[n] for n in MEASUREMENTS])
+        readings = trim.readings
         if not self.ideal_sensors:
             readings = np.array(_sample_function()(readings, np.zeros(len(sensors.NOISY_CHANNELS)),
                                                    [p[n] for n in sensors.SENSOR_PARAMETERS.names])).ravel()
@@ -249,8 +255,9 @@ class LevelFlight:
         return SymbolicModel(f, aircraft.STATE_NAMES, COMMANDS, tuple(f"sensed_{n}" for n in MEASUREMENTS))
 
     def linear_loop(self, case: Mapping[str, float], tunables: Mapping[str, float], *,
-                    pade_order: int = 1, hold_frames: float = 0.5) -> LinearLoop:
-        """The closed loop linearised at the case's trim as a :class:`~criteria.types.LinearLoop`.
+                    pade_order: int = 1, hold_frames: float = 0.5) -> tuple[control.StateSpace, control.StateSpace]:
+        """(plant, controller) of the closed loop linearised at the case's trim, connected by signal names
+        with a positive interconnection (the convention of ``criteria.types.LinearLoop``).
 
         Plant: aircraft with actuators (limits, backlash off), outputs the true measurements named as the
         channels (``p``, ``q``, ``r``, ``phi``, ``theta``, ``psi``, ``Vtas``, ``Vcas``, ``alpha``, ``ny``,
@@ -269,7 +276,7 @@ class LevelFlight:
         key = (tuple(sorted(case.items())), pade_order, hold_frames)
         if key not in self._plants:  # the plant depends on the case only
             self._plants[key] = self._linear_plant(case, p_vec, pade_order, hold_frames)
-        return LinearLoop(self._plants[key], self._controller(self.trim(case), p_vec))
+        return self._plants[key], self._controller(self.trim(case), p_vec)
 
     def _linear_plant(self, case: Mapping[str, float], p_vec: np.ndarray, pade_order: int,
                       hold_frames: float) -> control.StateSpace:
@@ -295,17 +302,12 @@ class LevelFlight:
 
     def _controller(self, trim: Trim, p_vec: np.ndarray) -> control.StateSpace:
         v = trim.point.values()
-        meas0 = np.array([_numeric_true(trim.point.x, trim.point.y)[n] for n in MEASUREMENTS])
+        meas0 = trim.readings
         ref0 = np.array([0.0, v["theta"], 0.0])
         s0 = np.concatenate([sca.initial_state(v["alpha"], v["theta"], v["gamma"]), [0.0]])
         A, B, C, D = (np.array(x, dtype=float) for x in self._law_jacobian(s0, np.concatenate([meas0, ref0]), p_vec))
         return control.ss(A, B, C, D, name="fcc", states=list(FCC_STATES), inputs=[*MEASUREMENTS, *sca.REFERENCES],
                           outputs=list(COMMANDS))
-
-
-def _numeric_true(xc: np.ndarray, y: np.ndarray) -> dict[str, float]:
-    vals = _true_measurements(ca.DM(xc), ca.DM(y))
-    return {n: float(v) for n, v in vals.items()}
 
 
 @lru_cache(maxsize=1)
