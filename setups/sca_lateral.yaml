@@ -5,7 +5,7 @@
 # controller 3 (gains and p*_u, 4 cases). Signals and criteria in SI units and rad (deg in comments).
 run: sca_lateral
 description: lateral SCA (NDI) of the RCAM, thesis Table 5.1
-modules: [setups.sca_lateral]
+modules: [setups.sca_lateral, setups.sca_figures]
 tunables:
   # gains of eq. 5.27 and 5.30; bounds: a bandwidth range the RCAM's surfaces and the 0.15 s actuators allow
   sca_K_phi: {start: 0.9, lower: 0.3, upper: 3.0, unit: 1/s, description: "bank gain of KE"}
@@ -128,3 +128,5 @@ steps:
   - {name: controller1, setups: [sca], cases: [nominal], solver: {method: pattern, max_evals: 400}}
   - {name: controller2, setups: [sca], solver: {method: pattern, max_evals: 400}}
   - {name: controller3, setups: [sca, sca_inverse], solver: {method: pattern, max_evals: 800}}
+report:
+  figures: [sca_simulations, sca_loops, sca_poles, sca_fresh_damping]

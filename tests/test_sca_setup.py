@@ -57,3 +57,18 @@ def test_benchmark_reports_the_issue_keys(capsys):
     assert {"eval_s", "grad_s", "linear_s", "sim_s"} <= set(out)
     assert all(out[k] > 0 for k in ("eval_s", "grad_s", "linear_s", "sim_s"))
     assert out["designs_per_gradient"] == 14 and out["cases"] == 4
+
+
+def test_report_figures_from_a_run_folder(tmp_path):
+    from setups import sca_figures
+
+    run = tmp_path / "run"
+    (run / "report").mkdir(parents=True)
+    (run / "run.yaml").write_text(RUN_FILE.read_text())
+    start = {n: t.start for n, t in load_run(RUN_FILE).config.tunables.items()}
+    (run / "result.json").write_text(json.dumps({"steps": [{"name": "start", "tunables": start}]}))
+    files = [*sca_figures.draw_simulations(run, run / "report"), *sca_figures.draw_loops(run, run / "report"),
+             *sca_figures.draw_poles(run, run / "report"), *sca_figures.draw_fresh_damping(run, run / "report")]
+    assert len(files) == 6 and all(f.stat().st_size > 0 for f in files)
+    damping = float(files[-1].read_text().splitlines()[-1].split("|")[2])
+    assert 0.0 < damping < 1.0

@@ -1,0 +1,129 @@
+"""Report figures of the lateral SCA run (issue 13, set-up item 5): simulations over the cases, loop
+frequency responses at the breaks, closed-loop poles with the damping line, and each controller's worst
+damping on a fresh grid of tolerance corners.
+
+Each ``draw(run_dir, out_dir) -> list[Path]`` reads ``run.yaml`` and ``result.json`` of the run folder
+and recomputes the analyses at every step's result (one controller per step) for every case.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from criteria.linear import eigenvalues  # noqa: E402
+from criteria.loops import loop_gain_matrices  # noqa: E402
+from mops.config import load_run  # noqa: E402
+from mops.registry import register_figure  # noqa: E402
+from setups.sca_lateral import _BREAKS, fresh_corner_damping, linear, simulation  # noqa: E402
+
+__all__ = ["draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
+
+DAMPING_LINE = 0.4  # the damp criterion's bad value (setups/sca_lateral.yaml)
+_PANELS = {"roll": ("phi", "psi_dot"), "heading": ("psi", "phi"), "crosswind": ("phi", "dR")}
+
+
+def _controllers(run_dir: Path) -> tuple[list[tuple[str, dict]], dict]:
+    """(step name, tunables) of every step and the run's cases by name."""
+    result = json.loads((run_dir / "result.json").read_text())
+    run = load_run(run_dir / "run.yaml")
+    return [(s["name"], s["tunables"]) for s in result["steps"]], run.cases
+
+
+@register_figure("sca_simulations")
+def draw_simulations(run_dir: Path, out_dir: Path) -> list[Path]:
+    """The three simulations of Table 5.1 for every controller (colour) and case (line style) [deg]."""
+    steps, cases = _controllers(Path(run_dir))
+    files = []
+    for sim, signals in _PANELS.items():
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        for k, (step, tunables) in enumerate(steps):
+            for j, case in enumerate(cases.values()):
+                r = simulation(tunables, case, sim)
+                for ax, name in zip(axes, signals):
+                    ax.plot(r.t, np.degrees(r[name]), color=f"C{k}", ls=("-", "--", ":", "-.")[j % 4], lw=1,
+                            label=f"{step} {case.name}" if ax is axes[0] else None)
+        for ax, name in zip(axes, signals):
+            ax.set(xlabel="t [s]", ylabel=f"{name} [deg{'/s' if name.endswith('_dot') else ''}]", title=f"{sim}: {name}")
+            ax.grid(True)
+        axes[0].legend(fontsize=6)
+        path = Path(out_dir) / f"sca_sim_{sim}.png"
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        files.append(path)
+    return files
+
+
+@register_figure("sca_loops")
+def draw_loops(run_dir: Path, out_dir: Path) -> list[Path]:
+    """Bode magnitude and phase of the loop gains at the four breaks of Table 5.1, last controller, all cases."""
+    steps, cases = _controllers(Path(run_dir))
+    tunables = steps[-1][1]
+    w = np.logspace(-2, 2, 400)
+    fig, axes = plt.subplots(2, len(_BREAKS), figsize=(14, 6), sharex=True)
+    for j, case in enumerate(cases.values()):
+        loop = linear(tunables, case)
+        for i, brk in enumerate(_BREAKS.values()):
+            A, b, c, d = loop_gain_matrices(loop, brk)
+            L = np.array([c @ np.linalg.solve(1j * wk * np.eye(len(A)) - A, b) + d for wk in w])
+            axes[0, i].semilogx(w, 20 * np.log10(np.abs(L)), color=f"C{j}", lw=1, label=case.name)
+            axes[1, i].semilogx(w, np.degrees(np.unwrap(np.angle(L))), color=f"C{j}", lw=1)
+            axes[0, i].set_title(f"L at {brk}")
+    for i in range(len(_BREAKS)):
+        axes[0, i].axhline(0.0, color="k", lw=0.5)
+        axes[1, i].axhline(-180.0, color="k", lw=0.5)
+        axes[1, i].set_xlabel("w [rad/s]")
+    axes[0, 0].set_ylabel("|L| [dB]")
+    axes[1, 0].set_ylabel("phase [deg]")
+    axes[0, 0].legend(fontsize=6)
+    path = Path(out_dir) / "sca_loops.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+@register_figure("sca_poles")
+def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
+    """Closed-loop poles of every controller (colour) and case (marker), with the damping line."""
+    steps, cases = _controllers(Path(run_dir))
+    fig, ax = plt.subplots(figsize=(7, 6))
+    for k, (step, tunables) in enumerate(steps):
+        for j, case in enumerate(cases.values()):
+            lam = eigenvalues(linear(tunables, case))
+            lam = lam[np.abs(lam) < 6.0]
+            ax.plot(lam.real, lam.imag, "ox+^"[j % 4], color=f"C{k}", ms=4, ls="",
+                    label=f"{step} {case.name}")
+    y = np.linspace(0.0, 6.0, 2)
+    slope = np.sqrt(1 - DAMPING_LINE**2) / DAMPING_LINE
+    for sign in (1, -1):
+        ax.plot(-y / slope, sign * y, "k--", lw=0.8)
+    ax.set(xlabel="real [1/s]", ylabel="imag [rad/s]", title=f"closed-loop poles, damping line {DAMPING_LINE}")
+    ax.grid(True)
+    ax.legend(fontsize=6)
+    path = Path(out_dir) / "sca_poles.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+@register_figure("sca_fresh_damping")
+def draw_fresh_damping(run_dir: Path, out_dir: Path) -> list[Path]:
+    """Markdown table: each controller's worst lateral damping on 64 random corners of the 14 lateral
+    tolerances (seeded; not the tuning cases)."""
+    steps, _ = _controllers(Path(run_dir))
+    rows = ["| controller | worst damping on 64 fresh corners |", "|---|---|"]
+    for step, tunables in steps:
+        damping, _ = fresh_corner_damping(tunables, n=64, base={"mass": 120000.0})
+        rows.append(f"| {step} | {damping:.3f} |")
+    path = Path(out_dir) / "sca_fresh_damping.md"
+    path.write_text("\n".join(rows) + "\n")
+    return [path]
