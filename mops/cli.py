@@ -1,6 +1,6 @@
 """The ``mops`` command line.
 
-``mops run FILE.yaml [--out DIR] [--resume] [--force] [--jobs N] [--backend loky|dask --scheduler ADDR] [--json]``
+``mops run FILE.yaml [--out DIR] [--resume] [--force] [--jobs N] [--backend loky|dask --scheduler ADDR] [--cache-mb MB] [--json]``
 ``mops report RUN_DIR``
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
@@ -64,7 +64,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
-                     scheduler=a.scheduler, report=not a.no_report)
+                     scheduler=a.scheduler, report=not a.no_report, cache_mb=a.cache_mb)
     summary = {"run": result["run"], "steps": [{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
                                                                    "success", "message")}
                                               for s in result["steps"]],
@@ -141,6 +141,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for expensive analyses (-1: all cores)")
     r.add_argument("--backend", choices=["loky", "dask"], default="loky")
     r.add_argument("--scheduler", help="dask scheduler address (default: a local cluster)")
+    r.add_argument("--cache-mb", type=float, default=1024.0,
+                   help="analysis cache limit [MiB] (numpy arrays of the results; default 1024)")
     r.add_argument("--no-report", action="store_true", help="skip writing report/")
     r.add_argument("--json", action="store_true", help="print a one-line JSON summary on stdout")
     rp = sub.add_parser("report", help="(re)write the report of a run folder")

@@ -23,6 +23,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from mops import registry
+from mops.batching import is_batched
 from mops.cases import Case
 from mops.scaling import DEFAULT_EPS, Scaling
 from mops.tunables import check_tunable
@@ -37,6 +38,7 @@ __all__ = [
     "overrides_for",
     "effective",
     "Effective",
+    "analysis_args",
 ]
 
 Role = Literal["objective", "inequality", "equality", "passive"]
@@ -120,15 +122,24 @@ def _labels(axis: list[float]) -> list[str]:
 
 
 class AnalysisConfig(_Strict):
-    """An analysis: ``function`` as ``"module:name"``, fixed ``args``, and its ``cost``.
+    """An analysis: ``function`` as ``"module:name"``, fixed ``args``, its ``cost`` and form.
 
     ``cost: expensive`` analyses go out in parallel batches when the run has more than one job;
-    ``cheap`` ones (the default) always run in-process.
+    ``cheap`` ones (the default) always run in-process. ``batched: true``: the function takes every
+    uncached (design, case) pair of a batch in one call, ``f(points, cases, **args) -> list``
+    (:mod:`mops.batching`).
     """
 
     function: str
     args: dict[str, Any] = Field(default_factory=dict)
     cost: Literal["cheap", "expensive"] = "cheap"
+    batched: bool = False
+
+
+class StepAnalysisConfig(_Strict):
+    """A step's change to an analysis: ``args`` given here replace the run-level ones of the same name."""
+
+    args: dict[str, Any] = Field(default_factory=dict)
 
 
 class ScalingOverride(_Strict):
@@ -190,7 +201,8 @@ class StepConfig(_Strict):
     """One step: set-ups optimised together, active cases and per-step overrides.
 
     ``roles``, ``demands``, ``targets`` and ``scalings`` are keyed by ``setup.criterion`` names or
-    shell-style patterns (``"sca.*"``); later keys win over earlier ones.
+    shell-style patterns (``"sca.*"``); later keys win over earlier ones. ``analyses`` overrides
+    analysis args by analysis name (e.g. ``{mc: {args: {n: 100}}}``).
     """
 
     name: str
@@ -200,6 +212,7 @@ class StepConfig(_Strict):
     demands: dict[str, float] = Field(default_factory=dict)
     targets: dict[str, float] = Field(default_factory=dict)
     scalings: dict[str, ScalingOverride] = Field(default_factory=dict)
+    analyses: dict[str, StepAnalysisConfig] = Field(default_factory=dict)
     solver: SolverConfig = Field(default_factory=SolverConfig)
 
 
@@ -393,6 +406,11 @@ def _check_modules(cfg: RunConfig) -> Iterator[tuple[list, str]]:
             yield ["report", "figures", i], f"no report figure named {name!r} (known: {', '.join(sorted(known)) or 'none'})"
 
 
+def analysis_args(step: StepConfig, name: str, a: AnalysisConfig) -> dict[str, Any]:
+    """The args of analysis ``name`` in ``step``: the run-level ones with the step's replacing them."""
+    return {**a.args, **(step.analyses[name].args if name in step.analyses else {})}
+
+
 def _check_analyses(cfg: RunConfig) -> Iterator[tuple[list, str]]:
     for aname, a in cfg.analyses.items():
         try:
@@ -400,9 +418,22 @@ def _check_analyses(cfg: RunConfig) -> Iterator[tuple[list, str]]:
         except ValueError as exc:
             yield ["analyses", aname, "function"], str(exc)
             continue
-        err = _bind_error(fn, ({}, None), a.args)
+        if a.batched != is_batched(fn):
+            yield (["analyses", aname, "batched"], f"{a.function} does not accept the batched form "
+                   "f(points, cases, **args) -> list (declare it with mops.batching.batched, or wrap a one-pair "
+                   "analysis with mops.batching.per_pair)") if a.batched else (
+                   ["analyses", aname, "function"], f"{a.function} is a batched analysis f(points, cases, **args): "
+                   "give it batched: true")
+            continue
+        leading = ([], []) if a.batched else ({}, None)
+        err = _bind_error(fn, leading, a.args)
         if err:
             yield ["analyses", aname, "args"], err
+        for i, step in enumerate(cfg.steps):
+            if aname in step.analyses and not err:
+                err_step = _bind_error(fn, leading, analysis_args(step, aname, a))
+                if err_step:
+                    yield ["steps", i, "analyses", aname, "args"], err_step
 
 
 def _check_setups(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, str]]:
@@ -446,6 +477,9 @@ def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, 
         for j, n in enumerate(step.cases or []):
             if n not in known_cases:
                 yield ["steps", i, "cases", j], f"unknown case {n!r}"
+        for aname in step.analyses:
+            if aname not in cfg.analyses:
+                yield ["steps", i, "analyses", aname], f"unknown analysis {aname!r} (known: {', '.join(cfg.analyses)})"
         for field in ("roles", "demands", "targets", "scalings"):
             for pat in getattr(step, field):
                 if not any(_matches(pat, p) for p in patterns):

@@ -1,32 +1,39 @@
 """Evaluation of a step's criteria for batches of tunable vectors.
 
 Each needed (analysis, case) is computed once per tunable vector, whoever needs it, and kept in an
-analysis cache keyed by (analysis, case, tunable values). Cheap analyses run in-process; expensive
-ones (``cost: expensive``) of a whole batch (an SQP gradient or a NOMAD block) go out as one joblib
-call (loky, or a Dask cluster through joblib's dask backend) when more than one job is asked for.
-An analysis or criterion that raises or gives a non-finite number is a *failure*: the criterion gets
-its failure value at the scaled level (default 10), the error text is recorded, the run goes on.
+analysis cache keyed by (analysis, case, tunable values) and bounded in bytes (``cache_mb``: the numpy
+arrays of the results). Cheap one-pair analyses run in-process, one call per pair. The uncached pairs
+of a whole batch (an SQP gradient or a NOMAD block) of a ``batched`` analysis go to it in one call
+(:mod:`mops.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
+into one contiguous chunk per job and sent as one joblib call (loky, or a Dask cluster through
+joblib's dask backend) when more than one job is asked for: the workers keep what they built (compiled
+simulators) between calls and run single-threaded. An analysis or criterion that raises or gives a
+non-finite number is a *failure*: the criterion gets its failure value at the scaled level (default
+10), the error text is recorded, the run goes on.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import math
 import time
 import traceback
+import types
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, TextIO
 
 import numpy as np
 
+from mops.batching import worker_threads
 from mops.cases import Case
 from mops.config import resolve_function
-from mops.problem import StepProblem
+from mops.problem import AnalysisSpec, StepProblem
 from mops.scaling import ScalingVector
 
-__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key"]
+__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "result_nbytes", "parallel_note"]
 
 
 class AnalysisFailure:
@@ -58,37 +65,102 @@ class Evaluation:
     seconds: float = 0.0
 
 
+def _failure(exc: BaseException) -> AnalysisFailure:
+    tb = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__, limit=3))
+    return AnalysisFailure(f"{type(exc).__name__}: {exc}\n{tb}")
+
+
 def _run_analysis(fn: Callable[..., Any], tunables: Mapping[str, float], case: Case, args: Mapping[str, Any]) -> Any:
     """Run one analysis; an exception becomes an :class:`AnalysisFailure` with its text."""
     try:
         return fn(dict(tunables), case, **args)
     except Exception as exc:  # noqa: BLE001 - any analysis error becomes a recorded failure
-        return AnalysisFailure(f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=3)}")
+        return _failure(exc)
 
 
-def _remote_analysis(function: str, modules: Sequence[str], tunables: Mapping[str, float], case: Case,
-                     args: Mapping[str, Any]) -> Any:
-    """Run one analysis in a worker process: import the run's modules, resolve, run."""
+def _run_batched(fn: Callable[..., Any], points: Sequence[Mapping[str, float]], cases: Sequence[Case],
+                 args: Mapping[str, Any]) -> list[Any]:
+    """Run a batched analysis on aligned pairs; exceptions returned in the list fail their pair,
+    a raised one (or a list of the wrong length) fails every pair."""
+    try:
+        out = list(fn([dict(p) for p in points], list(cases), **args))
+    except Exception as exc:  # noqa: BLE001 - a raising batch fails all of its pairs
+        return [_failure(exc)] * len(points)
+    if len(out) != len(points):
+        return [AnalysisFailure(f"batched analysis returned {len(out)} results for {len(points)} pairs")] * len(points)
+    return [_failure(r) if isinstance(r, BaseException) else r for r in out]
+
+
+def _run_chunk(spec: AnalysisSpec, points: Sequence[Mapping[str, float]], cases: Sequence[Case]) -> list[Any]:
+    """One analysis on aligned pairs, in its own form (one batched call, or one call per pair)."""
+    if spec.batched:
+        return _run_batched(spec.call, points, cases, spec.args)
+    return [_run_analysis(spec.call, p, c, spec.args) for p, c in zip(points, cases, strict=True)]
+
+
+def _remote_chunk(spec: AnalysisSpec, modules: Sequence[str], points: Sequence[Mapping[str, float]],
+                  cases: Sequence[Case]) -> tuple[list[Any], float]:
+    """A chunk in a worker process: import the run's modules, resolve the function, run single-threaded
+    (:func:`mops.batching.analysis_threads` is 1 there). Returns the results and the seconds taken."""
+    t0 = time.perf_counter()
     for m in modules:
         importlib.import_module(m)
-    return _run_analysis(resolve_function(function), tunables, case, args)
+    worker_threads(1)
+    local = replace(spec, call=resolve_function(spec.function))
+    return _run_chunk(local, points, cases), time.perf_counter() - t0
+
+
+def result_nbytes(result: Any) -> int:
+    """Bytes of the numpy arrays a result holds (in dicts, sequences, dataclasses, object attributes),
+    each array counted once: the size of a result in the analysis cache."""
+    seen: set[int] = set()
+    total = 0
+    stack = [result]
+    while stack:
+        obj = stack.pop()
+        if id(obj) in seen or obj is None or isinstance(obj, (str, bytes, int, float, complex, bool, type)):
+            continue
+        seen.add(id(obj))
+        if isinstance(obj, np.ndarray):
+            total += obj.nbytes
+        elif isinstance(obj, Mapping):
+            stack.extend(obj.values())
+        elif isinstance(obj, (list, tuple, set, frozenset)):
+            stack.extend(obj)
+        elif hasattr(obj, "__dict__") and not callable(obj) and not isinstance(obj, types.ModuleType):
+            stack.extend(vars(obj).values())
+    return total
+
+
+def parallel_note(analyses: Iterable[Any], jobs: int) -> str | None:
+    """The line that says ``--jobs`` cannot help a run whose analyses (objects with ``cost``) are all
+    cheap (they run in-process); None when it can, or with one job."""
+    if jobs == 1 or any(a.cost == "expensive" for a in analyses):
+        return None
+    return (f"--jobs {jobs} cannot help: every analysis of this run is cheap and runs in-process "
+            "(parallel batches are for analyses marked cost: expensive)")
 
 
 class Evaluator:
-    """Evaluates a :class:`StepProblem`; counts analysis calls in ``calls`` by analysis name.
+    """Evaluates a :class:`StepProblem`; counts analysis calls in ``calls`` by analysis name (one per
+    (design, case) pair, batched or not).
 
-    ``on_evaluation`` is called with each newly computed evaluation (the recorder commits it).
+    ``on_evaluation`` is called with each newly computed evaluation (the recorder commits it);
+    ``cache_mb`` bounds the analysis cache (the numpy arrays its results hold, :func:`result_nbytes`);
+    ``stream`` gets a progress line per finished parallel chunk.
     """
 
     def __init__(self, problem: StepProblem, *, jobs: int = 1, backend: str = "loky",
-                 scheduler: str | None = None, cache_size: int = 4096,
-                 on_evaluation: Callable[[Evaluation], None] | None = None):
+                 scheduler: str | None = None, cache_mb: float = 1024.0,
+                 on_evaluation: Callable[[Evaluation], None] | None = None, stream: TextIO | None = None):
         self.problem = problem
         self.jobs = jobs
         self.backend = backend
         self.scheduler = scheduler
-        self.cache_size = cache_size
-        self._cache: OrderedDict[tuple, Any] = OrderedDict()
+        self.cache_bytes = int(cache_mb * 2**20)
+        self.stream = stream
+        self._cache: OrderedDict[tuple, tuple[Any, int]] = OrderedDict()  # key -> (result, nbytes)
+        self._cached_bytes = 0
         self._evaluations: dict[tuple, Evaluation] = {}
         self._client: Any = None
         self.on_evaluation = on_evaluation
@@ -120,7 +192,7 @@ class Evaluator:
         return np.where(np.isfinite(raw), raw, self._failure_values[self._equality])
 
     def batch_objectives(self, zs: Sequence[Sequence[float]]) -> list[np.ndarray]:
-        """Objective vectors of a batch of points, with all their analyses as one parallel batch."""
+        """Objective vectors of a batch of points, with all their analyses as one batch."""
         return [e.scaled[self._objective] for e in self.evaluate_many([self.problem.space.values(z) for z in zs])]
 
     def preload(self, rows: Iterable[tuple[dict[str, float], np.ndarray, np.ndarray, list[str | None]]]) -> int:
@@ -154,55 +226,93 @@ class Evaluator:
         return [self._evaluations[k] for k in keys]
 
     def _analyses_for(self, todo: list[tuple[tuple, dict[str, float]]]) -> list[dict[tuple[str, str], Any]]:
-        """Results of every needed (analysis, case) for each (tunables key, point) of ``todo``."""
+        """Results of every needed (analysis, case) for each (tunables key, point) of ``todo``.
+
+        One-pair cheap analyses run at once, in order; the pairs of batched and of parallel (expensive,
+        more than one job) analyses are collected and run per analysis as one batch."""
         prob = self.problem
         out: list[dict[tuple[str, str], Any]] = [{} for _ in todo]
-        remote: list[tuple[int, str, str]] = []
+        pending: dict[str, list[tuple[int, str]]] = {}  # analysis -> (point index, case) of the batch
         for i, (tk, p) in enumerate(todo):
             for analysis, case in prob.needed:
                 key = (analysis, case, tk)
+                spec = prob.analyses[analysis]
                 if key in self._cache:
                     self._cache.move_to_end(key)
-                    out[i][(analysis, case)] = self._cache[key]
-                elif prob.analyses[analysis].cost == "expensive" and self.jobs != 1:
-                    remote.append((i, analysis, case))
+                    out[i][(analysis, case)] = self._cache[key][0]
+                elif spec.batched or self._parallel_for(spec):
+                    pending.setdefault(analysis, []).append((i, case))
                 else:
-                    spec = prob.analyses[analysis]
                     self.calls[analysis] += 1
                     out[i][(analysis, case)] = res = _run_analysis(spec.call, p, prob.cases[case], spec.args)
                     self._store(key, res)
-        if remote:
-            for (i, analysis, case), res in zip(remote, self._parallel([p for _, p in todo], remote), strict=True):
+        for analysis, pairs in pending.items():
+            spec = prob.analyses[analysis]
+            points = [todo[i][1] for i, _ in pairs]
+            cases = [prob.cases[c] for _, c in pairs]
+            results = self._parallel(spec, points, cases) if self._parallel_for(spec) else _run_chunk(spec, points, cases)
+            for (i, case), res in zip(pairs, results, strict=True):
                 self.calls[analysis] += 1
                 out[i][(analysis, case)] = res
                 self._store((analysis, case, todo[i][0]), res)
         return out
 
+    @property
+    def cache_info(self) -> tuple[int, int]:
+        """(entries, bytes) held by the analysis cache."""
+        return len(self._cache), self._cached_bytes
+
+    def _parallel_for(self, spec: AnalysisSpec) -> bool:
+        return spec.cost == "expensive" and self.jobs != 1
+
     def _store(self, key: tuple, value: Any) -> None:
-        self._cache[key] = value
-        if len(self._cache) > self.cache_size:
-            self._cache.popitem(last=False)
+        """Cache a result, dropping the least recently used ones beyond ``cache_mb`` (a result larger
+        than the whole cache is not kept)."""
+        size = result_nbytes(value)
+        if size > self.cache_bytes:
+            return
+        self._cache[key] = (value, size)
+        self._cached_bytes += size
+        while self._cached_bytes > self.cache_bytes:
+            _, (_, dropped) = self._cache.popitem(last=False)
+            self._cached_bytes -= dropped
 
-    def _parallel(self, points: list[dict[str, float]], tasks: list[tuple[int, str, str]]) -> list[Any]:
-        from joblib import Parallel, delayed, parallel_config
+    def _parallel(self, spec: AnalysisSpec, points: list[dict[str, float]], cases: list[Case]) -> list[Any]:
+        """The pairs of one analysis in ``jobs`` contiguous chunks, one worker call each; a progress line
+        per finished chunk. A lost worker or an unpicklable result fails the batch (recorded)."""
+        from joblib import Parallel, delayed, effective_n_jobs, parallel_config
 
-        prob = self.problem
-        calls = (delayed(_remote_analysis)(prob.analyses[a].function, prob.modules, points[i], prob.cases[c],
-                                           prob.analyses[a].args) for i, a, c in tasks)
+        n_chunks = max(1, min(len(points), effective_n_jobs(self.jobs)))
+        bounds = np.linspace(0, len(points), n_chunks + 1).round().astype(int)
+        portable = replace(spec, call=None)  # workers resolve the function by name
+        calls = (delayed(_remote_chunk)(portable, self.problem.modules, points[a:b], cases[a:b])
+                 for a, b in zip(bounds[:-1], bounds[1:]))
         if self.backend == "dask" and self._client is None:
             try:
                 from distributed import Client
             except ImportError as exc:
                 raise ImportError("the dask backend needs the dask extra: pip install -e '.[dask]'") from exc
             self._client = Client(self.scheduler) if self.scheduler else Client(processes=True, dashboard_address=None)
+        results: list[Any] = []
+        t0 = time.perf_counter()
+        dask = self.backend == "dask"
         try:
-            if self.backend == "dask":
-                with parallel_config(backend="dask"):
-                    return Parallel(n_jobs=self.jobs)(calls)
-            return Parallel(n_jobs=self.jobs, backend=self.backend)(calls)
+            with parallel_config(backend="dask") if dask else contextlib.nullcontext():
+                chunks = Parallel(n_jobs=self.jobs, backend=None if dask else self.backend,
+                                  return_as="list" if dask else "generator")(calls)
+                for k, (chunk, seconds) in enumerate(chunks):
+                    results.extend(chunk)
+                    self._chunk_done(spec.name, k, n_chunks, len(chunk), seconds, time.perf_counter() - t0)
         except Exception as exc:  # noqa: BLE001 - a lost worker or unpicklable result fails the batch, recorded
             failure = AnalysisFailure(f"parallel batch failed ({self.backend}): {type(exc).__name__}: {exc}")
-            return [failure] * len(tasks)
+            return [failure] * len(points)
+        return results
+
+    def _chunk_done(self, analysis: str, k: int, n: int, pairs: int, seconds: float, elapsed: float) -> None:
+        if self.stream is not None:
+            self.stream.write(f"[{self.problem.config.name}] {analysis}: chunk {k + 1}/{n} done, {pairs} pairs in "
+                              f"{seconds:.2f} s (batch {elapsed:.2f} s)\n")
+            self.stream.flush()
 
     def close(self) -> None:
         """Release a Dask client this evaluator started or connected (a no-op otherwise)."""

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from mops.cases import Case
-from mops.config import LoadedRun, Role, StepConfig, effective, resolve_function
+from mops.config import LoadedRun, Role, StepConfig, analysis_args, effective, resolve_function
 from mops.scaling import Scaling
 from mops.tunables import Tunable, TunableSpace
 
@@ -25,13 +25,20 @@ __all__ = ["CriterionInstance", "AnalysisSpec", "StepProblem", "build_step", "tu
 
 @dataclass(frozen=True)
 class AnalysisSpec:
-    """A run-level analysis: its ``function`` (``"module:name"``), fixed ``args`` and ``cost``."""
+    """An analysis as it runs in a step: its ``function`` (``"module:name"``), ``args`` (with the step's
+    overrides), ``cost`` and whether it is ``batched`` (:mod:`mops.batching`)."""
 
     name: str
     function: str
     args: Mapping[str, Any]
     cost: str
     call: Callable[..., Any]  # ``function`` resolved (in-process); workers resolve the string again
+    batched: bool = False
+
+    @property
+    def definition(self) -> list[Any]:
+        """What makes the analysis's results: its function and args."""
+        return [self.function, dict(self.args)]
 
 
 @dataclass(frozen=True)
@@ -51,13 +58,15 @@ class CriterionInstance:
     target: float | None
     failure_value: float
     spec: str = ""  # the function as the run file names it, "module:name"
+    analysis_definition: list[Any] | None = None  # AnalysisSpec.definition of its analysis in this step
 
     @property
     def definition(self) -> str:
-        """What makes the numbers of this criterion: function, args, scaling, failure value (JSON)."""
+        """What makes the numbers of this criterion: function, args, scaling, failure value and its
+        analysis's function and args (JSON)."""
         s = self.scaling
         return json.dumps([self.spec, self.args, [s.good_low, s.bad_low, s.good_high, s.bad_high, s.eps],
-                           self.failure_value], sort_keys=True, default=str)
+                           self.failure_value, self.analysis_definition], sort_keys=True, default=str)
 
     @property
     def key(self) -> str:
@@ -107,6 +116,9 @@ def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> Step
         [all_tunables[n] for n in free_names],
         {n: v for n, v in current.items() if n not in free_names},
     )
+    analyses = {name: AnalysisSpec(name, a.function, analysis_args(step, name, a), a.cost, resolve_function(a.function),
+                                   a.batched)
+                for name, a in cfg.analyses.items()}
     criteria: list[CriterionInstance] = []
     for sname in step.setups:
         for cname, c in cfg.setups[sname].criteria.items():
@@ -117,11 +129,8 @@ def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> Step
             for case in on:
                 criteria.append(
                     CriterionInstance(sname, cname, case, c.analysis, fn, dict(c.args), _criterion_unit(fn, c.unit),
-                                      eff.role, eff.scaling, eff.demand, eff.target, c.failure_value, c.function)
+                                      eff.role, eff.scaling, eff.demand, eff.target, c.failure_value, c.function,
+                                      analyses[c.analysis].definition)
                 )
-    analyses = {
-        name: AnalysisSpec(name, a.function, dict(a.args), a.cost, resolve_function(a.function))
-        for name, a in cfg.analyses.items()
-        if any(c.analysis == name for c in criteria)
-    }
+    analyses = {name: a for name, a in analyses.items() if any(c.analysis == name for c in criteria)}
     return StepProblem(index, step, space, criteria, analyses, {n: run.cases[n] for n in active}, list(cfg.modules))

@@ -19,7 +19,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from mops.config import load_run
-from mops.evaluation import Evaluation, Evaluator
+from mops.evaluation import Evaluation, Evaluator, parallel_note
 from mops.minmax import DEFAULT_OPTIONS, solve_minmax
 from mops.problem import StepProblem, build_step
 from mops.recorder import Recorder
@@ -110,9 +110,9 @@ def _solve_step(problem: StepProblem, evaluator: Evaluator, start: Mapping[str, 
         options["max_evals"] = solver.max_evals
     options["batch"] = evaluator.batch_objectives
     if solver.method == "pattern" and "block_size" not in options:
-        # blocks of n + 1 points only where expensive analyses can go out in parallel; chosen from the
+        # blocks of n + 1 points only where analyses are batched or can go out in parallel; chosen from the
         # run file alone so that the numbers do not depend on --jobs
-        expensive = any(a.cost == "expensive" for a in problem.analyses.values())
+        expensive = any(a.cost == "expensive" or a.batched for a in problem.analyses.values())
         options["block_size"] = len(problem.space.free) + 1 if expensive else 1
     z0 = problem.space.z0(start)
     n_ineq, n_eq = len(problem.role_index("inequality")), len(problem.role_index("equality"))
@@ -148,17 +148,20 @@ def _prepare_folder(out: Path, resume: bool, force: bool) -> None:
 
 def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False, force: bool = False,
         jobs: int = 1, backend: str = "loky", scheduler: str | None = None, report: bool = True,
-        progress: bool | TextIO | None = True) -> dict[str, Any]:
+        progress: bool | TextIO | None = True, cache_mb: float = 1024.0) -> dict[str, Any]:
     """Run the run file at ``path`` into the folder ``out`` (default ``runs/<run name>``).
 
     Returns the ``result.json`` content. ``resume`` continues a killed run from its record (refused if
     the run file changed, unless ``force``); ``jobs``/``backend``/``scheduler`` set the parallel level
     for expensive analyses; ``report`` writes ``report/`` at the end; ``progress`` is True for a
-    progress line on stderr, a stream to write it to, or None/False for none.
+    progress line on stderr, a stream to write it to, or None/False for none; ``cache_mb`` bounds the
+    analysis cache of each step [MiB].
     """
     stream = sys.stderr if progress is True else (progress or None)
     loaded = load_run(path)
     out = Path(out) if out is not None else Path("runs") / loaded.config.run
+    if stream is not None and (note := parallel_note(loaded.config.analyses.values(), jobs)):
+        stream.write(note + "\n")
     _prepare_folder(out, resume, force)
     # the recorder checks the run file's hash on resume before anything in the folder changes
     recorder = Recorder(out / "history.sqlite", run=loaded.config.run, sha256=loaded.sha256, resume=resume, force=force)
@@ -175,8 +178,8 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
                 continue
             problem = build_step(loaded, index, current)
             shown = Progress(problem.config.name, stream, feas_tol=feas_tol(problem))
-            evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
-                                  on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev)))
+            evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler, cache_mb=cache_mb,
+                                  stream=stream, on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev)))
             if resume:
                 n = evaluator.preload(recorder.recorded(problem))
                 if stream is not None and n:

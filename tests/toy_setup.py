@@ -9,6 +9,10 @@ import os
 import time
 from collections import Counter
 
+import numpy as np
+
+from mops.batching import batched, per_pair
+
 CALLS: Counter[str] = Counter()
 
 
@@ -25,6 +29,28 @@ def point(tunables, case, *, fail_above=None, nan_above=None, sleep_s=0.0):
     if nan_above is not None and a > nan_above:
         out["a"] = float("nan")
     return out
+
+
+BATCH_SIZES: list[int] = []  # pairs per call of the batched toy analysis
+
+
+@batched
+def points(points, cases, *, fail_k=None, raise_all=False, payload=0):
+    """The batched form of :func:`point`: a failing pair is returned as its exception (case k = fail_k),
+    ``raise_all`` raises for the whole call; ``payload`` adds a float64 array of that many entries."""
+    BATCH_SIZES.append(len(points))
+    if raise_all:
+        raise RuntimeError("toy batch fails as a whole")
+    out = []
+    for p, c in zip(points, cases, strict=True):
+        res = RuntimeError(f"pair fails at k = {fail_k}") if c.params.get("k") == fail_k else point(p, c)
+        if payload and isinstance(res, dict):
+            res["payload"] = np.zeros(payload)
+        out.append(res)
+    return out
+
+
+point_pairs = per_pair(point)  # the one-pair analysis in the batched form
 
 
 def other(tunables, case):
