@@ -26,6 +26,8 @@ mapped over the samples; turbulence starts from its stationary distribution.
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -97,6 +99,9 @@ _X60 = 60.0  # m past the threshold (autoland.md sec. 1)
 _APPROACH_CONDITION = {"y": 0.0, "Vcas_error": 0.0, "glide_path_error": 0.0, "gs_error": 0.0, "chi": 0.0,
                        "beta": 0.0}
 _ENGINE = ("thr1", "thr2", "dth1", "dth2", "dth1_c", "dth2_c")  # throttle and engine states and commands [rad]
+# the controls a trimmed start must hold within their limits, and those limits' parameters
+_TRIM_LIMITS = (("dA", "min_dA", "max_dA"), ("dT", "min_dT", "max_dT"), ("dR", "min_dR", "max_dR"),
+                ("thr1", "min_throttle", "max_throttle"))
 # disturbance streams of a landing (models.montecarlo.sample_generator; its parameters have their own)
 TURBULENCE_STREAM, SENSOR_NOISE_STREAM, TURBULENCE_START_STREAM = 1, 2, 3
 
@@ -120,13 +125,16 @@ class LandingResult:
 
 @dataclass(frozen=True)
 class LandingBatch:
-    """Simulator inputs of N landings (:meth:`LandingModel.prepare`): ``params`` (np, N), trimmed start
-    ``x0`` (nx, N), ``trim_failed`` (N,) and unit normal ``disturbances`` (N, n_frames, nd)."""
+    """Simulator inputs of M landings (:meth:`LandingModel.prepare`, :meth:`LandingModel.prepare_designs`):
+    ``params`` (np, M), trimmed start ``x0`` (nx, M), ``trim_failed`` (M,), unit normal ``disturbances``
+    (S, n_frames, nd) of the S distinct Monte Carlo samples and ``sample`` (M,), the sample of each
+    landing (row of ``disturbances``)."""
 
     params: np.ndarray
     x0: np.ndarray
     trim_failed: np.ndarray
     disturbances: np.ndarray
+    sample: np.ndarray
 
     @property
     def n_frames(self) -> int:
@@ -316,8 +324,7 @@ class LandingModel:
         xc, _, _, _, res = (np.asarray(v) for v in mapped(trim.guess(guess), params, values, np.zeros((0, n))))
         bad = ~np.all(np.isfinite(res), axis=0) | (np.max(np.abs(np.nan_to_num(res, nan=1.0)), axis=0) > 1e-6)
         x = {name: xc[i] for i, name in enumerate(aircraft.STATE_NAMES)}
-        for state, low, high in (("dA", "min_dA", "max_dA"), ("dT", "min_dT", "max_dT"), ("dR", "min_dR", "max_dR"),
-                                 ("thr1", "min_throttle", "max_throttle")):  # trim needs controls within their limits
+        for state, low, high in _TRIM_LIMITS:  # trim needs controls within their limits
             bad |= (x[state] < pd[low]) | (x[state] > pd[high])
         start = {**guess, "x": x_start}
         xc[:, bad] = np.vstack([np.broadcast_to(start.get(name, 0.0), (n,)) for name in aircraft.STATE_NAMES])[:, bad]
@@ -373,7 +380,51 @@ class LandingModel:
         params = self.parameter_matrix(samples)
         x0, trim_failed = self.initial_state(params, x_start, seed, first)
         dist = self.disturbances(len(samples), int(round(duration / self.dt)), seed, first)
-        return LandingBatch(params, x0, trim_failed, dist)
+        return LandingBatch(params, x0, trim_failed, dist, np.arange(len(samples)))
+
+    @property
+    def start_parameters(self) -> frozenset[str]:
+        """Names of the parameters the trimmed start depends on (approach trim and initial measurements,
+        found symbolically, and the control limits the trim is checked against); the others (e.g. the
+        controller's gains) leave it unchanged."""
+        if "start_parameters" not in self._functions:
+            used = np.isin(self.parameters.names, [n for _, *limits in _TRIM_LIMITS for n in limits])
+            for f in (self.approach_model().function, self._init_function()):
+                args = f.sx_in()
+                out = ca.vertcat(*[ca.vec(o) for o in f.call(args)])
+                used |= np.asarray(ca.which_depends(out, args[-1], 1, False), dtype=bool)
+            self._functions["start_parameters"] = frozenset(n for n, u in zip(self.parameters.names, used) if u)
+        return self._functions["start_parameters"]
+
+    def prepare_designs(self, samples: Sequence[Mapping[str, float]], designs: Sequence[Mapping[str, float]],
+                        duration: float, *, seed: int = 0, first: int = 0, x_start: float = -3500.0) -> LandingBatch:
+        """Inputs of every design (parameter values by name, e.g. controller gains, over the samples'
+        own) flying samples ``first`` .. ``first + N - 1``: landing j N + i is design j on sample i.
+
+        The disturbances of the N samples are held once (``sample`` indexes them); a trimmed start is
+        computed once per distinct value set of :attr:`start_parameters` (designs that change none of
+        them share it). Both are cached in this process, keyed by what they depend on.
+        """
+        base = self.parameter_matrix(samples)
+        n, index = base.shape[1], {name: i for i, name in enumerate(self.parameters.names)}
+        columns, starts, failed = [], [], []
+        rows = sorted(index[name] for name in self.start_parameters)
+        for design in designs:
+            self.parameters.vector(design)  # names and ranges checked
+            params = base.copy()
+            for name, value in design.items():
+                params[index[name]] = float(value)
+            key = ("start", float(x_start), int(seed), int(first), hashlib.sha256(params[rows].tobytes()).hexdigest())
+            x0, bad = _PREPARED.get(key, lambda p=params: self.initial_state(p, x_start, seed, first))
+            columns.append(params)
+            starts.append(x0)
+            failed.append(bad)
+        n_frames = int(round(duration / self.dt))
+        dist = _PREPARED.get(("disturbances", n, n_frames, int(seed), int(first)),
+                             lambda: self.disturbances(n, n_frames, seed, first))
+        m = len(designs)
+        return LandingBatch(np.hstack(columns) if m else base[:, :0], np.hstack(starts) if m else np.empty((0, 0)),
+                            np.concatenate(failed) if m else np.zeros(0, dtype=bool), dist, np.tile(np.arange(n), m))
 
     def simulate(self, samples: Sequence[Mapping[str, float]], duration: float, *, seed: int = 0, first: int = 0,
                  log: Sequence[str] = (), x_start: float = -3500.0, cache_dir: Path | None = None,
@@ -385,7 +436,7 @@ class LandingModel:
         """
         b = self.prepare(samples, duration, seed=seed, first=first, x_start=x_start)
         if reference is None:
-            raw = self.simulator(log, b.n_frames, cache_dir).run(b.x0, b.params, b.disturbances)
+            raw = self.simulator(log, b.n_frames, cache_dir).run(b.x0, b.params, b.disturbances, b.sample)
         else:
             raw = simulate_reference(self.frame_model, log, b.n_frames, b.x0, b.params, b.disturbances,
                                      integrator=reference)
@@ -400,6 +451,27 @@ class LandingModel:
                       for n in ("x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60")}
         n_frames = next(iter(raw.logs.values())).shape[1] if raw.logs else 0
         return LandingResult(quantities, failed, raw.logs, np.arange(n_frames) * self.dt, raw)
+
+
+class _Prepared:
+    """Design-independent preparation of this process (trimmed starts, disturbances), least recently
+    used first out; disturbances of a 400 x 80 s batch take about 140 MB, so only a few are kept."""
+
+    def __init__(self, limit: dict[str, int]):
+        self.limit, self.store = limit, OrderedDict()
+
+    def get(self, key: tuple, compute):
+        """The value of ``key``, computed by ``compute()`` on a miss."""
+        if key in self.store:
+            self.store.move_to_end(key)
+            return self.store[key]
+        value = self.store[key] = compute()
+        if sum(k[0] == key[0] for k in self.store) > self.limit[key[0]]:
+            del self.store[next(k for k in self.store if k[0] == key[0])]
+        return value
+
+
+_PREPARED = _Prepared({"start": 16, "disturbances": 2})
 
 
 @lru_cache(maxsize=2)

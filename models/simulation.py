@@ -141,7 +141,9 @@ class SimulationResult:
         self.failed = bad
 
 
-def _check_inputs(model: FrameModel, x0, params, disturbances, n_frames: int):
+def _check_inputs(model: FrameModel, x0, params, disturbances, n_frames: int, sample=None):
+    """Checked (x0, params, disturbances, sample index); ``sample`` None pairs column i with
+    disturbance row i."""
     s = model.sizes
     x0 = np.atleast_2d(np.asarray(x0, dtype=float).T).T
     params = np.atleast_2d(np.asarray(params, dtype=float).T).T
@@ -150,12 +152,24 @@ def _check_inputs(model: FrameModel, x0, params, disturbances, n_frames: int):
         raise SimulationError(f"x0 has {x0.shape[0]} rows, the model has {s['nxc'] + s['nxd']} states")
     if params.shape != (s["np"], n):
         raise SimulationError(f"params must have shape ({s['np']}, {n}), got {params.shape}")
-    d = np.zeros((n, n_frames, s["nd"])) if disturbances is None else np.asarray(disturbances, dtype=float)
-    if d.shape != (n, n_frames, s["nd"]):
-        raise SimulationError(f"disturbances must have shape ({n}, {n_frames}, {s['nd']}), got {d.shape}")
+    if disturbances is None:
+        d, sample = np.zeros((1, n_frames, s["nd"])), np.zeros(n, dtype=np.intp)
+    else:
+        d = np.asarray(disturbances, dtype=float)
+    if sample is None:
+        sample = np.arange(n)
+        if d.shape[0] != n:
+            raise SimulationError(f"disturbances must have shape ({n}, {n_frames}, {s['nd']}), got {d.shape}")
+    sample = np.asarray(sample)
+    if sample.shape != (n,) or not np.issubdtype(sample.dtype, np.integer):
+        raise SimulationError(f"sample must be {n} integer indices into the disturbances, got {sample.shape} {sample.dtype}")
+    if d.ndim != 3 or d.shape[1:] != (n_frames, s["nd"]):
+        raise SimulationError(f"disturbances must have shape (n_samples, {n_frames}, {s['nd']}), got {d.shape}")
+    if n and (sample.min() < 0 or sample.max() >= d.shape[0]):
+        raise SimulationError(f"sample indices must lie in [0, {d.shape[0]}), got [{sample.min()}, {sample.max()}]")
     if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(params)) and np.all(np.isfinite(d))):
         raise SimulationError("x0, params and disturbances must be finite")
-    return x0, params, d
+    return x0, params, d, sample
 
 
 def _chunks(frame: ca.Function, c: int, n: int) -> ca.Function:
@@ -200,7 +214,7 @@ class Simulator:
         t0 = time.perf_counter()
         self._one = _compiled(self._single(frame, derive, c), Path(cache_dir or default_cache_dir()), flags)
         self.compile_s = time.perf_counter() - t0
-        self._batches: dict[int, tuple] = {}  # block size -> (mapped function, buffer, evaluate)
+        self._batches: dict[tuple[int, int], tuple] = {}  # (block size, threads) -> (function, buffer, evaluate)
 
     def _single(self, frame: ca.Function, derive: ca.Function, c: int) -> ca.Function:
         """MX simulator of one sample: (x0, D (nd x n_frames), p) -> (x_final, Y (nlog x n_frames)).
@@ -221,33 +235,43 @@ class Simulator:
             x_end, y = xs[:, -1], [*y, ys]
         return ca.Function(self.name, [x, d, p], [x_end, ca.horzcat(*y)])
 
-    def run(self, x0: np.ndarray, params: np.ndarray, disturbances: np.ndarray | None = None) -> SimulationResult:
-        """Simulate N samples: x0 (nx, N), params (np, N), disturbances (N, n_frames, nd) or None (zeros).
+    def run(self, x0: np.ndarray, params: np.ndarray, disturbances: np.ndarray | None = None,
+            sample: np.ndarray | None = None, *, n_threads: int | None = None) -> SimulationResult:
+        """Simulate N columns: x0 (nx, N), params (np, N), disturbances (S, n_frames, nd) of S distinct
+        samples with ``sample`` (N,) the row of each column (None: S = N, column i reads row i), or
+        None (zeros). So M designs x S Monte Carlo samples hold S samples' disturbances, not M S.
+        ``n_threads`` overrides the simulator's thread count for this call.
 
         Arrays go to the compiled code through CasADi's zero-copy buffer interface (its column-major
-        layout is numpy's C order of the transposed shapes).
+        layout is numpy's C order of the transposed shapes); a block whose columns read consecutive
+        rows reads them in place, any other block copies its rows.
         """
-        x0, params, d = _check_inputs(self.model, x0, params, disturbances, self.n_frames)
+        x0, params, d, sample = _check_inputs(self.model, x0, params, disturbances, self.n_frames, sample)
         n = x0.shape[1]
-        args = [np.ascontiguousarray(x0.T), np.ascontiguousarray(d), np.ascontiguousarray(params.T)]
+        threads = self.n_threads if n_threads is None else int(n_threads)
+        x0_t, p_t, d = np.ascontiguousarray(x0.T), np.ascontiguousarray(params.T), np.ascontiguousarray(d)
         xf = np.empty((n, x0.shape[0]))
         y = np.empty((n, self.n_frames, len(self.log)))
         for start in range(0, n, self.block):
             rows = slice(start, min(start + self.block, n))
-            buf, evaluate = self._batch(rows.stop - rows.start)
-            for i, a in enumerate(args):
-                buf.set_arg(i, memoryview(a[rows]))
+            idx = sample[rows]
+            consecutive = bool(np.all(np.diff(idx) == 1))
+            d_rows = d[idx[0]:idx[-1] + 1] if consecutive else np.ascontiguousarray(d[idx])
+            buf, evaluate = self._batch(rows.stop - rows.start, threads)
+            for i, a in enumerate((x0_t[rows], d_rows, p_t[rows])):
+                buf.set_arg(i, memoryview(a))
             buf.set_res(0, memoryview(xf[rows]))
             buf.set_res(1, memoryview(y[rows]))
             evaluate()
         return SimulationResult({name: y[:, :, i] for i, name in enumerate(self.log)}, xf.T)
 
-    def _batch(self, k: int):
-        """(buffer, evaluate) of the compiled simulator mapped over k samples on the threads."""
-        if k not in self._batches:
-            fn = self._one.map(k, "thread", self.n_threads) if k > 1 else self._one
-            self._batches[k] = (fn, *fn.buffer())
-        return self._batches[k][1:]
+    def _batch(self, k: int, threads: int):
+        """(buffer, evaluate) of the compiled simulator mapped over k samples on ``threads`` threads."""
+        if (k, threads) not in self._batches:
+            fn = self._one.map(k, "thread", threads) if k > 1 and threads > 1 else (
+                self._one.map(k) if k > 1 else self._one)
+            self._batches[k, threads] = (fn, *fn.buffer())
+        return self._batches[k, threads][1:]
 
 
 def _hoist_parameters(f: ca.Function, cse: bool) -> tuple[ca.Function, ca.Function]:
@@ -321,7 +345,8 @@ def simulate_reference(model: FrameModel, log: Sequence[str], n_frames: int, x0:
     """
     if integrator not in ("rk4", "solve_ivp"):
         raise SimulationError(f"integrator must be 'rk4' or 'solve_ivp', not {integrator!r}")
-    x0, params, d = _check_inputs(model, x0, params, disturbances, n_frames)
+    x0, params, d, sample = _check_inputs(model, x0, params, disturbances, n_frames)
+    d = d[sample]
     s = model.sizes
     rows = model.signal_index(log)
     n = x0.shape[1]

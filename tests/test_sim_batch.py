@@ -130,3 +130,23 @@ def test_frozen_frames_are_skipped_exactly(compiled_cache):
     np.testing.assert_array_equal(got.logs["latched"], ref.logs["latched"])
     assert got.logs["latched"][:, -1].tolist() == [1.0, 1.0]  # both reached the ground and stayed there
     assert np.ptp(got.logs["height"][:, -20:], axis=1).max() == 0.0
+
+
+def test_shared_samples_by_index_equal_the_expanded_disturbances(compiled_cache):
+    """M designs x S samples: the disturbances of the S samples once plus a per-column sample index give
+    the numbers of the fully expanded (M S) disturbances, bit for bit, on any thread count."""
+    model, n_frames = toy_loop(), 80
+    x0, params, dist = cases(3, n_frames, seed=9)  # 3 distinct samples
+    sample = np.array([0, 1, 2, 2, 0, 1, 0, 1, 2, 1, 2])  # 11 columns, blocks of 8: copied and in-place rows
+    sim = Simulator(model, ["angle", "cmd"], n_frames, cache_dir=compiled_cache)
+    cols_x0, cols_p = x0[:, sample], params[:, sample] * np.linspace(1.0, 1.2, sample.size)  # designs differ
+    expanded = sim.run(cols_x0, cols_p, dist[sample])
+    for threads in (1, 2):
+        shared = sim.run(cols_x0, cols_p, dist, sample, n_threads=threads)
+        for name in ("angle", "cmd"):
+            np.testing.assert_array_equal(shared.logs[name], expanded.logs[name])
+        np.testing.assert_array_equal(shared.x_final, expanded.x_final)
+    with pytest.raises(SimulationError, match="sample indices must lie in"):
+        sim.run(cols_x0, cols_p, dist, sample + 1)
+    with pytest.raises(SimulationError, match="integer indices"):
+        sim.run(cols_x0, cols_p, dist, sample[:4])
