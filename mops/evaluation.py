@@ -110,6 +110,9 @@ def _remote_chunk(spec: AnalysisSpec, modules: Sequence[str], points: Sequence[M
     return _run_chunk(local, points, cases), time.perf_counter() - t0
 
 
+_CODE = (types.FunctionType, types.MethodType, types.BuiltinFunctionType, types.ModuleType, type)
+
+
 def result_nbytes(result: Any) -> int:
     """Bytes of the numpy arrays a result holds (in dicts, sequences, dataclasses, object attributes),
     each array counted once: the size of a result in the analysis cache."""
@@ -127,7 +130,7 @@ def result_nbytes(result: Any) -> int:
             stack.extend(obj.values())
         elif isinstance(obj, (list, tuple, set, frozenset)):
             stack.extend(obj)
-        elif hasattr(obj, "__dict__") and not callable(obj) and not isinstance(obj, types.ModuleType):
+        elif hasattr(obj, "__dict__") and not isinstance(obj, _CODE):
             stack.extend(vars(obj).values())
     return total
 
