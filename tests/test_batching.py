@@ -161,3 +161,12 @@ def test_workers_run_single_threaded():
         assert analysis_threads() == 1
     finally:
         worker_threads(None)
+
+
+def test_cli_takes_cache_mb_and_says_when_jobs_cannot_help(toy_run, tmp_path, capsys):
+    from mops.cli import main
+
+    assert main(["run", str(toy_run()), "--out", str(tmp_path / "c"), "--no-report", "--jobs", "2",
+                 "--cache-mb", "0.25", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["run"] == "toy" and err.count("--jobs 2 cannot help") == 1
