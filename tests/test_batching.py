@@ -8,8 +8,8 @@ import pytest
 
 import toy_setup
 from conftest import TOY_RUN
-from mops.cases import Case
 from mops.batching import analysis_threads, per_pair, worker_threads
+from mops.cases import Case
 from mops.config import ConfigError, load_run
 from mops.evaluation import Evaluator, result_nbytes
 from mops.problem import build_step
