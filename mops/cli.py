@@ -6,7 +6,10 @@
 ``mops bench NAME [--json] [bench options]``
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
 
-Human progress goes to stderr; ``--json`` prints exactly one JSON line on stdout.
+Human progress goes to stderr; ``--json`` prints exactly one JSON line on stdout. Exit codes
+(:mod:`mops.errors`): 0 done and every step met; 1 done, but a step ended infeasible or with failed
+criteria (the last line says which); 2 bad input or a refused run; 130/143 interrupted by
+SIGINT/SIGTERM (the last line says how to resume).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from mops import registry
+from mops.errors import EXIT_ERROR, EXIT_OK, EXIT_UNMET, Interrupted, StartPointFailure
 
 __all__ = ["main"]
 
@@ -60,7 +64,7 @@ def _stdout_to_stderr() -> Iterator[None]:
 
 
 def _cmd_run(a: argparse.Namespace) -> int:
-    from mops.runner import run
+    from mops.runner import run, unmet
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
@@ -68,7 +72,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
     summary = {"run": result["run"], "steps": [{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
                                                                    "success", "message")}
                                               for s in result["steps"]],
-               "tunables": result["steps"][-1]["tunables"]}
+               "tunables": result["steps"][-1]["tunables"], "unmet": unmet(result)}
     if a.json:
         _emit(summary, True)
     else:
@@ -78,7 +82,11 @@ def _cmd_run(a: argparse.Namespace) -> int:
                   f"{'feasible' if s['feasible'] else 'INFEASIBLE'}  {s['nfev']} evaluations  ({s['message']})")
         for k, v in summary["tunables"].items():
             print(f"  {k} = {v:.6g}")
-    return 0
+    sys.stdout.flush()
+    if summary["unmet"]:
+        print("mops: not met: " + "; ".join(summary["unmet"]), file=sys.stderr)
+        return EXIT_UNMET
+    return EXIT_OK
 
 
 def _cmd_report(a: argparse.Namespace) -> int:
@@ -140,7 +148,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--force", action="store_true", help="resume despite a changed run file, or start afresh over a record")
     r.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for expensive analyses (-1: all cores)")
     r.add_argument("--backend", choices=["loky", "dask"], default="loky")
-    r.add_argument("--scheduler", help="dask scheduler address (default: a local cluster)")
+    r.add_argument("--scheduler", help="dask scheduler address, with --backend dask (default: a local cluster)")
     r.add_argument("--no-report", action="store_true", help="skip writing report/")
     r.add_argument("--json", action="store_true", help="print a one-line JSON summary on stdout")
     rp = sub.add_parser("report", help="(re)write the report of a run folder")
@@ -157,21 +165,20 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mops`` console script; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    from mops.config import ConfigError
-    from mops.recorder import RecordMismatch
-    from mops.runner import RunFolderExists
-
     try:
         if argv and argv[0] in ("trim", "linearize"):
             try:
                 return _model_cmd(argv[0], argv[1:])
-            except ValueError as exc:  # a model's bad input (unknown parameter, trim that cannot balance)
+            except (ValueError, *registry.error_types()) as exc:  # a model's bad input (unknown parameter, trim that cannot balance)
                 print(f"mops {argv[0]}: {exc}", file=sys.stderr)
                 return 2
         if argv and argv[0] == "bench":
             return _bench_cmd(argv[1:])
-        a = _parser().parse_args(argv)
+        parser = _parser()
+        a = parser.parse_args(argv)
         if a.command == "run":
+            if a.scheduler is not None and a.backend != "dask":
+                parser.error("--scheduler needs --backend dask")
             return _cmd_run(a)
         if a.command == "report":
             return _cmd_report(a)
@@ -183,14 +190,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         for kind in registry.KINDS:
             print(f"{kind}: {', '.join(registry.names(kind)) or '-'}")
         return 0
-    except (ConfigError, RecordMismatch, RunFolderExists, registry.UnknownPlugin) as exc:
+    except Interrupted as exc:
+        name = "SIGINT" if exc.exit_code == 130 else "SIGTERM" if exc.exit_code == 143 else f"signal {exc.signum}"
+        hint = getattr(exc, "resume_hint", None)
+        print(f"mops: interrupted by {name}; the evaluations finished so far are kept"
+              + (f"; continue with: {hint}" if hint else ""), file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("mops: interrupted by SIGINT", file=sys.stderr)
+        return 130
+    except StartPointFailure as exc:
+        print(f"{exc.detail.rstrip()}\nmops: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except registry.error_types() as exc:
         print(f"mops: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_ERROR
     except (ValueError, OSError, sqlite3.Error) as exc:
         if os.environ.get("MOPS_DEBUG"):
             raise
         print(f"mops: {type(exc).__name__}: {exc}\n(set MOPS_DEBUG=1 for the traceback)", file=sys.stderr)
-        return 2
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from mops import registry
 from mops.cases import Case
+from mops.errors import MopsError
 from mops.scaling import DEFAULT_EPS, Scaling
 from mops.tunables import check_tunable
 
@@ -239,7 +240,7 @@ def json_schema() -> dict[str, Any]:
 # errors with file, line and key
 
 
-class ConfigError(ValueError):
+class ConfigError(MopsError, ValueError):
     """One or more problems in a run file; each line of the message names file, line and key."""
 
     def __init__(self, problems: Sequence[str]):

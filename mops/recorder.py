@@ -4,18 +4,21 @@ WAL journal with ``synchronous=NORMAL``: a killed process loses nothing that was
 commit costs about 0.15 ms (stack.md). Tables:
 
 ``meta(key, value)``
-    ``run``, ``sha256`` of the run file, ``schema`` version.
+    ``run``, ``sha256`` of the run file, ``schema`` version (2: ``steps.definition`` added).
 ``layouts(layout_id, position, setup, name, case_name, role, unit, demand, target, definition)``
     the criteria of a step, in order (one layout per distinct list of criteria); ``definition`` is
-    JSON of what makes a criterion's numbers (function, args, scaling, failure value), so that a
-    resumed run never takes recorded values computed under another definition.
+    JSON of what makes a criterion's numbers (function, args, scaling, failure value, its analysis's
+    function and args, the case's parameters), so that a resumed run never takes recorded values
+    computed under another definition.
 ``evaluations(id, step_index, step, layout_id, tunables, minmax, maxcv, n_failed, seconds, raw, scaled, errors)``
     one row per evaluation: ``tunables`` is JSON of all physical tunable values (exact floats);
     ``raw`` and ``scaled`` are float64 little-endian BLOBs in layout order (raw NaN where a value
     failed: JSON would cost more than the rest of the engine's overhead), ``errors`` is JSON
     ``{position: text}`` of the failures. :func:`read_history` returns them as plain rows.
-``steps(step_index, name, result)``
-    the JSON result of each completed step (the ``steps`` entries of ``result.json``).
+``steps(step_index, name, result, definition)``
+    the JSON result of each completed step (the ``steps`` entries of ``result.json``) and the step's
+    effective definition (:func:`step_definition`): a resumed run takes a step's result only where
+    the definition is unchanged and no earlier step was re-run.
 """
 
 from __future__ import annotations
@@ -28,12 +31,14 @@ from typing import Any
 
 import numpy as np
 
+from mops.config import LoadedRun
 from mops.evaluation import Evaluation
 from mops.problem import StepProblem
+from mops.runfolder import RecordMismatch
 
-__all__ = ["Recorder", "RecordMismatch", "read_history"]
+__all__ = ["Recorder", "RecordMismatch", "read_history", "step_definition", "SCHEMA_VERSION"]
 
-SCHEMA_VERSION = "1"
+SCHEMA_VERSION = "2"
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);
 CREATE TABLE IF NOT EXISTS layouts(
@@ -42,12 +47,8 @@ CREATE TABLE IF NOT EXISTS layouts(
 CREATE TABLE IF NOT EXISTS evaluations(
     id INTEGER PRIMARY KEY, step_index INTEGER, step TEXT, layout_id INTEGER, tunables TEXT,
     minmax REAL, maxcv REAL, n_failed INTEGER, seconds REAL, raw BLOB, scaled BLOB, errors TEXT);
-CREATE TABLE IF NOT EXISTS steps(step_index INTEGER PRIMARY KEY, name TEXT, result TEXT);
+CREATE TABLE IF NOT EXISTS steps(step_index INTEGER PRIMARY KEY, name TEXT, result TEXT, definition TEXT);
 """
-
-
-class RecordMismatch(RuntimeError):
-    """The record belongs to another run file (its hash differs) and ``force`` was not given."""
 
 
 def _num(x: float) -> float | None:
@@ -69,22 +70,51 @@ def _errors(text: str, n: int) -> list[str | None]:
     return out
 
 
-class Recorder:
-    """Writes (and on resume reads) ``history.sqlite`` of one run."""
+def _jsonable(x: Any) -> Any:
+    return json.loads(json.dumps(x, sort_keys=True, default=repr))
 
-    def __init__(self, path: str | Path, *, run: str, sha256: str, resume: bool = False, force: bool = False):
+
+def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float]) -> str:
+    """Everything that enters the evaluations and the path of a step, as canonical JSON.
+
+    The step's own configuration (set-ups, cases, overrides, solver and its options, and whatever
+    step options later come), the configuration of its free tunables, the physical start values of
+    all tunables, its criteria with their effective role, demand, target and scaling, the analyses
+    they use and the cases' parameters, and the run's modules. Parsed values only: comments and
+    layout of the run file do not count.
+    """
+    cfg = run.config
+    return json.dumps({
+        "step": problem.config.model_dump(mode="json"),
+        "tunables": {n: cfg.tunables[n].model_dump(mode="json", exclude={"description"}) for n in problem.space.names},
+        "start": {k: float(v) for k, v in start.items()},
+        "criteria": [[c.key, c.case, c.analysis, c.unit, c.role, c.demand, c.target, _criterion_definition(problem, c)]
+                     for c in problem.criteria],
+        "analyses": {n: cfg.analyses[n].model_dump(mode="json") for n in problem.analyses},
+        "cases": {n: dict(c.params) for n, c in problem.cases.items()},
+        "modules": list(cfg.modules),
+    }, sort_keys=True, default=repr)
+
+
+def _criterion_definition(problem: StepProblem, c: Any) -> str:
+    """What makes one criterion's numbers: its own definition, its analysis, its case's parameters."""
+    a = problem.analyses[c.analysis]
+    return json.dumps([json.loads(c.definition), a.function, _jsonable(dict(a.args)),
+                       dict(problem.cases[c.case].params)], sort_keys=True)
+
+
+class Recorder:
+    """Writes (and on resume reads) ``history.sqlite`` of one run.
+
+    The run folder (:class:`mops.runfolder.RunFolder`) has checked the record against the run file.
+    """
+
+    def __init__(self, path: str | Path, *, run: str, sha256: str):
         self.path = Path(path)
         self.db = sqlite3.connect(self.path)
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
-        meta = dict(self.db.execute("SELECT key, value FROM meta"))
-        if meta and resume and meta.get("sha256") != sha256 and not force:
-            self.db.close()
-            raise RecordMismatch(
-                f"{self.path}: recorded for another version of the run file (hash {meta.get('sha256', '?')[:12]}, "
-                f"now {sha256[:12]}); use --force to resume anyway, or --out for a fresh run folder"
-            )
         self._by_problem: dict[int, tuple[StepProblem, int]] = {}
         with self.db:
             self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
@@ -99,7 +129,8 @@ class Recorder:
         known = self._by_problem.get(id(problem))
         if known is not None:
             return known[1]
-        rows = [[c.setup, c.name, c.case, c.role, c.unit, c.demand, c.target, c.definition] for c in problem.criteria]
+        rows = [[c.setup, c.name, c.case, c.role, c.unit, c.demand, c.target, _criterion_definition(problem, c)]
+                for c in problem.criteria]
         found = None
         for (lid,) in self.db.execute("SELECT DISTINCT layout_id FROM layouts").fetchall():
             have = self.db.execute("SELECT setup, name, case_name, role, unit, demand, target, definition FROM layouts "
@@ -135,15 +166,23 @@ class Recorder:
                 (problem.index, lid)).fetchall():
             yield json.loads(tunables), _array(raw), _array(scaled), _errors(errors, len(problem.criteria))
 
-    def save_step(self, index: int, name: str, result: dict[str, Any]) -> None:
-        """Commit a completed step's result."""
+    def save_step(self, index: int, name: str, result: dict[str, Any], definition: str) -> None:
+        """Commit a completed step's result with its definition (:func:`step_definition`)."""
         with self.db:
-            self.db.execute("INSERT OR REPLACE INTO steps VALUES (?,?,?)", (index, name, json.dumps(result)))
+            self.db.execute("INSERT OR REPLACE INTO steps VALUES (?,?,?,?)",
+                            (index, name, json.dumps(result), definition))
 
-    def step_result(self, index: int) -> dict[str, Any] | None:
-        """The recorded result of step ``index``, if it completed."""
-        row = self.db.execute("SELECT result FROM steps WHERE step_index = ?", (index,)).fetchone()
+    def step_result(self, index: int, definition: str) -> dict[str, Any] | None:
+        """The recorded result of step ``index`` if it completed under ``definition``."""
+        row = self.db.execute("SELECT result FROM steps WHERE step_index = ? AND definition = ?",
+                              (index, definition)).fetchone()
         return json.loads(row[0]) if row else None
+
+    def forget_steps(self, first: int) -> None:
+        """Drop the results of step ``first`` and every later step (they are being re-run); their
+        evaluations stay (a re-run takes those made under the same criteria definitions)."""
+        with self.db:
+            self.db.execute("DELETE FROM steps WHERE step_index >= ?", (first,))
 
 
 def read_history(path: str | Path) -> list[dict[str, Any]]:

@@ -21,6 +21,11 @@ Protocols (plain callables, no base classes):
     ``draw(run_dir: pathlib.Path, out_dir: pathlib.Path) -> list[pathlib.Path]``: reads a run folder
     (``result.json``, ``history.sqlite``, ``run.yaml``) and writes report files into ``out_dir``;
     a run file lists the figures its report draws under ``report: {figures: [NAME, ...]}``.
+
+Plug-ins also declare the exception types that mean bad input to them (a model's unknown parameter, a
+trim that cannot balance) with :func:`register_error` (or entry points in group ``mops.errors``):
+the command line reports those in one line with exit code 2, as it does the engine's own
+:class:`mops.errors.MopsError`.
 """
 
 from __future__ import annotations
@@ -28,6 +33,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from importlib import metadata
 from typing import Any, TypeVar
+
+from mops.errors import MopsError
 
 __all__ = [
     "KINDS",
@@ -37,6 +44,8 @@ __all__ = [
     "get",
     "names",
     "UnknownPlugin",
+    "register_error",
+    "error_types",
 ]
 
 KINDS = ("models", "benchmarks", "figures")
@@ -44,7 +53,7 @@ _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
 
-class UnknownPlugin(KeyError):
+class UnknownPlugin(MopsError, KeyError):
     """Raised when a plug-in name is neither registered nor declared as an entry point."""
 
     def __str__(self) -> str:  # KeyError quotes its argument; show the message as written
@@ -82,6 +91,33 @@ def register_benchmark(name: str, obj: Callable[[list[str]], dict] | None = None
 def register_figure(name: str, obj: Callable[..., list] | None = None) -> Any:
     """Register a report figure ``draw(run_dir, out_dir) -> list[Path]``; usable as a decorator."""
     return _decorator_or_call("figures", name, obj)
+
+
+_errors: list[type[BaseException]] = []
+
+
+def register_error(exc_type: type[Exception]) -> type[Exception]:
+    """Declare ``exc_type`` a plug-in's bad-input error (reported by the CLI in one line); usable as
+    a class decorator."""
+    if not (isinstance(exc_type, type) and issubclass(exc_type, Exception)):
+        raise TypeError(f"register_error takes an exception class, got {exc_type!r}")
+    if exc_type not in _errors:
+        _errors.append(exc_type)
+    return exc_type
+
+
+def error_types() -> tuple[type[BaseException], ...]:
+    """The engine's :class:`MopsError` and every error type plug-ins declared (registered or as
+    entry points of group ``mops.errors``; an entry point that does not load is left out)."""
+    found: list[type[BaseException]] = [MopsError, *_errors]
+    for ep in metadata.entry_points(group="mops.errors"):
+        try:
+            obj = ep.load()
+        except Exception:  # noqa: BLE001 - a broken plug-in must not hide the error being reported
+            continue
+        if isinstance(obj, type) and issubclass(obj, Exception):
+            found.append(obj)
+    return tuple(dict.fromkeys(found))
 
 
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:

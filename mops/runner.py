@@ -9,7 +9,8 @@ killed run's path from the record and go on from where it stopped.
 from __future__ import annotations
 
 import json
-import shutil
+import os
+import sqlite3
 import sys
 import time
 from collections.abc import Mapping
@@ -18,18 +19,18 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.config import load_run
+from mops.config import LoadedRun, load_run
+from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailure
 from mops.evaluation import Evaluation, Evaluator
+from mops.interrupts import Guard, interruptible
 from mops.minmax import DEFAULT_OPTIONS, solve_minmax
 from mops.problem import StepProblem, build_step
-from mops.recorder import Recorder
+from mops.recorder import SCHEMA_VERSION, Recorder, step_definition
+from mops.runfolder import RunFolder, RunFolderExists
 from mops.scaling import Scaling
 
-__all__ = ["run", "Progress", "step_result", "RunFolderExists"]
-
-
-class RunFolderExists(FileExistsError):
-    """The output folder already holds a record and neither resume nor force was asked for."""
+__all__ = ["run", "Progress", "step_result", "unmet", "RunFolderExists", "SchedulerUnavailable",
+           "SCHEDULER_TIMEOUT_S"]
 
 
 class Progress:
@@ -72,12 +73,14 @@ def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int,
                 message: str) -> dict[str, Any]:
     """The public ``result.json`` entry of a finished step."""
     tol = feas_tol(problem)
+    failed = [f"{c.key} on {c.case}" for c, e in zip(problem.criteria, ev.errors, strict=True) if e is not None]
     return {
         "name": problem.config.name,
         "solver": solver,
         "minmax": None if not np.isfinite(ev.minmax) else ev.minmax,
         "max_violation": ev.maxcv if np.isfinite(ev.maxcv) else None,
-        "feasible": bool(ev.maxcv <= tol),
+        "feasible": bool(ev.maxcv <= tol) and not failed,
+        "failed_criteria": failed,
         "feas_tol": tol,
         "nfev": nfev,
         "success": bool(success),
@@ -127,23 +130,64 @@ def _solve_step(problem: StepProblem, evaluator: Evaluator, start: Mapping[str, 
     return evaluator.at(res.x), {"nfev": int(res.nfev), "success": bool(res.success), "message": str(res.message)}
 
 
-_OLD = {"history.sqlite": "history.old.sqlite", "history.sqlite-wal": "history.old.sqlite-wal",
-        "history.sqlite-shm": "history.old.sqlite-shm", "result.json": "result.old.json", "report": "report.old"}
+SCHEDULER_TIMEOUT_S = 10.0  # a Dask scheduler that does not answer within this time fails the run
 
 
-def _prepare_folder(out: Path, resume: bool, force: bool) -> None:
-    """Refuse to overwrite a record unless resuming; with ``force`` keep the old one aside."""
-    out.mkdir(parents=True, exist_ok=True)
-    if (out / "history.sqlite").exists() and not resume:
-        if not force:
-            raise RunFolderExists(f"{out} already holds a run record; use --resume to continue it, "
-                                  f"--force to start afresh (the old record is kept as history.old.sqlite), "
-                                  f"or another --out")
-        for name, old in _OLD.items():
-            if (out / old).is_dir():
-                shutil.rmtree(out / old)
-            if (out / name).exists():
-                shutil.move(out / name, out / old)
+class SchedulerUnavailable(MopsError):
+    """The Dask scheduler given by ``--scheduler`` did not answer."""
+
+
+def _check_parallel(backend: str, scheduler: str | None) -> None:
+    """Refuse ``scheduler`` without the dask backend; connect once to a given scheduler (before the
+    run folder is touched, so that a dead address leaves nothing behind)."""
+    if scheduler is not None and backend != "dask":
+        raise MopsError(f"--scheduler {scheduler} needs --backend dask (the backend is {backend})")
+    if backend != "dask" or scheduler is None:
+        return
+    try:
+        from distributed import Client
+    except ImportError:
+        raise MopsError("the dask backend needs the dask extra: pip install -e '.[dask]'") from None
+    try:
+        Client(scheduler, timeout=SCHEDULER_TIMEOUT_S).close()
+    except Exception as exc:  # noqa: BLE001 - any failure to connect means the same to the user
+        raise SchedulerUnavailable(f"--scheduler {scheduler}: no Dask scheduler answered within "
+                                   f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: {exc})") from None
+
+
+def _check_start(problem: StepProblem, ev: Evaluation) -> None:
+    """Stop the run if a criterion failed on every case at the step's start point (failure rule)."""
+    by_key: dict[str, list[str | None]] = {}
+    for c, e in zip(problem.criteria, ev.errors, strict=True):
+        by_key.setdefault(c.key, []).append(e)
+    for key, errors in by_key.items():
+        if all(e is not None for e in errors):
+            first = errors[0] or ""
+            raise StartPointFailure(
+                f"[{problem.config.name}] {key} failed on every case ({len(errors)}) at the step's start point: "
+                f"{first.splitlines()[0]}; nothing to optimise from (most often a bug in the analysis or "
+                f"criterion)", detail=first)
+
+
+def unmet(result: dict[str, Any]) -> list[str]:
+    """One line per step of ``result`` (a ``result.json`` content) that ended infeasible or with
+    failed criteria; empty if every step met the failure rule."""
+    lines = []
+    for s in result["steps"]:
+        failed = s.get("failed_criteria", [])
+        if failed:
+            lines.append(f"step {s['name']}: {len(failed)} failed criteria ({', '.join(failed[:5])}"
+                         f"{', ...' if len(failed) > 5 else ''})")
+        elif not s["feasible"]:
+            lines.append(f"step {s['name']}: infeasible (max violation {s['max_violation']:.3g} > {s['feas_tol']:g})")
+    return lines
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    """Write ``data`` whole or not at all (a temporary file renamed into place)."""
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
+    os.replace(tmp, path)
 
 
 def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False, force: bool = False,
@@ -151,56 +195,97 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         progress: bool | TextIO | None = True) -> dict[str, Any]:
     """Run the run file at ``path`` into the folder ``out`` (default ``runs/<run name>``).
 
-    Returns the ``result.json`` content. ``resume`` continues a killed run from its record (refused if
-    the run file changed, unless ``force``); ``jobs``/``backend``/``scheduler`` set the parallel level
-    for expensive analyses; ``report`` writes ``report/`` at the end; ``progress`` is True for a
-    progress line on stderr, a stream to write it to, or None/False for none.
+    Returns the ``result.json`` content. ``resume`` continues a killed run from its record; with
+    ``force`` also after the run file changed (a step whose definition changed is re-run, and every
+    later one), without ``resume`` ``force`` starts afresh and keeps the old record in a generation
+    (:mod:`mops.runfolder`). ``jobs``/``backend``/``scheduler`` set the parallel level for expensive
+    analyses; ``report`` writes ``report/`` at the end; ``progress`` is True for progress lines on
+    stderr, a stream to write them to, or None/False for none.
+
+    Raises :class:`~mops.errors.MopsError` subclasses for refused runs and
+    :class:`~mops.errors.Interrupted` on SIGINT/SIGTERM (evaluations so far kept in the record).
     """
     stream = sys.stderr if progress is True else (progress or None)
     loaded = load_run(path)
+    _check_parallel(backend, scheduler)
     out = Path(out) if out is not None else Path("runs") / loaded.config.run
-    _prepare_folder(out, resume, force)
-    # the recorder checks the run file's hash on resume before anything in the folder changes
-    recorder = Recorder(out / "history.sqlite", run=loaded.config.run, sha256=loaded.sha256, resume=resume, force=force)
-    (out / "run.yaml").write_text(loaded.text)
-    (out / "run.sha256").write_text(loaded.sha256 + "\n")
-    current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
-    steps: list[dict[str, Any]] = []
+    with RunFolder(out) as folder, interruptible() as guard:
+        try:
+            state = folder.prepare(loaded.config.run, loaded.sha256, SCHEMA_VERSION, resume=resume, force=force)
+            result = _run_steps(loaded, folder, state, guard, stream, jobs=jobs, backend=backend, scheduler=scheduler)
+            if report:
+                from mops.report import write_report
+
+                write_report(out)
+        except Interrupted as exc:
+            exc.resume_hint = f"mops run {path} --out {out} --resume"  # type: ignore[attr-defined]
+            raise
+        except (OSError, sqlite3.Error) as exc:
+            if isinstance(exc, MopsError):
+                raise
+            raise RunFolderError(f"--out {out}: cannot write the run record: {type(exc).__name__}: {exc} "
+                                 f"(what was committed is kept; --resume continues)") from exc
+    return result
+
+
+def _run_steps(loaded: LoadedRun, folder: RunFolder, state: str, guard: Guard, stream: TextIO | None, *,
+               jobs: int, backend: str, scheduler: str | None) -> dict[str, Any]:
+    """The steps of ``loaded`` into ``folder`` (prepared: ``state`` as :meth:`RunFolder.prepare` says)."""
+    out = folder.out
+    recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256)
     try:
+        (out / "run.yaml").write_text(loaded.text)
+        (out / "run.sha256").write_text(loaded.sha256 + "\n")
+        current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
+        steps: list[dict[str, Any]] = []
+        rerun = state == "new"  # once a step is computed, every later one is too
         for index in range(len(loaded.config.steps)):
-            done = recorder.step_result(index) if resume else None
+            problem = build_step(loaded, index, current)
+            definition = step_definition(loaded, problem, current)
+            done = None if rerun else recorder.step_result(index, definition)
             if done is not None:
                 steps.append(done)
                 current.update(done["tunables"])
                 continue
-            problem = build_step(loaded, index, current)
-            shown = Progress(problem.config.name, stream, feas_tol=feas_tol(problem))
-            evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
-                                  on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev)))
-            if resume:
-                n = evaluator.preload(recorder.recorded(problem))
-                if stream is not None and n:
-                    stream.write(f"[{problem.config.name}] resuming: {n} recorded evaluations taken from the record\n")
-            try:
-                ev, info = _solve_step(problem, evaluator, current)
-            finally:
-                evaluator.close()
-            shown.show(end="\n")
-            failed = [e for e in ev.errors if e is not None]
-            if failed and stream is not None:
-                stream.write(f"[{problem.config.name}] warning: {len(failed)} of {len(ev.errors)} criteria failed at the "
-                             f"step's result; first: {failed[0].splitlines()[0]}\n")
-            result = step_result(problem, ev, solver=problem.config.solver.method, **info)
-            recorder.save_step(index, problem.config.name, result)
+            if not rerun:
+                recorder.forget_steps(index)
+                rerun = True
+            result = _run_step(problem, recorder, guard, stream, current, jobs=jobs, backend=backend,
+                               scheduler=scheduler)
+            recorder.save_step(index, problem.config.name, result, definition)
             steps.append(result)
-            current.update(ev.tunables)
+            current.update(result["tunables"])
     finally:
         recorder.close()
     result = {"run": loaded.config.run, "sha256": loaded.sha256, "steps": steps}
-    (out / "result.json").write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
-    if report:
-        from mops.report import write_report
-
-        write_report(out)
+    _write_json(out / "result.json", result)
     return result
 
+
+def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO | None,
+              current: Mapping[str, float], *, jobs: int, backend: str, scheduler: str | None) -> dict[str, Any]:
+    """Solve one step, recording every evaluation; its ``result.json`` entry."""
+    name = problem.config.name
+    shown = Progress(name, stream, feas_tol=feas_tol(problem))
+    evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
+                          on_evaluation=lambda ev: (recorder.record(problem, ev), shown(ev)))
+    try:
+        n = evaluator.preload(recorder.recorded(problem))
+        if stream is not None:
+            stream.write(f"[{name}] {len(problem.cases)} cases, {len(problem.analyses)} analyses: "
+                         f"{len(problem.needed)} analysis runs per evaluation\n")
+            if n:
+                stream.write(f"[{name}] resuming: {n} recorded evaluations taken from the record\n")
+        _check_start(problem, evaluator.at(problem.space.z0(current)))
+        ev, info = _solve_step(problem, evaluator, current)
+    finally:
+        evaluator.close()
+    guard.check(info["message"] if problem.config.solver.method == "pattern" else "")
+    shown.show(end="\n")
+    result = step_result(problem, ev, solver=problem.config.solver.method, **info)
+    failed = result["failed_criteria"]
+    if failed and stream is not None:
+        first = next(e for e in ev.errors if e is not None)
+        stream.write(f"[{name}] warning: {len(failed)} of {len(ev.errors)} criteria failed at the "
+                     f"step's result; first: {first.splitlines()[0]}\n")
+    return result

@@ -82,16 +82,17 @@ def test_equality_criterion_reaches_target(toy_run, tmp_path):
 
 @pytest.mark.parametrize("kind", ["fail_above", "nan_above"])
 def test_failures_get_failure_value_and_are_recorded(toy_run, tmp_path, kind):
-    # the start a = 1.5 lies in the failing region a > 1: pattern search must leave it (a gradient
-    # method sees a flat failure plateau there)
-    text = TOY_RUN.replace("solver: {method: sqp}}\n  - {name: two", "solver: {method: pattern, max_evals: 400}}\n  - {name: two")
+    # the start a = 0.9 lies next to the failing region a > 1, which pattern search's first polls enter
+    # (a start inside it would stop the run: every case fails there)
+    text = TOY_RUN.replace("a: {start: 1.5,", "a: {start: 0.9,")
+    text = text.replace("solver: {method: sqp}}\n  - {name: two", "solver: {method: pattern, max_evals: 400}}\n  - {name: two")
     text = text.replace('pt: {function: "toy_setup:point"}', f'pt: {{function: "toy_setup:point", args: {{{kind}: 1.0}}}}')
     text = text.replace('args: {a0: 1.0}, unit: "-"}', 'args: {a0: 1.0}, unit: "-", failure_value: 7.0}')
     out = tmp_path / "out"
     result = run(toy_run(text), out, report=False, progress=None)
     failed = [(c["name"], c["scaled"], c["error"], c["value"]) for h in read_history(out / "history.sqlite")
               for c in h["criteria"] if c["error"] is not None]
-    assert failed, "the start point a = 1.5 > 1.0 must fail"
+    assert failed, "points with a > 1.0 must fail"
     word = "RuntimeError: toy analysis fails" if kind == "fail_above" else "criterion value is nan"
     assert all(word in e for _, _, e, _ in failed)
     scaled = {n: s for n, s, _, _ in failed}
@@ -108,7 +109,7 @@ def test_existing_record_is_not_overwritten(toy_run, tmp_path):
     with pytest.raises(RunFolderExists, match="--resume"):
         run(path, out, report=False, progress=None)
     run(path, out, report=False, progress=None, force=True)
-    assert (out / "history.old.sqlite").exists()
+    assert (out / "generations" / "1" / "history.sqlite").exists()
 
 
 @pytest.mark.parametrize("backend", ["loky", "dask"])
@@ -124,11 +125,12 @@ def test_parallel_expensive_analyses_match_serial(toy_run, tmp_path, backend):
     assert serial["steps"] == parallel["steps"]   # and gave the same numbers
 
 
-def test_failing_result_is_reported_on_the_progress_stream(toy_run, tmp_path):
-    import io
+def test_failure_on_every_case_at_the_start_point_stops_the_run(toy_run, tmp_path):
+    from mops.errors import StartPointFailure
 
     text = TOY_RUN.replace('pt: {function: "toy_setup:point"}', 'pt: {function: "toy_setup:point", args: {fail_above: -10.0}}')
-    stream = io.StringIO()
-    result = run(toy_run(text), tmp_path / "out", report=False, progress=stream)
-    assert all(c["failed"] for c in result["steps"][0]["criteria"])
-    assert "[one] warning: 2 of 2 criteria failed at the step's result; first: analysis 'pt' failed" in stream.getvalue()
+    with pytest.raises(StartPointFailure, match=r"\[one\] first.left failed on every case \(1\) at the step's start "
+                                                r"point: analysis 'pt' failed on nominal: RuntimeError") as exc:
+        run(toy_run(text), tmp_path / "out", report=False, progress=None)
+    assert "Traceback" in exc.value.detail and "toy_setup.py" in exc.value.detail
+    assert not (tmp_path / "out" / "result.json").exists()
