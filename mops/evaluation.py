@@ -23,6 +23,7 @@ import numpy as np
 
 from mops.cases import Case
 from mops.config import resolve_function
+from mops.interrupts import ignore_in_worker, signals_held
 from mops.problem import StepProblem
 from mops.scaling import ScalingVector
 
@@ -69,6 +70,7 @@ def _run_analysis(fn: Callable[..., Any], tunables: Mapping[str, float], case: C
 def _remote_analysis(function: str, modules: Sequence[str], tunables: Mapping[str, float], case: Case,
                      args: Mapping[str, Any]) -> Any:
     """Run one analysis in a worker process: import the run's modules, resolve, run."""
+    ignore_in_worker()
     for m in modules:
         importlib.import_module(m)
     return _run_analysis(resolve_function(function), tunables, case, args)
@@ -183,6 +185,7 @@ class Evaluator:
         if len(self._cache) > self.cache_size:
             self._cache.popitem(last=False)
 
+    @signals_held()  # the evaluations of a batch during which SIGINT came are not recorded
     def _parallel(self, points: list[dict[str, float]], tasks: list[tuple[int, str, str]]) -> list[Any]:
         from joblib import Parallel, delayed, parallel_config
 

@@ -7,11 +7,18 @@ installed): there a SIGINT stops NOMAD after the current evaluation and the step
 NOMAD's stop reason "Ctrl-C". So SIGTERM is passed on as a SIGINT to this process (NOMAD stops the
 same way, or, outside NOMAD, the handler here raises), and :meth:`Guard.check` turns a solver's
 return after an interrupt into :class:`~mops.errors.Interrupted`.
+
+A Ctrl-C sent to the whole process group also reaches the worker processes of a parallel batch:
+they ignore both signals from their first task on (:func:`ignore_in_worker`), but one that is still
+starting dies, and its batch fails. So the evaluations of a batch during which a signal came are not
+recorded (:func:`signals_held`; inside NOMAD the signal is noted there and handed on to NOMAD's
+handler after the batch): a resumed run computes them afresh, as an uninterrupted run did.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import signal
 import threading
@@ -21,10 +28,11 @@ from typing import Any
 
 from mops.errors import Interrupted
 
-__all__ = ["Guard", "interruptible", "NOMAD_INTERRUPT"]
+__all__ = ["Guard", "interruptible", "signals_held", "batch_interrupted", "ignore_in_worker", "NOMAD_INTERRUPT"]
 
 NOMAD_INTERRUPT = "Ctrl-C"  # NOMAD's stop reason after it caught SIGINT
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_python_sigint: int | None = None  # address of Python's C-level signal handler, once known
 
 
 class Guard:
@@ -42,11 +50,21 @@ class Guard:
             return
         raise Interrupted(self.received)
 
+    def holds(self) -> bool:
+        """Whether a signal came, here or during a parallel batch (then evaluations are not recorded)."""
+        if self.received is None and _batch_signal is not None:
+            self.received = _batch_signal
+        return self.received is not None
+
     def install(self) -> None:
         """(Re)install the handlers; again after each solver run (NOMAD leaves its own behind)."""
+        global _batch_signal, _python_sigint
+        if not self._saved:
+            _batch_signal = None
         for s in _SIGNALS:
             previous = signal.signal(s, self._handler)
             self._saved.setdefault(s, previous)
+        _python_sigint = _c_handler(signal.SIGINT)
 
     def restore(self) -> None:
         """Put back the handlers found at the first :meth:`install`."""
@@ -58,7 +76,7 @@ class Guard:
         """Raise :class:`Interrupted` if a signal came, or if a solver's ``message`` says NOMAD
         stopped on SIGINT; reinstall the handlers."""
         self.install()
-        if self.received is None and NOMAD_INTERRUPT in message:
+        if not self.holds() and NOMAD_INTERRUPT in message:
             self.received = signal.SIGINT
         if self.received is not None:
             raise Interrupted(self.received)
@@ -77,3 +95,61 @@ def interruptible() -> Iterator[Guard]:
         yield guard
     finally:
         guard.restore()
+
+
+_batch_signal: int | None = None  # a signal that came during a parallel batch (its results are not kept)
+_HANDLER_PTR = ctypes.CFUNCTYPE(None, ctypes.c_int)
+
+
+def _c_handler(signum: int) -> int | None:
+    """The address of the C-level handler of ``signum`` now installed (``sigaction`` query), or None
+    where libc cannot be asked. NOMAD's handler is invisible to :func:`signal.getsignal`."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+    except OSError:
+        return None
+    buf = ctypes.create_string_buffer(512)  # larger than any struct sigaction; the handler comes first
+    if libc.sigaction(signum, None, buf) != 0:
+        return None
+    return ctypes.c_void_p.from_buffer(buf).value
+
+
+def _note_batch_signal(signum: int, frame: FrameType | None) -> None:
+    global _batch_signal
+    if _batch_signal is None:
+        _batch_signal = signum
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """A parallel batch: a SIGINT that comes meanwhile is noted (:func:`batch_interrupted`), so that
+    the batch's results, which may hold failures of workers that the same Ctrl-C reached, are not
+    recorded. Where a solver's own SIGINT handler (NOMAD's) is installed, the signal is noted here and
+    handed to that handler once, at the end of the batch (the solver then stops as it would have)."""
+    foreign = _c_handler(signal.SIGINT) if _python_sigint is not None else None
+    if foreign is None or foreign == _python_sigint or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = _batch_signal
+    signal.signal(signal.SIGINT, _note_batch_signal)
+    try:
+        yield
+    finally:
+        libc = ctypes.CDLL(None)
+        libc.signal.restype, libc.signal.argtypes = ctypes.c_void_p, [ctypes.c_int, ctypes.c_void_p]
+        libc.signal(signal.SIGINT, foreign)  # the solver's handler back in place
+        if before is None and _batch_signal is not None:
+            _HANDLER_PTR(foreign)(signal.SIGINT)  # told of the interrupt (NOMAD ends the run on a second)
+
+
+def batch_interrupted() -> int | None:
+    """The signal that came during a parallel batch of this run, or None."""
+    return _batch_signal
+
+
+def ignore_in_worker() -> None:
+    """In a worker process: ignore SIGINT and SIGTERM (the parent stops the run; a Ctrl-C sent to the
+    process group must not kill an analysis half way). Called at the start of each remote task."""
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)

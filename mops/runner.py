@@ -268,7 +268,7 @@ def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: Te
     name = problem.config.name
     shown = Progress(name, stream, feas_tol=feas_tol(problem))
     evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
-                          on_evaluation=lambda ev: (recorder.record(problem, ev), shown(ev)))
+                          on_evaluation=lambda ev: None if guard.holds() else (recorder.record(problem, ev), shown(ev)))
     try:
         n = evaluator.preload(recorder.recorded(problem))
         if stream is not None:
