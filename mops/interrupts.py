@@ -149,7 +149,10 @@ def batch_interrupted() -> int | None:
 
 def ignore_in_worker() -> None:
     """In a worker process: ignore SIGINT and SIGTERM (the parent stops the run; a Ctrl-C sent to the
-    process group must not kill an analysis half way). Called at the start of each remote task."""
+    process group must not kill an analysis half way). Called at the start of each remote task; a
+    no-op outside the main thread (Dask runs tasks in threads of its worker processes)."""
+    if threading.current_thread() is not threading.main_thread():
+        return
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)

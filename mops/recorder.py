@@ -4,7 +4,9 @@ WAL journal with ``synchronous=NORMAL``: a killed process loses nothing that was
 commit costs about 0.15 ms (stack.md). Tables:
 
 ``meta(key, value)``
-    ``run``, ``sha256`` of the run file, ``schema`` version (2: ``steps.definition`` added).
+    ``run``, ``sha256`` of the run file's text, ``content_sha256`` of its parsed content
+    (:func:`content_hash`: comments and layout do not count), ``schema`` version (2:
+    ``steps.definition`` added).
 ``layouts(layout_id, position, setup, name, case_name, role, unit, demand, target, definition)``
     the criteria of a step, in order (one layout per distinct list of criteria); ``definition`` is
     JSON of what makes a criterion's numbers (function, args, scaling, failure value, its analysis's
@@ -23,6 +25,7 @@ commit costs about 0.15 ms (stack.md). Tables:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sqlite3
 from collections.abc import Iterator
@@ -36,7 +39,7 @@ from mops.evaluation import Evaluation
 from mops.problem import StepProblem
 from mops.runfolder import RecordMismatch
 
-__all__ = ["Recorder", "RecordMismatch", "read_history", "step_definition", "SCHEMA_VERSION"]
+__all__ = ["Recorder", "RecordMismatch", "read_history", "step_definition", "content_hash", "SCHEMA_VERSION"]
 
 SCHEMA_VERSION = "2"
 _SCHEMA = """
@@ -74,6 +77,12 @@ def _jsonable(x: Any) -> Any:
     return json.loads(json.dumps(x, sort_keys=True, default=repr))
 
 
+def content_hash(run: LoadedRun) -> str:
+    """SHA-256 of the run file's parsed content (canonical JSON): a resume compares this, so that
+    comments, blank lines and layout are not a change."""
+    return hashlib.sha256(json.dumps(run.config.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()
+
+
 def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float]) -> str:
     """Everything that enters the evaluations and the path of a step, as canonical JSON.
 
@@ -109,7 +118,7 @@ class Recorder:
     The run folder (:class:`mops.runfolder.RunFolder`) has checked the record against the run file.
     """
 
-    def __init__(self, path: str | Path, *, run: str, sha256: str):
+    def __init__(self, path: str | Path, *, run: str, sha256: str, content: str = ""):
         self.path = Path(path)
         self.db = sqlite3.connect(self.path)
         self.db.execute("PRAGMA journal_mode=WAL")
@@ -118,7 +127,8 @@ class Recorder:
         self._by_problem: dict[int, tuple[StepProblem, int]] = {}
         with self.db:
             self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
-                                [("run", run), ("sha256", sha256), ("schema", SCHEMA_VERSION)])
+                                [("run", run), ("sha256", sha256), ("content_sha256", content),
+                                 ("schema", SCHEMA_VERSION)])
 
     def close(self) -> None:
         """Close the database (all rows are already committed)."""

@@ -128,12 +128,13 @@ class RunFolder:
         path.mkdir(parents=True)
         return path
 
-    def prepare(self, run: str, sha256: str, schema: str, *, resume: bool, force: bool) -> str:
+    def prepare(self, run: str, content: str, schema: str, *, resume: bool, force: bool) -> str:
         """Check the record against the run to start and make room for it.
 
         Returns what happens to the record: ``"new"`` (no record, or moved aside by ``force``),
         ``"same"`` (resume of the same run file) or ``"changed"`` (forced resume of a changed one,
-        the old state copied into a generation first).
+        the old state copied into a generation first). ``content`` is the hash of the run file's
+        parsed content (:func:`mops.recorder.content_hash`).
         """
         meta = read_meta(self.history) if self.history.exists() else {}
         if meta.get("run", run) != run:
@@ -156,13 +157,13 @@ class RunFolder:
             raise RecordMismatch(f"{self.history}: written with record schema {meta.get('schema', '?')}, this "
                                  f"mops writes {schema}; --force without --resume starts afresh (the old record "
                                  f"is kept in {GENERATIONS}/)")
-        if meta.get("sha256") == sha256:
+        if meta.get("content_sha256") == content:
             return "same"
         if not force:
             raise RecordMismatch(
-                f"{self.history}: recorded for another version of the run file (hash {meta.get('sha256', '?')[:12]}, "
-                f"now {sha256[:12]}); use --force to resume anyway (changed steps are re-run), or another "
-                f"{self.option} for a fresh run folder")
+                f"{self.history}: recorded for another version of the run file (content hash "
+                f"{meta.get('content_sha256', '?')[:12]}, now {content[:12]}); use --force to resume anyway "
+                f"(changed steps are re-run), or another {self.option} for a fresh run folder")
         self._keep(move_history=False)
         return "changed"
 

@@ -25,7 +25,7 @@ from mops.evaluation import Evaluation, Evaluator
 from mops.interrupts import Guard, interruptible
 from mops.minmax import DEFAULT_OPTIONS, solve_minmax
 from mops.problem import StepProblem, build_step
-from mops.recorder import SCHEMA_VERSION, Recorder, step_definition
+from mops.recorder import SCHEMA_VERSION, Recorder, content_hash, step_definition
 from mops.runfolder import RunFolder, RunFolderExists
 from mops.scaling import Scaling
 
@@ -211,7 +211,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     out = Path(out) if out is not None else Path("runs") / loaded.config.run
     with RunFolder(out) as folder, interruptible() as guard:
         try:
-            state = folder.prepare(loaded.config.run, loaded.sha256, SCHEMA_VERSION, resume=resume, force=force)
+            state = folder.prepare(loaded.config.run, content_hash(loaded), SCHEMA_VERSION, resume=resume, force=force)
             result = _run_steps(loaded, folder, state, guard, stream, jobs=jobs, backend=backend, scheduler=scheduler)
             if report:
                 from mops.report import write_report
@@ -232,7 +232,7 @@ def _run_steps(loaded: LoadedRun, folder: RunFolder, state: str, guard: Guard, s
                jobs: int, backend: str, scheduler: str | None) -> dict[str, Any]:
     """The steps of ``loaded`` into ``folder`` (prepared: ``state`` as :meth:`RunFolder.prepare` says)."""
     out = folder.out
-    recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256)
+    recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256, content=content_hash(loaded))
     try:
         (out / "run.yaml").write_text(loaded.text)
         (out / "run.sha256").write_text(loaded.sha256 + "\n")
