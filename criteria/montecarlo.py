@@ -3,8 +3,13 @@
 Failed samples (``SampleSet.failed`` True, or a non-finite value of the quantity) are left out of
 every statistic (mean, standard deviation, limits, tail fits) because they carry no valid number;
 :func:`exceedance_probability` counts each of them as an exceedance (conservative), and
-:func:`failed_fraction` exposes their share so that a set-up can constrain it. Fewer than 2 (for the
-tail fits: 10) valid samples raise ``ValueError``: the batch as a whole failed.
+:func:`failed_fraction` exposes their share so that a set-up can constrain it. When every sample
+failed (a design whose landings all diverged is a bad design, not a bug), :func:`failed_fraction` and
+:func:`exceedance_probability` return 1 and the statistics (:func:`mean`, :func:`stdev`,
+:func:`limit_value`, :func:`tail_limit_gpd`) return their ``all_failed`` argument, a finite bad value
+in the quantity's unit that the run file gives (beyond the criterion's bad value); without it they
+raise ``ValueError`` and the engine records a failure. Fewer than 2 (for the tail fits: 10) valid
+samples, but not none, raise ``ValueError``: the batch as a whole failed.
 
 Criteria (``g(samples, name, **args) -> float``, usable in a run file): :func:`failed_fraction`,
 :func:`mean`, :func:`stdev`, :func:`limit_value`, :func:`exceedance_probability`,
@@ -68,14 +73,24 @@ def failed_fraction(samples: SampleSet, name: str) -> float:
     return float(_failed_mask(samples, x).mean())
 
 
-def mean(samples: SampleSet, name: str) -> float:
-    """Sample mean [unit of ``name``] over the valid samples (thesis meanXTD, meanVZTD, meanHTP60, meanGLDdev)."""
+def _all_failed(samples: SampleSet, name: str, value: float | None) -> bool:
+    """Whether every sample of ``name`` failed and a bad ``value`` is given to return for it."""
+    return value is not None and bool(_failed_mask(samples, np.asarray(samples[name], dtype=float)).all())
+
+
+def mean(samples: SampleSet, name: str, *, all_failed: float | None = None) -> float:
+    """Sample mean [unit of ``name``] over the valid samples (thesis meanXTD, meanVZTD, meanHTP60,
+    meanGLDdev); ``all_failed`` when every sample failed (module doc)."""
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     return float(valid_values(samples, name).mean())
 
 
-def stdev(samples: SampleSet, name: str) -> float:
+def stdev(samples: SampleSet, name: str, *, all_failed: float | None = None) -> float:
     """Sample standard deviation (ddof = 1) [unit of ``name``] over the valid samples (thesis stdevXTD,
-    stdevVZTD, stdevHTP60); all valid samples equal: 0."""
+    stdevVZTD, stdevHTP60); all valid samples equal: 0; ``all_failed`` when every sample failed."""
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     return float(valid_values(samples, name).std(ddof=1))
 
 
@@ -89,14 +104,18 @@ def risk_factor(probability: float) -> float:
     return float(stats.norm.isf(probability))
 
 
-def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, side: str = "upper") -> float:
+def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, side: str = "upper",
+                all_failed: float | None = None) -> float:
     """Normal-assumption limit X_lim [unit of ``name``] with P(X beyond X_lim) = ``probability``
     (thesis limXTD, limVZTD, limHTP60).
 
     ``mean + k sd`` for ``side="upper"``, ``mean - k sd`` for ``"lower"``, k = :func:`risk_factor`.
-    A design whose touchdowns scatter widely simply gives a far limit (finite).
+    A design whose touchdowns scatter widely simply gives a far limit (finite); ``all_failed`` when
+    every sample failed (module doc).
     """
     _check_side(side)
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     x = valid_values(samples, name)
     k = risk_factor(probability)
     sd = x.std(ddof=1)
@@ -109,10 +128,13 @@ def exceedance_probability(samples: SampleSet, name: str, *, limit: float, side:
 
     Normal assumption on the valid samples, P = Q((limit - mean) / sd) (upper side), with each failed
     sample counted as an exceedance: P = (n_failed + n_valid P_normal) / n. Zero spread: 0 or 1.
+    Every sample failed: 1.
     """
     _check_side(side)
     x_all = np.asarray(samples[name], dtype=float)
     failed = _failed_mask(samples, x_all)
+    if failed.all():
+        return 1.0
     x = valid_values(samples, name)
     sd = x.std(ddof=1)
     z = (limit - x.mean()) if side == "upper" else (x.mean() - limit)
@@ -134,7 +156,7 @@ def _tail_fit(x: np.ndarray, probability: float, side: str, tail_fraction: float
 
 
 def tail_limit_gpd(samples: SampleSet, name: str, *, probability: float = 1e-6, side: str = "upper",
-                   tail_fraction: float = 0.1) -> float:
+                   tail_fraction: float = 0.1, all_failed: float | None = None) -> float:
     """Empirical tail limit X_lim [unit of ``name``] with P(X beyond X_lim) = ``probability``, beside
     the normal one.
 
@@ -142,9 +164,11 @@ def tail_limit_gpd(samples: SampleSet, name: str, *, probability: float = 1e-6, 
     samples; the excesses over u are fitted by ``scipy.stats.genpareto`` (location 0, maximum
     likelihood), and X_lim = u + GPD.isf(probability / share of excesses). For ``side="lower"`` the
     samples are negated (lower tail). A bounded tail (shape < 0) gives a limit at most at its end
-    point. Needs at least 10 valid samples and 3 excesses.
+    point. Needs at least 10 valid samples and 3 excesses; ``all_failed`` when every sample failed.
     """
     _check_side(side)
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     return _tail_fit(valid_values(samples, name, minimum=10), probability, side, tail_fraction)
 
 

@@ -12,7 +12,11 @@ import hashlib
 import importlib
 import inspect
 import itertools
+import math
+import os
 import re
+import sys
+import traceback
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -97,6 +101,10 @@ class CaseConfig(_Strict):
             if isinstance(values, list) and not values:
                 raise ValueError(f"grid axis {name!r} has no values")
         return v
+
+    def count(self) -> int:
+        """How many cases this entry stands for (without expanding a grid)."""
+        return math.prod(g.linspace[2] if isinstance(g, Linspace) else len(g) for g in (self.grid or {}).values())
 
     def expand(self, name: str) -> list[Case]:
         """The cases this entry stands for (one for plain params, the product for a grid)."""
@@ -210,12 +218,20 @@ class ReportConfig(_Strict):
     figures: list[str] = Field(default_factory=list)
 
 
+DEFAULT_MAX_CASES = 10_000
+
+
 class RunConfig(_Strict):
-    """The whole run file."""
+    """The whole run file.
+
+    ``modules`` are imported first, with the run file's folder on the import path; ``max_cases``
+    bounds the number of model cases (grids expanded), checked before the grids are expanded.
+    """
 
     run: str
     description: str = ""
     modules: list[str] = Field(default_factory=list)
+    max_cases: int = Field(default=DEFAULT_MAX_CASES, gt=0)
     tunables: dict[str, TunableConfig]
     cases: dict[str, CaseConfig] = Field(default_factory=lambda: {"nominal": CaseConfig()})
     analyses: dict[str, AnalysisConfig]
@@ -382,12 +398,34 @@ def _bind_error(fn: Callable[..., Any], leading: tuple, args: Mapping[str, Any])
     return None
 
 
+def _on_import_path(folder: Path) -> None:
+    """Put ``folder`` first on the import path of this process and of the worker processes it starts
+    (``PYTHONPATH``), unless it is there already."""
+    entry = str(folder.resolve())
+    if entry not in sys.path:
+        sys.path.insert(0, entry)
+    paths = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    if entry not in paths:
+        os.environ["PYTHONPATH"] = os.pathsep.join([entry, *paths])
+
+
+def _import_failure(mod: str, exc: BaseException) -> str:
+    """``cannot import module ...`` with the file and line where the import failed."""
+    if isinstance(exc, SyntaxError) and exc.filename:
+        where = f"{exc.filename}:{exc.lineno}"
+    else:
+        frames = traceback.extract_tb(exc.__traceback__)
+        inside = [f for f in frames if "importlib" not in f.filename and not f.filename.startswith("<frozen")]
+        where = f"{inside[-1].filename}:{inside[-1].lineno}" if inside else ""
+    return f"cannot import module {mod!r}: {type(exc).__name__}: {exc}" + (f" (at {where})" if where else "")
+
+
 def _check_modules(cfg: RunConfig) -> Iterator[tuple[list, str]]:
     for i, mod in enumerate(cfg.modules):
         try:
             importlib.import_module(mod)
         except Exception as exc:  # noqa: BLE001 - any import failure is a config error to report
-            yield ["modules", i], f"cannot import module {mod!r}: {exc}"
+            yield ["modules", i], _import_failure(mod, exc)
     known = set(registry.names("figures"))
     for i, name in enumerate(cfg.report.figures):
         if name not in known:
@@ -507,9 +545,17 @@ def load_run(path: str | Path) -> LoadedRun:
     """Read, validate and cross-check a run file; raise :class:`ConfigError` naming file, line and key."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as exc:
-        raise ConfigError([f"{path}: cannot read the run file: {exc}"]) from None
+        raise ConfigError([f"{path}: cannot read the run file: {exc.strerror or exc}"]) from None
+    if b"\0" in raw:
+        raise ConfigError([f"{path}: a binary file (it holds NUL bytes), not a YAML run file"])
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise ConfigError([f"{path}:{line}: not UTF-8 text (byte {exc.start}: {exc.reason}); save the run file "
+                           f"as UTF-8"]) from None
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
         lines = _Lines(text)
@@ -527,6 +573,13 @@ def load_run(path: str | Path) -> LoadedRun:
             msg = err["msg"].removeprefix("Value error, ")
             found.append((_pydantic_path(err["loc"]), "unknown key" if err["type"] == "extra_forbidden" else msg))
         raise ConfigError(_located(path, lines, found)) from None
+    n_cases = sum(c.count() for c in cfg.cases.values())
+    if n_cases > cfg.max_cases:
+        raise ConfigError(_located(path, lines, [(["cases"], (
+            f"{n_cases} cases (grids expanded) exceed max_cases = {cfg.max_cases}; every evaluation runs the "
+            f"analyses on each active case: give fewer, or raise max_cases: if this is meant"))]))
+    if cfg.modules:
+        _on_import_path(path.parent)
     cases: dict[str, Case] = {}
     families: dict[str, list[str]] = {}
     for name, c in cfg.cases.items():

@@ -183,6 +183,10 @@ def unmet(result: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word[:-2] + 'es' if word.endswith('is') else word + 's'}"
+
+
 def _write_json(path: Path, data: dict[str, Any]) -> None:
     """Write ``data`` whole or not at all (a temporary file renamed into place)."""
     tmp = path.with_suffix(".json.tmp")
@@ -272,8 +276,8 @@ def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: Te
     try:
         n = evaluator.preload(recorder.recorded(problem))
         if stream is not None:
-            stream.write(f"[{name}] {len(problem.cases)} cases, {len(problem.analyses)} analyses: "
-                         f"{len(problem.needed)} analysis runs per evaluation\n")
+            stream.write(f"[{name}] {_count(len(problem.cases), 'case')} x {_count(len(problem.analyses), 'analysis')}: "
+                         f"{_count(len(problem.needed), 'analysis run')} per evaluation\n")
             if n:
                 stream.write(f"[{name}] resuming: {n} recorded evaluations taken from the record\n")
         _check_start(problem, evaluator.at(problem.space.z0(current)))

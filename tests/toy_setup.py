@@ -43,6 +43,24 @@ def coord(res, *, name):
     return res[name]
 
 
+def fails_below(res, *, name, limit):
+    """The coordinate ``name``; raises where it is below ``limit`` (a criterion failing near the optimum)."""
+    if res[name] < limit:
+        raise ValueError(f"{name} = {res[name]} below {limit}")
+    return res[name]
+
+
+def samples(tunables, case, *, n=8, fail_all_above=None):
+    """A Monte Carlo sample set of ``n`` values around a; every sample fails where a > ``fail_all_above``."""
+    import numpy as np
+
+    from criteria.types import SampleSet
+
+    a = tunables["a"]
+    failed = np.full(n, fail_all_above is not None and a > fail_all_above)
+    return SampleSet({"x": a + 0.1 * np.arange(n)}, failed=failed)
+
+
 def unit_db(res):
     """A criterion declaring its unit."""
     return 1.0
