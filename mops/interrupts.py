@@ -35,12 +35,39 @@ _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _python_sigint: int | None = None  # address of Python's C-level signal handler, once known
 
 
+class _Abort(BaseException):
+    """Carries an error of the run's own machinery (the record cannot be written) through the solvers'
+    handlers of evaluation failures, which take every ``Exception``."""
+
+
 class Guard:
-    """The interrupt state of one run: ``received`` is the first signal number, or None."""
+    """The interrupt state of one run: ``received`` is the first signal number, or None; ``error`` an
+    error that stopped the run from inside a solver (:meth:`abort`)."""
 
     def __init__(self) -> None:
         self.received: int | None = None
+        self.error: BaseException | None = None
         self._saved: dict[int, Any] = {}
+
+    def abort(self, error: BaseException) -> None:
+        """Stop the solver because of ``error`` (raised again by :meth:`check` or :meth:`reraise`):
+        inside NOMAD, whose callbacks swallow exceptions, by its own SIGINT handler; elsewhere by
+        raising through the solver."""
+        self.error = error
+        foreign = _c_handler(signal.SIGINT)
+        if foreign is not None and _python_sigint is not None and foreign != _python_sigint:
+            _HANDLER_PTR(foreign)(signal.SIGINT)
+            return
+        raise _Abort from error
+
+    @contextlib.contextmanager
+    def reraise(self) -> Iterator[None]:
+        """Around a solver run: an :meth:`abort` comes out as its error."""
+        try:
+            yield
+        except _Abort:
+            assert self.error is not None
+            raise self.error from None
 
     def _handler(self, signum: int, frame: FrameType | None) -> None:
         if self.received is None:
@@ -51,10 +78,11 @@ class Guard:
         raise Interrupted(self.received)
 
     def holds(self) -> bool:
-        """Whether a signal came, here or during a parallel batch (then evaluations are not recorded)."""
+        """Whether a signal came, here or during a parallel batch, or the run aborted (then evaluations
+        are not recorded)."""
         if self.received is None and _batch_signal is not None:
             self.received = _batch_signal
-        return self.received is not None
+        return self.received is not None or self.error is not None
 
     def install(self) -> None:
         """(Re)install the handlers; again after each solver run (NOMAD leaves its own behind)."""
@@ -73,9 +101,11 @@ class Guard:
         self._saved.clear()
 
     def check(self, message: str = "") -> None:
-        """Raise :class:`Interrupted` if a signal came, or if a solver's ``message`` says NOMAD
-        stopped on SIGINT; reinstall the handlers."""
+        """Raise the error of an :meth:`abort`, or :class:`Interrupted` if a signal came or a solver's
+        ``message`` says NOMAD stopped on SIGINT; reinstall the handlers."""
         self.install()
+        if self.error is not None:
+            raise self.error
         if not self.holds() and NOMAD_INTERRUPT in message:
             self.received = signal.SIGINT
         if self.received is not None:

@@ -271,8 +271,18 @@ def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: Te
     """Solve one step, recording every evaluation; its ``result.json`` entry."""
     name = problem.config.name
     shown = Progress(name, stream, feas_tol=feas_tol(problem))
-    evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
-                          on_evaluation=lambda ev: None if guard.holds() else (recorder.record(problem, ev), shown(ev)))
+
+    def on_evaluation(ev: Evaluation) -> None:
+        if guard.holds():  # interrupted or aborted: what comes now is not recorded
+            return
+        try:
+            recorder.record(problem, ev)
+        except (OSError, sqlite3.Error) as exc:
+            guard.abort(exc)  # through the solver's handlers of evaluation failures
+            return
+        shown(ev)
+
+    evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler, on_evaluation=on_evaluation)
     try:
         n = evaluator.preload(recorder.recorded(problem))
         if stream is not None:
@@ -280,8 +290,9 @@ def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: Te
                          f"{_count(len(problem.needed), 'analysis run')} per evaluation\n")
             if n:
                 stream.write(f"[{name}] resuming: {n} recorded evaluations taken from the record\n")
-        _check_start(problem, evaluator.at(problem.space.z0(current)))
-        ev, info = _solve_step(problem, evaluator, current)
+        with guard.reraise():
+            _check_start(problem, evaluator.at(problem.space.z0(current)))
+            ev, info = _solve_step(problem, evaluator, current)
     finally:
         evaluator.close()
     guard.check(info["message"] if problem.config.solver.method == "pattern" else "")
