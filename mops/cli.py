@@ -145,7 +145,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("file")
     r.add_argument("--out", help="run folder (default runs/<run name>)")
     r.add_argument("--resume", action="store_true", help="continue a killed run from its record")
-    r.add_argument("--force", action="store_true", help="resume despite a changed run file, or start afresh over a record")
+    r.add_argument("--force", action="store_true", help="with --resume: re-run the steps a changed run file changed; alone: start afresh "
+                   "(the previous record is kept in generations/)")
     r.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for expensive analyses (-1: all cores)")
     r.add_argument("--backend", choices=["loky", "dask"], default="loky")
     r.add_argument("--scheduler", help="dask scheduler address, with --backend dask (default: a local cluster)")

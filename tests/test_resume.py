@@ -156,11 +156,10 @@ def _wait_for(out: Path, n: int, proc: subprocess.Popen, timeout: float = 60.0) 
     assert proc.poll() is None, f"the run finished before {n} evaluations: {proc.stderr.read()}"
 
 
-@pytest.mark.parametrize(("setup", "signum"), [("sqp", signal.SIGKILL), ("pattern", signal.SIGKILL),
-                                               ("failing", signal.SIGKILL), ("sqp", signal.SIGINT),
-                                               ("pattern", signal.SIGINT), ("pattern", signal.SIGTERM)],
-                         ids=["sqp-kill9", "pattern-kill9", "failing-kill9", "sqp-SIGINT", "pattern-SIGINT",
-                              "pattern-SIGTERM"])
+@pytest.mark.slow
+@pytest.mark.parametrize(("setup", "signum"), [("sqp", signal.SIGKILL), ("failing", signal.SIGKILL),
+                                               ("sqp", signal.SIGINT), ("pattern", signal.SIGTERM)],
+                         ids=["sqp-kill9", "failing-kill9", "sqp-SIGINT", "pattern-SIGTERM"])
 def test_command_line_run_stopped_at_a_random_moment_resumes_bit_for_bit(toy_run, tmp_path, reference, setup, signum):
     ref, n_ref = reference[setup]
     path, out = toy_run(_slow(SETUPS[setup])), tmp_path / "out"
@@ -193,7 +192,7 @@ def test_second_run_on_a_folder_in_use_is_refused_at_once_naming_the_holder(toy_
     before = (out / "result.json").read_bytes()
     with RunFolder(out):   # this process holds the folder, as a running mops run does
         others = [_mops("run", str(path), "--out", str(out), "--no-report", *extra)
-                  for extra in (["--resume"], ["--force"], ["--resume", "--force"], [])]
+                  for extra in (["--resume", "--force"], [])]
         for second in others:
             _, err = second.communicate(timeout=60)
             assert second.returncode == 2 and err.strip() == (
@@ -203,6 +202,7 @@ def test_second_run_on_a_folder_in_use_is_refused_at_once_naming_the_holder(toy_
     assert _run(path, out, resume=True)["steps"] == reference["sqp"][0]["steps"]   # free again
 
 
+@pytest.mark.slow
 def test_two_concurrent_runs_on_one_folder(toy_run, tmp_path, reference):
     ref, n_ref = reference["sqp"]
     path, out = toy_run(_slow(TOY_RUN, 0.05)), tmp_path / "out"

@@ -78,8 +78,10 @@ def test_forced_resume_reruns_the_changed_step_and_every_later_one(toy_run, tmp_
                               'demands: {"first.*": 5.0},\n     solver: {method: sqp, max_evals: 400}}')
     assert changed != TOY_RUN
     path.write_text(changed)
-    with pytest.raises(RecordMismatch, match="--force"):
+    before = {f: (out / f).read_bytes() for f in ("run.yaml", "run.sha256", "result.json", "history.sqlite")}
+    with pytest.raises(RecordMismatch, match="another version of the run file .* --force"):
         _run(path, out, resume=True)
+    assert {f: (out / f).read_bytes() for f in before} == before    # the refused resume changed nothing
     resumed = _run(path, out, resume=True, force=True)
     fresh = _run(toy_run(changed, name="fresh.yaml"), tmp_path / "fresh")
     assert resumed["steps"] == fresh["steps"]
