@@ -74,6 +74,23 @@ def reference(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="module")
+def cli_reference(tmp_path_factory):
+    """The uninterrupted results of the command line (its own process: an in-process reference may
+    differ in the last bits where a library loaded by an earlier test changed the floating-point mode)."""
+    root = tmp_path_factory.mktemp("cli_reference")
+    procs = {}
+    for name, text in SETUPS.items():
+        (root / f"{name}.yaml").write_text(text)
+        procs[name] = _mops("run", str(root / f"{name}.yaml"), "--out", str(root / name), "--no-report")
+    out = {}
+    for name, proc in procs.items():
+        _, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+        out[name] = (json.loads((root / name / "result.json").read_text()), _count(root / name))
+    return out
+
+
 def _interrupt_after(monkeypatch, k: int, action) -> None:
     """Call ``action()`` right after the k-th evaluation is committed."""
     seen = {"n": 0}
@@ -160,8 +177,9 @@ def _wait_for(out: Path, n: int, proc: subprocess.Popen, timeout: float = 60.0) 
 @pytest.mark.parametrize(("setup", "signum"), [("sqp", signal.SIGKILL), ("failing", signal.SIGKILL),
                                                ("sqp", signal.SIGINT), ("pattern", signal.SIGTERM)],
                          ids=["sqp-kill9", "failing-kill9", "sqp-SIGINT", "pattern-SIGTERM"])
-def test_command_line_run_stopped_at_a_random_moment_resumes_bit_for_bit(toy_run, tmp_path, reference, setup, signum):
-    ref, n_ref = reference[setup]
+def test_command_line_run_stopped_at_a_random_moment_resumes_bit_for_bit(toy_run, tmp_path, cli_reference, setup,
+                                                                          signum):
+    ref, n_ref = cli_reference[setup]
     path, out = toy_run(_slow(SETUPS[setup])), tmp_path / "out"
     # a moment before the last few evaluations (a signal after the run's end finds it complete)
     k = int(np.random.default_rng([signum, len(setup), 7]).integers(2, n_ref - 10))
@@ -203,8 +221,8 @@ def test_second_run_on_a_folder_in_use_is_refused_at_once_naming_the_holder(toy_
 
 
 @pytest.mark.slow
-def test_two_concurrent_runs_on_one_folder(toy_run, tmp_path, reference):
-    ref, n_ref = reference["sqp"]
+def test_two_concurrent_runs_on_one_folder(toy_run, tmp_path, cli_reference):
+    ref, n_ref = cli_reference["sqp"]
     path, out = toy_run(_slow(TOY_RUN, 0.05)), tmp_path / "out"
     first = _mops("run", str(path), "--out", str(out), "--no-report")
     _wait_for(out, 1, first)
@@ -217,13 +235,15 @@ def test_two_concurrent_runs_on_one_folder(toy_run, tmp_path, reference):
     assert _count(out) == n_ref     # nothing computed twice
 
 
-def test_lock_of_a_dead_process_is_taken_over(toy_run, tmp_path, reference):
-    ref, n_ref = reference["sqp"]
+def test_lock_of_a_dead_process_is_taken_over(toy_run, tmp_path, cli_reference):
+    ref, n_ref = cli_reference["sqp"]
     path, out = toy_run(_slow(TOY_RUN)), tmp_path / "out"
     dead = _mops("run", str(path), "--out", str(out), "--no-report")
     _wait_for(out, 2, dead)
     dead.kill()
     dead.wait()
     assert str(dead.pid) in (out / "run.lock").read_text()     # the lock file stays behind
-    assert _run(path, out, resume=True)["steps"] == ref["steps"]
+    resumed = _mops("run", str(path), "--out", str(out), "--resume", "--no-report")
+    assert resumed.wait(timeout=120) == 0, resumed.stderr.read()
+    assert json.loads((out / "result.json").read_text())["steps"] == ref["steps"]
     assert _count(out) == n_ref
