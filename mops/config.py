@@ -335,8 +335,8 @@ def resolve_function(spec: str) -> Callable[..., Any]:
     mod_name, _, attr = spec.partition(":")
     try:
         module = importlib.import_module(mod_name)
-    except ImportError as exc:
-        raise ValueError(f"cannot import module {mod_name!r} of function {spec!r}: {exc}") from None
+    except Exception as exc:  # noqa: BLE001 - a module that raises on import is named with file and line
+        raise ValueError(f"{_import_failure(mod_name, exc)} (function {spec!r})") from None
     fn = getattr(module, attr, None)
     if fn is None or not callable(fn):
         raise ValueError(f"module {mod_name!r} has no function {attr!r}")

@@ -70,6 +70,8 @@ class Guard:
             raise self.error from None
 
     def _handler(self, signum: int, frame: FrameType | None) -> None:
+        if signum == signal.SIGINT and self.received is None and self._saved.get(signal.SIGINT) is signal.SIG_IGN:
+            return  # started with SIGINT ignored (a background job): only a SIGTERM stops the run
         if self.received is None:
             self.received = signum
         if signum == signal.SIGTERM:

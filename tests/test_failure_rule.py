@@ -191,6 +191,10 @@ def test_module_raising_on_import_is_named_with_file_and_line(tmp_path):
     with pytest.raises(ConfigError, match=rf"cannot import module 'broken_mod': RuntimeError: half-written module "
                                           rf"\(at {tmp_path / 'broken_mod.py'}:3\)"):
         load_run(run_file)
+    run_file.write_text(TOY_RUN.replace('other: {function: "toy_setup:other"}', 'other: {function: "broken_mod:other"}'))
+    with pytest.raises(ConfigError, match=rf"analyses.other.function: cannot import module 'broken_mod': RuntimeError: "
+                                          rf"half-written module \(at {tmp_path / 'broken_mod.py'}:3\)"):
+        load_run(run_file)
 
 
 @pytest.mark.parametrize(("content", "message"), [(b"run: toy\n\x00\x01\x02", "a binary file"),

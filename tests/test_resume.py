@@ -247,3 +247,16 @@ def test_lock_of_a_dead_process_is_taken_over(toy_run, tmp_path, cli_reference):
     assert resumed.wait(timeout=120) == 0, resumed.stderr.read()
     assert json.loads((out / "result.json").read_text())["steps"] == ref["steps"]
     assert _count(out) == n_ref
+
+
+def test_run_started_with_sigint_ignored_keeps_ignoring_it(toy_run, tmp_path, monkeypatch, reference):
+    # a background job of a shell script starts with SIGINT ignored: a Ctrl-C is not meant for it
+    ref, _ = reference["sqp"]
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with monkeypatch.context() as m:
+            _interrupt_after(m, 5, lambda: os.kill(os.getpid(), signal.SIGINT))
+            assert _run(toy_run(), tmp_path / "out")["steps"] == ref["steps"]
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN    # and left as found
+    finally:
+        signal.signal(signal.SIGINT, previous)
