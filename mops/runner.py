@@ -151,8 +151,8 @@ def _check_parallel(backend: str, scheduler: str | None) -> None:
     try:
         Client(scheduler, timeout=SCHEDULER_TIMEOUT_S).close()
     except Exception as exc:  # noqa: BLE001 - any failure to connect means the same to the user
-        raise SchedulerUnavailable(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                                   f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__}: {exc})") from None
+        raise SchedulerUnavailable(f"--scheduler {scheduler}: no Dask scheduler to connect to (waited at most "
+                                   f"{SCHEDULER_TIMEOUT_S:g} s): {type(exc).__name__}: {exc}") from None
 
 
 def _check_start(problem: StepProblem, ev: Evaluation) -> None:

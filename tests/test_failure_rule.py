@@ -167,8 +167,8 @@ def test_unresponsive_scheduler_fails_in_the_stated_time_and_leaves_no_record(to
     monkeypatch.setattr(runner, "SCHEDULER_TIMEOUT_S", 1.0)
     text = TOY_RUN.replace('pt: {function: "toy_setup:point"}', 'pt: {function: "toy_setup:point", cost: expensive}')
     t0 = time.perf_counter()
-    with pytest.raises(runner.SchedulerUnavailable, match=r"--scheduler tcp://127.0.0.1:1: no Dask scheduler "
-                                                          r"answered within 1 s"):
+    with pytest.raises(runner.SchedulerUnavailable, match=r"--scheduler tcp://127.0.0.1:1: no Dask scheduler to "
+                                                          r"connect to \(waited at most 1 s\)"):
         run(toy_run(text), tmp_path / "out", jobs=2, backend="dask", scheduler="tcp://127.0.0.1:1",
             report=False, progress=None)
     assert time.perf_counter() - t0 < 30.0       # the stated time plus start-up, not minutes
