@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sqlite3
 import sys
 import time
@@ -224,11 +225,15 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         except Interrupted as exc:
             exc.resume_hint = f"mops run {path} --out {out} --resume"  # type: ignore[attr-defined]
             raise
-        except (OSError, sqlite3.Error) as exc:
-            if isinstance(exc, MopsError):
-                raise
-            raise RunFolderError(f"--out {out}: cannot write the run record: {type(exc).__name__}: {exc} "
-                                 f"(what was committed is kept; --resume continues)") from exc
+        except Exception as exc:
+            if guard.holds() and guard.error is None:  # a library's error on the way out of an interrupt
+                stop = Interrupted(guard.received or signal.SIGINT)
+                stop.resume_hint = f"mops run {path} --out {out} --resume"  # type: ignore[attr-defined]
+                raise stop from None
+            if isinstance(exc, (OSError, sqlite3.Error)) and not isinstance(exc, MopsError):
+                raise RunFolderError(f"--out {out}: cannot write the run record: {type(exc).__name__}: {exc} "
+                                     f"(what was committed is kept; --resume continues)") from exc
+            raise
     return result
 
 
