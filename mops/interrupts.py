@@ -146,10 +146,22 @@ def _c_handler(signum: int) -> int | None:
     return ctypes.c_void_p.from_buffer(buf).value
 
 
+_noted_in_batch = False
+
+
 def _note_batch_signal(signum: int, frame: FrameType | None) -> None:
-    global _batch_signal
+    """The first SIGINT in a batch inside NOMAD is noted (the batch ends, NOMAD is told); a second one
+    abandons a batch that does not return (its workers died) and ends the process at once: every
+    evaluation was committed as it completed, and an exception cannot pass through NOMAD's callback
+    (PyNomad swallows it, or crashes)."""
+    global _batch_signal, _noted_in_batch
     if _batch_signal is None:
         _batch_signal = signum
+    if _noted_in_batch:
+        os.write(2, b"\nmops: interrupted by SIGINT, a parallel batch that did not return abandoned; the evaluations "
+                    b"finished so far are kept; continue with mops run ... --resume\n")
+        os._exit(128 + _batch_signal)
+    _noted_in_batch = True
 
 
 @contextlib.contextmanager
@@ -162,7 +174,8 @@ def signals_held() -> Iterator[None]:
     if foreign is None or foreign == _python_sigint or threading.current_thread() is not threading.main_thread():
         yield
         return
-    before = _batch_signal
+    global _noted_in_batch
+    before, _noted_in_batch = _batch_signal, False
     signal.signal(signal.SIGINT, _note_batch_signal)
     try:
         yield
