@@ -3,8 +3,13 @@
 Failed samples (``SampleSet.failed`` True, or a non-finite value of the quantity) are left out of
 every statistic (mean, standard deviation, limits, tail fits) because they carry no valid number;
 :func:`exceedance_probability` counts each of them as an exceedance (conservative), and
-:func:`failed_fraction` exposes their share so that a set-up can constrain it. Fewer than 2 (for the
-tail fits: 10) valid samples raise ``ValueError``: the batch as a whole failed.
+:func:`failed_fraction` exposes their share so that a set-up can constrain it. When every sample
+failed (a design whose landings all diverged is a bad design, not a bug), :func:`failed_fraction` and
+:func:`exceedance_probability` return 1 and the statistics (:func:`mean`, :func:`stdev`,
+:func:`limit_value`, :func:`tail_limit_gpd`) return their ``all_failed`` argument, a finite bad value
+in the quantity's unit that the run file gives (beyond the criterion's bad value); without it they
+raise ``ValueError`` and the engine records a failure. Fewer than 2 (for the tail fits: 10) valid
+samples, but not none, raise ``ValueError``: the batch as a whole failed.
 
 Criteria (``g(samples, name, **args) -> float``, usable in a run file): :func:`failed_fraction`,
 :func:`mean`, :func:`stdev`, :func:`limit_value`, :func:`exceedance_probability`,
@@ -96,7 +101,12 @@ def failed_fraction(samples: SampleSet, name: str) -> float:
     return float(_failed_mask(samples, x).mean())
 
 
-def mean(samples: SampleSet, name: str) -> float:
+def _all_failed(samples: SampleSet, name: str, value: float | None) -> bool:
+    """Whether every sample of ``name`` failed and a bad ``value`` is given to return for it."""
+    return value is not None and bool(_failed_mask(samples, np.asarray(samples[name], dtype=float)).all())
+
+
+def mean(samples: SampleSet, name: str, *, all_failed: float | None = None) -> float:
     """Sample mean [unit of ``name``] over the valid samples (thesis meanXTD, meanVZTD, meanHTP60, meanGLDdev).
 
     Parameters
@@ -105,16 +115,20 @@ def mean(samples: SampleSet, name: str) -> float:
         The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
     name : str
         The quantity, e.g. ``"XTD"``.
+    all_failed : float, optional
+        Returned when every sample failed (module doc); None: raise.
 
     Returns
     -------
     float
         Mean [unit of ``name``].
     """
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     return float(valid_values(samples, name).mean())
 
 
-def stdev(samples: SampleSet, name: str) -> float:
+def stdev(samples: SampleSet, name: str, *, all_failed: float | None = None) -> float:
     """Sample standard deviation (ddof = 1) [unit of ``name``] over the valid samples (thesis stdevXTD,
     stdevVZTD, stdevHTP60); all valid samples equal: 0.
 
@@ -124,12 +138,16 @@ def stdev(samples: SampleSet, name: str) -> float:
         The Monte Carlo batch (one value per sample, SI units; failed samples flagged).
     name : str
         The quantity, e.g. ``"XTD"``.
+    all_failed : float, optional
+        Returned when every sample failed (module doc); None: raise.
 
     Returns
     -------
     float
         Standard deviation [unit of ``name``].
     """
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     return float(valid_values(samples, name).std(ddof=1))
 
 
@@ -153,7 +171,8 @@ def risk_factor(probability: float) -> float:
     return float(stats.norm.isf(probability))
 
 
-def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, side: str = "upper") -> float:
+def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, side: str = "upper",
+                all_failed: float | None = None) -> float:
     """Normal-assumption limit X_lim [unit of ``name``] with P(X beyond X_lim) = ``probability``
     (thesis limXTD, limVZTD, limHTP60).
 
@@ -170,6 +189,8 @@ def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, sid
         Probability of passing the limit [-].
     side : {"upper", "lower"}
         Which tail: values above (upper) or below (lower) the limit.
+    all_failed : float, optional
+        Returned when every sample failed (module doc); None: raise.
 
     Returns
     -------
@@ -177,6 +198,8 @@ def limit_value(samples: SampleSet, name: str, *, probability: float = 1e-6, sid
         The limit X_lim [unit of ``name``].
     """
     _check_side(side)
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     x = valid_values(samples, name)
     k = risk_factor(probability)
     sd = x.std(ddof=1)
@@ -189,6 +212,8 @@ def exceedance_probability(samples: SampleSet, name: str, *, limit: float, side:
 
     Normal assumption on the valid samples, P = Q((limit - mean) / sd) (upper side), with each failed
     sample counted as an exceedance: P = (n_failed + n_valid P_normal) / n. Zero spread: 0 or 1.
+
+    Every sample failed: 1.
 
     Parameters
     ----------
@@ -209,6 +234,8 @@ def exceedance_probability(samples: SampleSet, name: str, *, limit: float, side:
     _check_side(side)
     x_all = np.asarray(samples[name], dtype=float)
     failed = _failed_mask(samples, x_all)
+    if failed.all():
+        return 1.0
     x = valid_values(samples, name)
     sd = x.std(ddof=1)
     z = (limit - x.mean()) if side == "upper" else (x.mean() - limit)
@@ -230,7 +257,7 @@ def _tail_fit(x: np.ndarray, probability: float, side: str, tail_fraction: float
 
 
 def tail_limit_gpd(samples: SampleSet, name: str, *, probability: float = 1e-6, side: str = "upper",
-                   tail_fraction: float = 0.1) -> float:
+                   tail_fraction: float = 0.1, all_failed: float | None = None) -> float:
     """Empirical tail limit X_lim [unit of ``name``] with P(X beyond X_lim) = ``probability``, beside
     the normal one.
 
@@ -252,6 +279,8 @@ def tail_limit_gpd(samples: SampleSet, name: str, *, probability: float = 1e-6, 
         Which tail: values above (upper) or below (lower) the limit.
     tail_fraction : float, default 0.1
         Share of the valid samples above the threshold that the tail fit uses [-].
+    all_failed : float, optional
+        Returned when every sample failed (module doc); None: raise.
 
     Returns
     -------
@@ -259,6 +288,8 @@ def tail_limit_gpd(samples: SampleSet, name: str, *, probability: float = 1e-6, 
         The limit X_lim [unit of ``name``].
     """
     _check_side(side)
+    if _all_failed(samples, name, all_failed):
+        return float(all_failed)
     return _tail_fit(valid_values(samples, name, minimum=10), probability, side, tail_fraction)
 
 

@@ -30,6 +30,7 @@ import numpy as np
 from mops.batching import worker_threads
 from mops.cases import Case
 from mops.config import resolve_function
+from mops.interrupts import ignore_in_worker, signals_held
 from mops.problem import AnalysisSpec, StepProblem
 from mops.scaling import ScalingVector
 
@@ -114,6 +115,7 @@ def _remote_chunk(spec: AnalysisSpec, modules: Sequence[str], points: Sequence[M
     """A chunk in a worker process: import the run's modules, resolve the function, run single-threaded
     (:func:`mops.batching.analysis_threads` is 1 there). Returns the results and the seconds taken."""
     t0 = time.perf_counter()
+    ignore_in_worker()
     for m in modules:
         importlib.import_module(m)
     worker_threads(1)
@@ -221,7 +223,7 @@ class Evaluator:
     def result(self, analysis: str, case: str, tunables: Mapping[str, float]) -> Any:
         """The cached result of ``analysis`` on ``case`` at the physical ``tunables`` of an evaluated point
         (an :class:`AnalysisFailure` where it raised; KeyError if not computed or evicted)."""
-        return self._cache[(analysis, case, tunables_key(tunables))]
+        return self._cache[(analysis, case, tunables_key(tunables))][0]
 
     def at(self, z: Sequence[float]) -> Evaluation:
         """The evaluation at normalised vector z."""
@@ -296,6 +298,7 @@ class Evaluator:
             _, (_, dropped) = self._cache.popitem(last=False)
             self._cached_bytes -= dropped
 
+    @signals_held()  # the evaluations of a batch during which SIGINT came are not recorded
     def _parallel(self, spec: AnalysisSpec, points: list[dict[str, float]], cases: list[Case]) -> list[Any]:
         """The pairs of one analysis in ``jobs`` contiguous chunks, one worker call each; a progress line
         per finished chunk. A lost worker or an unpicklable result fails the batch (recorded)."""

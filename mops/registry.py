@@ -25,6 +25,11 @@ Protocols (plain callables, no base classes):
     ``view(result, *, ax=None) -> matplotlib.figure.Figure``: draws one analysis result (into ``ax``
     where given); registered with :func:`register_view` for an analysis function or a result type,
     under the name ``module:qualname`` of that function or type (the run file's ``function:`` form).
+
+Plug-ins also declare the exception types that mean bad input to them (a model's unknown parameter, a
+trim that cannot balance) with :func:`register_error` (or entry points in group ``mops.errors``):
+the command line reports those in one line with exit code 2, as it does the engine's own
+:class:`mops.errors.MopsError`.
 """
 
 from __future__ import annotations
@@ -32,6 +37,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from importlib import metadata
 from typing import Any, TypeVar
+
+from mops.errors import MopsError
 
 __all__ = [
     "KINDS",
@@ -42,6 +49,8 @@ __all__ = [
     "get",
     "names",
     "UnknownPlugin",
+    "register_error",
+    "error_types",
 ]
 
 KINDS = ("models", "benchmarks", "figures", "views")
@@ -49,7 +58,7 @@ _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
 
-class UnknownPlugin(KeyError):
+class UnknownPlugin(MopsError, KeyError):
     """Raised when a plug-in name is neither registered nor declared as an entry point."""
 
     def __str__(self) -> str:  # KeyError quotes its argument; show the message as written
@@ -145,6 +154,33 @@ def register_view(target: type | Callable[..., Any], obj: Callable[..., Any] | N
         ``obj`` (or the decorator).
     """
     return _decorator_or_call("views", f"{target.__module__}:{target.__qualname__}", obj)
+
+
+_errors: list[type[BaseException]] = []
+
+
+def register_error(exc_type: type[Exception]) -> type[Exception]:
+    """Declare ``exc_type`` a plug-in's bad-input error (reported by the CLI in one line); usable as
+    a class decorator."""
+    if not (isinstance(exc_type, type) and issubclass(exc_type, Exception)):
+        raise TypeError(f"register_error takes an exception class, got {exc_type!r}")
+    if exc_type not in _errors:
+        _errors.append(exc_type)
+    return exc_type
+
+
+def error_types() -> tuple[type[BaseException], ...]:
+    """The engine's :class:`MopsError` and every error type plug-ins declared (registered or as
+    entry points of group ``mops.errors``; an entry point that does not load is left out)."""
+    found: list[type[BaseException]] = [MopsError, *_errors]
+    for ep in metadata.entry_points(group="mops.errors"):
+        try:
+            obj = ep.load()
+        except Exception:  # noqa: BLE001 - a broken plug-in must not hide the error being reported
+            continue
+        if isinstance(obj, type) and issubclass(obj, Exception):
+            found.append(obj)
+    return tuple(dict.fromkeys(found))
 
 
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:

@@ -28,10 +28,10 @@ def half_finished(toy_run, out, monkeypatch) -> RunFolder:
     """A run killed while saving its second step: step one completed, step two's evaluations recorded."""
     save = Recorder.save_step
 
-    def killed(self, index, name, result):
+    def killed(self, index, name, result, definition):
         if index == 1:
             raise KeyboardInterrupt
-        save(self, index, name, result)
+        save(self, index, name, result, definition)
 
     monkeypatch.setattr(Recorder, "save_step", killed)
     with pytest.raises(KeyboardInterrupt):

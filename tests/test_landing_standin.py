@@ -131,6 +131,7 @@ def test_landing_run_end_to_end_resumes_after_a_kill_and_reports(tmp_path):
     assert (out / "report" / "criteria.md").exists()
     # the step-level args are part of each step's recorded definition
     db = sqlite3.connect(out / "history.sqlite")
-    defs = {json.loads(d)[-1][1]["n"] for (d,) in db.execute("SELECT definition FROM layouts")}
+    # a layout's definition: [criterion definition (its analysis's [function, args] last), case parameters]
+    defs = {json.loads(d)[0][-1][1]["n"] for (d,) in db.execute("SELECT definition FROM layouts")}
     db.close()
     assert defs == {6, 12}

@@ -78,7 +78,7 @@ def test_other_schema_version_is_refused_naming_both(toy_folder, tmp_path):
     with pytest.raises(SchemaMismatch, match=rf"version 999.*version {SCHEMA_VERSION}"):
         RunFolder(out)
     with pytest.raises(SchemaMismatch, match="999"):
-        Recorder(out / "history.sqlite", run="toy", sha256="0" * 64, resume=True)
+        Recorder(out / "history.sqlite", run="toy", sha256="0" * 64)
 
 
 def test_evaluate_reproduces_the_recorded_result(toy_folder):
