@@ -12,7 +12,9 @@ from mops.batching import analysis_threads, per_pair, worker_threads
 from mops.cases import Case
 from mops.config import ConfigError, load_run
 from mops.evaluation import Evaluator, result_nbytes
+from mops.errors import StartPointFailure
 from mops.problem import build_step
+from mops.record import RunFolder
 from mops.recorder import Recorder
 from mops.runner import run
 
@@ -55,10 +57,10 @@ def test_a_returned_exception_fails_its_pair_a_raised_one_all(toy_run, tmp_path)
     assert {c["case"] for c in two if c["failed"]} == {"heavy[k=3.0]"}
     assert all("pair fails at k = 3.0" in c["error"] for c in two if c["failed"])
     assert any(not c["failed"] for c in two)
-    failed = run(toy_run(_with('pt: {function: "toy_setup:points", batched: true, args: {raise_all: true}}')),
-                 tmp_path / "all", report=False, progress=None)
-    crit = [c for s in failed["steps"] for c in s["criteria"] if c["name"] != "sum"]
-    assert all(c["failed"] and "fails as a whole" in c["error"] for c in crit)
+    # a raised exception fails every pair: at the start point that stops the run (failure rule)
+    with pytest.raises(StartPointFailure, match="failed on every case .* fails as a whole"):
+        run(toy_run(_with('pt: {function: "toy_setup:points", batched: true, args: {raise_all: true}}')),
+            tmp_path / "all", report=False, progress=None)
 
 
 def test_batched_flag_must_fit_the_function(toy_run):
@@ -92,10 +94,12 @@ def test_step_overrides_analysis_args_and_records_them(toy_run, tmp_path):
     one, two = (build_step(loaded, i, {"a": 1.5, "b": 0.5, "c": 0.5}) for i in (0, 1))
     assert one.analyses["pt"].args == {"nan_above": 100.0} and two.analyses["pt"].args == {"nan_above": -100.0}
     assert "-100.0" in two.criteria[0].definition and "-100.0" not in one.criteria[0].definition
-    result = run(toy_run(STEP_ARGS), tmp_path / "out", report=False, progress=None)
-    # in step two every criterion of 'pt' reads a NaN 'a' or a (the override reached the analysis)
-    assert not any(c["failed"] for c in result["steps"][0]["criteria"])
-    assert any(c["failed"] for c in result["steps"][1]["criteria"] if c["name"] in ("left", "right"))
+    # in step two every criterion of 'pt' reads a NaN (the override reached the analysis): the run stops
+    # at step two's start point (failure rule), after step one completed without failures
+    with pytest.raises(StartPointFailure, match=r"\[two\] first\.left failed on every case .* value is nan"):
+        run(toy_run(STEP_ARGS), tmp_path / "out", report=False, progress=None)
+    one_done = RunFolder(tmp_path / "out").steps
+    assert [s.name for s in one_done] == ["one"] and not any(c.failed for c in one_done[0].criteria)
     with pytest.raises(ConfigError, match=r"steps\[1\]\.analyses\.pt\.args: args do not fit"):
         load_run(toy_run(STEP_ARGS.replace("{nan_above: -100.0}", "{nan_abov: -100.0}")))
     with pytest.raises(ConfigError, match=r"steps\[1\]\.analyses\.nope: unknown analysis 'nope'"):
