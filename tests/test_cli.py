@@ -2,6 +2,8 @@
 
 import json
 
+import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from conftest import TOY_RUN
@@ -20,12 +22,31 @@ def test_run_json_is_one_line_and_report_written(toy_run, tmp_path, capsys):
     assert [s["name"] for s in summary["steps"]] == ["one", "two"]
     assert "[one] evals" in captured.err  # progress goes to stderr
     report = out / "report"
-    for name in ("criteria.md", "parallel_coordinates.html", "scaled_criteria.png", "convergence.png", "toy_tunables.txt"):
-        assert (report / name).stat().st_size > 0, name
+    result = json.loads((out / "result.json").read_text())
+    # the figures: pixel size as drawn (figure size in inches x 110 dpi), and not blank
+    names = list(dict.fromkeys(f"{c['setup']}.{c['name']}" for s in result["steps"] for c in s["criteria"]
+                               if c.get("scaling") or c["role"] in ("objective", "inequality")))
+    for name, (width, height) in (("scaled_criteria.png", (max(6.0, 0.45 * len(names) + 2), 4.2)),
+                                  ("convergence.png", (6.5, 4.0))):
+        image = plt.imread(report / name)
+        assert image.shape[:2] == (round(110 * height), round(110 * width)), name
+        # the limit line at 1: one pixel row that is red (anti-aliased: full red, equal green and blue)
+        # over most of the width
+        red = (image[..., 0] > 0.9) & (np.abs(image[..., 1] - image[..., 2]) < 0.03) & (image[..., 1] < 0.75)
+        assert red.sum(axis=1).max() > 0.6 * image.shape[1], name
     html = (report / "parallel_coordinates.html").read_text()
     assert "parcoords" in html and "cdn.plot.ly" not in html.split("<body>")[0]  # standalone, no network
+    assert all(f'"label":"{n}' in html for n in names)  # one axis per scaled criterion
+    # the table says what result.json says, criterion by criterion (5 significant digits)
     md = (report / "criteria.md").read_text()
-    assert "## Step one" in md and "| first | left | nominal | obj |" in md
+    sections = md.split("## Step ")[1:]
+    assert len(sections) == len(result["steps"])
+    for step, section in zip(result["steps"], sections):
+        assert section.startswith(f"{step['name']} ({step['solver']}, {step['nfev']} evaluations)")
+        for c in step["criteria"]:
+            cells = [c["setup"], c["name"], c["case"]]
+            row = next(line for line in section.splitlines() if line.startswith("| " + " | ".join(cells) + " |"))
+            assert f"| {c['value']:.5g} | {c['scaled']:.5g} |" in row, row
     assert json.loads((report / "toy_tunables.txt").read_text()) == summary["tunables"]
     # report can be rewritten from the folder alone
     (report / "criteria.md").unlink()

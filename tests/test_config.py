@@ -2,7 +2,9 @@
 
 import json
 
+import jsonschema
 import pytest
+import yaml
 
 from conftest import TOY_RUN
 from mops.config import ConfigError, json_schema, load_run
@@ -132,7 +134,14 @@ def test_grid_expands_to_named_cases(toy_run):
 
 
 def test_schema_exports():
-    schema = json_schema()
-    json.dumps(schema)
+    """The exported JSON Schema (for editors) accepts the toy run file and rejects what load_run rejects."""
+    schema = json.loads(json.dumps(json_schema()))
     assert schema["additionalProperties"] is False
     assert {"run", "tunables", "analyses", "setups", "steps"} <= set(schema["required"])
+    validator = jsonschema.Draft202012Validator(schema)
+    assert list(validator.iter_errors(yaml.safe_load(TOY_RUN))) == []
+    for old, new, where in (("lower: -2.0", "lowr: -2.0", ["tunables", "a"]),  # misspelt key
+                            ("start: 1.5", "start: fast", ["tunables", "a", "start"]),  # not a number
+                            ("method: sqp", "method: newton", ["steps", 0, "solver", "method"])):  # not a solver
+        errors = list(validator.iter_errors(yaml.safe_load(TOY_RUN.replace(old, new, 1))))
+        assert errors and list(errors[0].absolute_path) == where, (old, [e.message for e in errors])

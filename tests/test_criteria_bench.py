@@ -23,8 +23,12 @@ def test_bench_runs_and_margins_match_python_control(result: dict) -> None:
     assert result["max_margin_deviation"] < 1e-6
     assert result["max_margin_deviation_all_break_points"] < 1e-6
     assert result["max_nyquist_distance_deviation_dense"] < 1e-6
-    for key in ("linear_set_ms", "step_metric_ms"):
-        assert result[key] > 0.0
+    # timings are reported against their stated targets, never asserted; the summary figures are the
+    # ones measured: the slowest step metric is named and is the largest of the per-metric timings
+    assert (result["linear_set_target_ms"], result["step_metric_target_ms"]) == (5.0, 0.1)
+    assert result["step_metric_ms"] == max(result["step_ms"].values())
+    assert result["step_ms"][result["step_metric_slowest"]] == result["step_metric_ms"]
+    assert result["margins_compared"] == result["gain_margins_compared"] + result["phase_margins_compared"]
 
 
 def test_crossover_loop_compares_phase_margins(result: dict) -> None:

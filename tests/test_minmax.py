@@ -199,10 +199,14 @@ def test_two_calls_give_identical_results(method):
 
 def test_pattern_nomad_params_reach_nomad():
     p = PROBLEMS["CB2"]
-    fun = Recorder(p.fun)
-    res = solve_minmax(fun, p.x0, bounds=p.box, method="pattern",
-                       options={"nomad_params": ["MAX_ITERATIONS 3"]})
-    assert fun.calls < 30 and "iteration" in res.message.lower()
+    calls = []
+    for params in (["MAX_ITERATIONS 3"], ["MAX_ITERATIONS 6"], []):
+        fun = Recorder(p.fun)
+        res = solve_minmax(fun, p.x0, bounds=p.box, method="pattern", options={"nomad_params": params})
+        assert ("Maximum number of iterations reached" in res.message) == bool(params), res.message
+        assert res.nfev == fun.calls
+        calls.append(fun.calls)
+    assert calls[0] < calls[1] < calls[2]  # the iteration budget, not the convergence test, stopped the first two
 
 
 def test_pattern_seed_changes_the_search():

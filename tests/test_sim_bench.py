@@ -12,5 +12,9 @@ def test_tiny_benchmark_reports_its_figures(tmp_path):
     assert r["n"] == 2 and r["ref_n"] == 1 and len(r["batch_runs_s"]) == 1
     # a fresh interpreter with numpy and CasADi loaded holds tens of MB at least, and far below a GB here
     assert 30.0 < r["peak_mem_mb"] < 1024.0
-    assert r["ref_deviation"] < 1e-2 and np.isfinite(r["ratio"]) and r["ratio"] > 0
+    assert r["ref_deviation"] < 1e-2 and r["ref_deviation"] == max(r["ref_dev_by_signal"].values())
+    # the reported figures are the measured ones: median batch time, per landing, the ratio, the pass rule
+    assert r["batch_s"] == np.median(r["batch_runs_s"]) and r["batch_per_landing_s"] == r["batch_s"] / 2
+    assert r["ratio"] == pytest.approx(r["ref_per_landing_s"] / r["batch_per_landing_s"], rel=1e-12)
+    assert r["pass"] == (r["batch_s"] < 4.0 and r["ratio"] >= 100.0 and r["peak_mem_mb"] < 1024.0)
     assert list(tmp_path.glob("mops_sim_*.so"))  # built in the given cache, not the user's
