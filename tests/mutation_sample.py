@@ -4,7 +4,14 @@ Periodic job, not part of CI (needs the ``mutation`` extra). From the repository
 PYTHONPATH set (mutmut runs the tests against its mutated copy in ``mutants/``)::
 
     nice -n 19 python tests/mutation_sample.py run      # generate, sample, run (tens of minutes)
+    nice -n 19 python tests/mutation_sample.py recheck  # survivors again, against whole test files
     python tests/mutation_sample.py score               # the table of docs/testing.md
+
+``recheck``: mutmut runs, per mutant, only the tests that called the mutated function in its stats
+run, in-process. That misses tests served by a module-scoped fixture computed in an earlier test,
+code run in a subprocess (``mops run`` in the resume tests) and code run at import (parameter
+tables). So every survivor is run once more in a fresh pytest process over its group's test files
+(``RECHECK_FILES``); the outcome is kept in ``mutants/recheck.json``.
 
 The sample: for each module group, ``PER_GROUP`` mutants drawn with ``numpy.random.default_rng(SEED)``
 from the group's mutants (all of them when it has fewer). Equivalent mutants (no behaviour changes)
@@ -31,6 +38,16 @@ GROUPS = {  # group -> (meta files under mutants/, optional function-name filter
     "mops/recorder.py": (["mops/recorder.py"], None),
     "mops/scaling.py": (["mops/scaling.py"], None),
 }
+RECHECK_FILES = {
+    "criteria/": ["tests/test_criteria_*.py", "tests/test_lti.py"],
+    "models/environment/": ["tests/test_dryden_independent.py", "tests/test_env_*.py", "tests/test_landing_touchdown.py"],
+    "models/rcam/aerodynamics.py": ["tests/test_rcam_aero_independent.py", "tests/test_rcam_aircraft.py",
+                                    "tests/test_rcam_trim*.py"],
+    "models/landing.py (touchdown)": ["tests/test_landing_touchdown.py"],
+    "mops/recorder.py": ["tests/test_recorder_values.py", "tests/test_engine.py", "tests/test_resume.py"],
+    "mops/scaling.py": ["tests/test_scaling.py", "tests/test_engine.py", "tests/test_config.py"],
+}
+RECHECK = MUTANTS / "recheck.json"
 DETECTED = {1, 3, 36, 37, -24, 24, 152, 255, -11, -9}  # killed, timeout, type check, crash (mutmut codes)
 EQUIVALENT: dict[str, str] = {
     # name -> why the mutant cannot change behaviour (filled from the survivors' review)
@@ -65,14 +82,37 @@ def sample() -> dict[str, list[str]]:
 def run() -> None:
     """Generate the mutants (a first ``mutmut run`` of one mutant does it), then run the sample."""
     if not MUTANTS.exists():
-        subprocess.run(["mutmut", "run", "--max-children", "2", "mops.scaling.x_smooth_side__mutmut_1"], check=False)
+        subprocess.run(["mutmut", "run", "--max-children", "2", "mops.scaling.xǁScalingǁ__post_init____mutmut_1"], check=False)
     names = [n for group in sample().values() for n in group]
     subprocess.run(["mutmut", "run", "--max-children", "2", *names], check=False)
+
+
+def recheck() -> None:
+    """Run every sampled survivor in a fresh pytest over its group's test files (see the module doc)."""
+    import glob
+    import os
+
+    codes = group_mutants()
+    done = json.loads(RECHECK.read_text()) if RECHECK.exists() else {}
+    for group, names in sample().items():
+        files = sorted({f for pattern in RECHECK_FILES[group] for f in glob.glob(pattern)})
+        for name in names:
+            if codes[group][name] in DETECTED or codes[group][name] is None or name in done:
+                continue
+            env = {**os.environ, "MUTANT_UNDER_TEST": name}
+            res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", *files],
+                                 cwd=MUTANTS, env=env, capture_output=True, text=True, check=False)
+            done[name] = res.returncode
+            RECHECK.write_text(json.dumps(done, indent=1))
+            print(name, "killed" if res.returncode else "survived", flush=True)
 
 
 def score() -> None:
     """Print the score table (markdown) of the sample and the surviving mutants."""
     codes = group_mutants()
+    again = json.loads(RECHECK.read_text()) if RECHECK.exists() else {}
+    for group in codes.values():
+        group.update({n: 1 for n, c in again.items() if n in group and c not in (0, 5)})
     print("| module | sampled | killed | survived | equivalent | score (non-equivalent) |")
     print("|---|---|---|---|---|---|")
     survivors = []
@@ -91,4 +131,4 @@ def score() -> None:
 
 
 if __name__ == "__main__":
-    {"run": run, "score": score}[sys.argv[1] if len(sys.argv) > 1 else "score"]()
+    {"run": run, "recheck": recheck, "score": score}[sys.argv[1] if len(sys.argv) > 1 else "score"]()
