@@ -8,6 +8,7 @@ own ``dryden_scales`` and ``dryden_psd`` are never used as the expectation.
 import casadi as ca
 import numpy as np
 import pytest
+from scipy.linalg import solve_continuous_lyapunov
 from scipy.signal import welch
 
 from models.environment import ENVIRONMENT_PARAMETERS
@@ -149,3 +150,42 @@ def test_simulated_psd_matches_the_standard_in_three_bands(gusts):
         for lo, hi in ((0.05, 0.15), (0.3, 1.0), (2.0, 5.0)):
             band = (f >= lo) & (f <= hi)
             assert pxx[band].mean() == pytest.approx(model[band].mean(), rel=0.2), (comp, lo)
+
+
+def _lyapunov_scaled_double_pole() -> np.ndarray:
+    """Stationary covariance of zeta' = [[-1, 0], [1, -1]] zeta + [1, 0]' n (time in units of T)."""
+    a = np.array([[-1.0, 0.0], [1.0, -1.0]])
+    return solve_continuous_lyapunov(a, -np.array([[1.0, 0.0], [0.0, 0.0]]))
+
+
+def test_noise_enters_each_filter_alone_and_keeps_it_stationary():
+    """Deterministic, from the one-step map z+ = Ad z + Ld e: Ld is block diagonal (u, v and w driven
+    by their own noise samples, lower-triangular Cholesky factors with positive diagonal), and the
+    stationary covariance diag(1, P, P) of the scaled filters is a fixed point: P = Ad P Ad' + Ld Ld'."""
+    h, v = 80 * FT_M, 70.0
+    p = ENVIRONMENT_PARAMETERS.vector({"wind_head_20ft": 15 * KT_MS})
+    zeros = np.zeros(N_STATES)
+    ad = np.column_stack([np.array(STEP(col, np.zeros(N_NOISE), h, v, p)[0]).ravel() for col in np.eye(N_STATES)])
+    ld = np.column_stack([np.array(STEP(zeros, col, h, v, p)[0]).ravel() for col in np.eye(N_NOISE)])
+    blocks = np.zeros((5, 5), dtype=bool)
+    blocks[0, 0] = True
+    blocks[1:3, 1:3] = blocks[3:5, 3:5] = np.tril(np.ones((2, 2), dtype=bool))
+    assert np.all(ld[~blocks] == 0.0) and np.all(np.diag(ld) > 0.0)
+    assert np.all(ad[~blocks] == 0.0)
+    p2 = _lyapunov_scaled_double_pole()
+    np.testing.assert_allclose(p2, [[0.5, 0.25], [0.25, 0.25]], atol=1e-12)  # the closed form
+    stationary = np.zeros((5, 5))
+    stationary[0, 0] = 1.0
+    stationary[1:3, 1:3] = stationary[3:5, 3:5] = p2
+    np.testing.assert_allclose(ad @ stationary @ ad.T + ld @ ld.T, stationary, atol=1e-12)
+
+
+def test_stationary_start_has_the_stationary_covariance():
+    """20000 draws of the start state: covariance diag(1, P, P) (P from the Lyapunov equation), no
+    correlation between the u, v and w filters."""
+    rng = np.random.default_rng(3)
+    z = np.array([stationary_state(rng) for _ in range(20000)])
+    expected = np.zeros((5, 5))
+    expected[0, 0] = 1.0
+    expected[1:3, 1:3] = expected[3:5, 3:5] = _lyapunov_scaled_double_pole()
+    np.testing.assert_allclose(np.cov(z.T), expected, atol=0.03)

@@ -134,3 +134,24 @@ def test_sink_rate_includes_the_runway_slope(model):
     v_level, v_sloped = (fly(model, a, t0, 210)["vz_td"] for a in (level, sloped))
     assert v_level == pytest.approx(1.0, rel=1e-9)
     assert v_sloped == pytest.approx(1.0 + 0.01 * 65.0, rel=1e-9)
+
+
+def test_gear_exactly_on_the_surface_is_a_touchdown(model):
+    """Clearance exactly 0 at a frame (level runway, zero attitude: the gear 5.0 m below the CG) latches
+    the touchdown at that frame, with the whole frame interpolated (fraction 1)."""
+    a = Approach(x_td=200.0, vx=64.0, vy=0.0, vz=1.5, phi=0.0, theta=0.0, psi=0.0, slope=0.0, y_td=0.0)
+    assert np.allclose(a.dcm, np.eye(3)) and a.aircraft_state(0.0)[aircraft.STATE_NAMES.index("h")] == 5.0
+    got = fly(model, a, -4.0, 201)  # frame 200 is at t = 0, gear on the surface
+    assert got["t_td"] == pytest.approx(4.0, abs=1e-9) and got["x_td"] == pytest.approx(200.0, abs=1e-9)
+    assert got["vz_td"] == pytest.approx(1.5, rel=1e-12)
+
+
+def test_result_keeps_the_logs_and_their_times(model):
+    """``LandingResult`` passes the logs through and times them at k dt; an unfinished landing is failed."""
+    xd = np.zeros(model.frame_model.discrete.size1_in(1))
+    x_final = np.concatenate([CASES["short"].aircraft_state(-1.0), xd])[:, None]
+    logs = {"h": np.arange(7.0)[None, :]}
+    res = model.result(SimulationResult(logs, x_final), np.zeros(1, dtype=bool))
+    assert res.logs is logs and res.t.tolist() == [k * DT for k in range(7)]
+    assert res.failed.tolist() == [True] and all(np.isnan(v[0]) for v in res.touchdown.values())
+    assert model.result(SimulationResult({}, x_final), np.zeros(1, dtype=bool)).t.size == 0
