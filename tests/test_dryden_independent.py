@@ -5,6 +5,8 @@ The expected scales, intensities, correlations and spectra come from the standar
 own ``dryden_scales`` and ``dryden_psd`` are never used as the expectation.
 """
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -65,14 +67,13 @@ def test_scales_and_intensities_at_several_heights(h_ft, w20_kt):
     np.testing.assert_allclose([su, sv, sw], np.array([esu, esv, esw]) * KT_MS, rtol=1e-12)
 
 
-def _step():
+@lru_cache(maxsize=None)
+def step_function() -> ca.Function:
+    """The module's dryden_step as one CasADi Function (built on first use, not at import)."""
     z, e, h, v = ca.SX.sym("z", N_STATES), ca.SX.sym("e", N_NOISE), ca.SX.sym("h"), ca.SX.sym("v")
     psym, pd = ENVIRONMENT_PARAMETERS.symbols()
     z_next, gust = dryden_step(z, e, h, v, pd, DT)
     return ca.Function("dryden", [z, e, h, v, psym], [z_next, ca.vertcat(*gust)])
-
-
-STEP = _step()
 
 
 @pytest.mark.parametrize("h_ft, v, head_kt, cross_kt, gain, w20_kt", [
@@ -87,7 +88,7 @@ def test_one_step_shows_the_scales_and_intensities(h_ft, v, head_kt, cross_kt, g
     (lu, lv, lw), (su, sv, sw) = mil_f_8785c(h_ft, w20_kt)
     zeros = np.zeros(N_NOISE)
     # gust readout: u_g = sigma_u z0, v_g = sigma_v (sqrt3 z1 + (1 - sqrt3) z2), w_g likewise from z3, z4
-    readout = np.array([np.array(STEP(col, zeros, h_ft * FT_M, v, p)[1]).ravel() for col in np.eye(N_STATES)])
+    readout = np.array([np.array(step_function()(col, zeros, h_ft * FT_M, v, p)[1]).ravel() for col in np.eye(N_STATES)])
     s3 = np.sqrt(3.0)
     expected = np.zeros((5, 3))
     expected[0, 0] = su
@@ -95,13 +96,13 @@ def test_one_step_shows_the_scales_and_intensities(h_ft, v, head_kt, cross_kt, g
     expected[3:5, 2] = sw * np.array([s3, 1 - s3])
     np.testing.assert_allclose(readout, expected * KT_MS, rtol=1e-12, atol=1e-15)
     # transition with zero noise: the first-order u filter and the double pole of v and w decay with exp(-r)
-    nxt = np.array([np.array(STEP(col, zeros, h_ft * FT_M, v, p)[0]).ravel() for col in np.eye(N_STATES)])
+    nxt = np.array([np.array(step_function()(col, zeros, h_ft * FT_M, v, p)[0]).ravel() for col in np.eye(N_STATES)])
     r_u, r_v, r_w = (DT * v / (length * FT_M) for length in (lu, lv, lw))
     assert nxt[0, 0] == pytest.approx(np.exp(-r_u), rel=1e-12)
     assert (nxt[1, 1], nxt[1, 2], nxt[2, 2]) == pytest.approx((np.exp(-r_v), r_v * np.exp(-r_v), np.exp(-r_v)), rel=1e-12)
     assert (nxt[3, 3], nxt[3, 4], nxt[4, 4]) == pytest.approx((np.exp(-r_w), r_w * np.exp(-r_w), np.exp(-r_w)), rel=1e-12)
     # and the driving noise keeps the scaled states at their stationary variance (1 for u, 1/2 for v1)
-    noise_gain = np.array([np.array(STEP(zeros[:N_STATES], col, h_ft * FT_M, v, p)[0]).ravel() for col in np.eye(N_NOISE)])
+    noise_gain = np.array([np.array(step_function()(zeros[:N_STATES], col, h_ft * FT_M, v, p)[0]).ravel() for col in np.eye(N_NOISE)])
     assert noise_gain[0, 0] ** 2 + np.exp(-2 * r_u) == pytest.approx(1.0, rel=1e-12)
     assert noise_gain[1, 1] ** 2 + np.exp(-2 * r_v) / 2 == pytest.approx(0.5, rel=1e-9)
 
@@ -114,7 +115,7 @@ def gusts():
     """24 realisations over 80 L_u / V each, at 100 ft and 60 m/s in W20 = 30 kt, from steady state."""
     (lu, _, _), _ = mil_f_8785c(H_SIM_FT, 30.0)
     n_real, n_frames = 24, int(80 * lu * FT_M / V_SIM / DT)
-    f = STEP.map(n_real)
+    f = step_function().map(n_real)
     p = ENVIRONMENT_PARAMETERS.vector({"wind_head_20ft": 10 * KT_MS, "turbulence_gain": 3.0})
     rng = np.random.default_rng(17)
     z = np.column_stack([stationary_state(rng) for _ in range(n_real)])
@@ -165,8 +166,8 @@ def test_noise_enters_each_filter_alone_and_keeps_it_stationary():
     h, v = 80 * FT_M, 70.0
     p = ENVIRONMENT_PARAMETERS.vector({"wind_head_20ft": 15 * KT_MS})
     zeros = np.zeros(N_STATES)
-    ad = np.column_stack([np.array(STEP(col, np.zeros(N_NOISE), h, v, p)[0]).ravel() for col in np.eye(N_STATES)])
-    ld = np.column_stack([np.array(STEP(zeros, col, h, v, p)[0]).ravel() for col in np.eye(N_NOISE)])
+    ad = np.column_stack([np.array(step_function()(col, np.zeros(N_NOISE), h, v, p)[0]).ravel() for col in np.eye(N_STATES)])
+    ld = np.column_stack([np.array(step_function()(zeros, col, h, v, p)[0]).ravel() for col in np.eye(N_NOISE)])
     blocks = np.zeros((5, 5), dtype=bool)
     blocks[0, 0] = True
     blocks[1:3, 1:3] = blocks[3:5, 3:5] = np.tril(np.ones((2, 2), dtype=bool))

@@ -5,6 +5,8 @@ Covers the cubic lift branch above the 14.5 deg switch, every tolerance factor m
 ``models.rcam`` is used for the expected values: the constants are typed in from rcam.md.
 """
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -58,7 +60,9 @@ def rcam_reference(alpha, beta, rates, va, surfaces, tol, h_agl=None, ge=None, x
     return np.array([cl, cd, cy, cm[0], cm[1], cm[2]]), f_b, m_cg
 
 
-def _model_function(ground: bool) -> ca.Function:
+@lru_cache(maxsize=None)
+def model_function(ground: bool) -> ca.Function:
+    """The module's coefficients and forces as one CasADi Function (built on first use, not at import)."""
     alpha, beta, va, h = ca.SX.sym("alpha"), ca.SX.sym("beta"), ca.SX.sym("va"), ca.SX.sym("h")
     omega, surf = ca.SX.sym("omega", 3), ca.SX.sym("surf", 3)
     pv, pd = AERO_PARAMETERS.symbols()
@@ -69,7 +73,6 @@ def _model_function(ground: bool) -> ca.Function:
     return ca.Function("aero", [alpha, beta, omega, va, surf, h, pv, x_cg, z_cg], [ca.vertcat(*c), f, m])
 
 
-MODEL = {True: _model_function(True), False: _model_function(False)}
 GE_NOMINAL = {"span": 44.84, "dCL": 0.12, "dCD": -0.025, "dCm": -0.05, "k_force": 8.0, "k_moment": 4.0}
 # a state with every term non-zero: sideslip, all three rates and surfaces
 STATE = dict(beta=np.radians(4.0), rates=(0.05, -0.03, 0.04), va=72.0, surfaces=np.radians([3.0, -8.0, 5.0]))
@@ -79,7 +82,7 @@ def _compare(alpha, tol=None, h=None, ge=None, x_cg=0.23, z_cg=0.10, state=STATE
     tol = tol or {}
     ge_params = {f"ge_{k}" if k != "span" else k: v for k, v in (ge or GE_NOMINAL).items()}
     pv = AERO_PARAMETERS.vector({**{f"tol_{k}": v for k, v in tol.items()}, **ge_params})
-    got = [np.array(v).ravel() for v in MODEL[h is not None](
+    got = [np.array(v).ravel() for v in model_function(h is not None)(
         alpha, state["beta"], state["rates"], state["va"], state["surfaces"], 0.0 if h is None else h, pv, x_cg, z_cg)]
     exp = rcam_reference(alpha, state["beta"], state["rates"], state["va"], state["surfaces"], tol, h,
                          ge or GE_NOMINAL, x_cg, z_cg)
