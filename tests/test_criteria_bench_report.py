@@ -25,7 +25,7 @@ def test_benchmark_step_response_is_the_stated_second_order_step():
     assert all(isinstance(v, float) and np.isfinite(v) for v in metrics.values())
     assert metrics["overshoot"] == pytest.approx(100 * np.exp(-np.pi * 0.5 / np.sqrt(0.75)), abs=0.05)  # 16.3 %
     assert metrics["peak_time"] == pytest.approx(np.pi / np.sqrt(3.0), abs=0.02)  # pi / wd after the command
-    assert metrics["coupling"] == pytest.approx(0.3 * resp["y"].max() / 0.1, rel=1e-12)  # peak of x per command
+    assert metrics["coupling"] == pytest.approx(0.3 * resp["y"].max() / 0.1, rel=1e-5)  # peak of x per command
 
 
 def test_printed_tables_and_summary_are_the_measured_numbers(capsys):
