@@ -8,10 +8,13 @@ PYTHONPATH set (mutmut runs the tests against its mutated copy in ``mutants/``):
     python tests/mutation_sample.py score               # the table of docs/testing.md
 
 ``recheck``: mutmut runs, per mutant, only the tests that called the mutated function in its stats
-run, in-process. That misses tests served by a module-scoped fixture computed in an earlier test,
+run, in-process, with a time limit from that run. That misses tests served by a module-scoped fixture computed in an earlier test,
 code run in a subprocess (``mops run`` in the resume tests) and code run at import (parameter
-tables). So every survivor is run once more in a fresh pytest process over its group's test files
-(``RECHECK_FILES``); the outcome is kept in ``mutants/recheck.json``.
+tables), and its time limit ignores fixture set-up. So every sampled mutant that mutmut did not
+kill (survived, timed out, no tests, not run) is run once more in a fresh pytest process, without a
+time limit, over its group's test files (``RECHECK_FILES``) and the files of the tests that cover it
+(the dask backend test left out: a dask cluster does not start in mutmut's forked workers); the
+outcome is kept in ``mutants/recheck-*.json``.
 
 The sample: for each module group, ``PER_GROUP`` mutants drawn with ``numpy.random.default_rng(SEED)``
 from the group's mutants (all of them when it has fewer). Equivalent mutants (no behaviour changes)
@@ -38,19 +41,37 @@ GROUPS = {  # group -> (meta files under mutants/, optional function-name filter
     "mops/recorder.py": (["mops/recorder.py"], None),
     "mops/scaling.py": (["mops/scaling.py"], None),
 }
-RECHECK_FILES = {
-    "criteria/": ["tests/test_criteria_*.py", "tests/test_lti.py"],
-    "models/environment/": ["tests/test_dryden_independent.py", "tests/test_env_*.py", "tests/test_landing_touchdown.py"],
-    "models/rcam/aerodynamics.py": ["tests/test_rcam_aero_independent.py", "tests/test_rcam_aircraft.py",
-                                    "tests/test_rcam_trim*.py"],
+RECHECK_FILES = {  # per group, besides the files of the tests mutmut's stats name for the function
+    "criteria/": ["tests/test_criteria_loop_gain.py", "tests/test_criteria_bench_report.py"],
+    "models/environment/": ["tests/test_dryden_independent.py", "tests/test_runway_surface.py"],
+    "models/rcam/aerodynamics.py": ["tests/test_rcam_aero_independent.py"],
     "models/landing.py (touchdown)": ["tests/test_landing_touchdown.py"],
-    "mops/recorder.py": ["tests/test_recorder_values.py", "tests/test_engine.py", "tests/test_resume.py"],
-    "mops/scaling.py": ["tests/test_scaling.py", "tests/test_engine.py", "tests/test_config.py"],
+    "mops/recorder.py": ["tests/test_recorder_values.py"],
+    "mops/scaling.py": ["tests/test_scaling.py"],
 }
-RECHECK = MUTANTS / "recheck.json"
-DETECTED = {1, 3, 36, 37, -24, 24, 152, 255, -11, -9}  # killed, timeout, type check, crash (mutmut codes)
-EQUIVALENT: dict[str, str] = {
-    # name -> why the mutant cannot change behaviour (filled from the survivors' review)
+OWN_FILES_ONLY = {"mops/scaling.py"}  # its covering engine tests cost ~10 s per mutant: test_scaling.py alone
+DETECTED = {1, 3, 37, -11, -9}  # mutmut codes: killed, type check, crash
+# mutmut's timeouts are not trusted: its limit comes from the stats run's call time without the
+# module fixtures' set-up, so a slow fixture times out a harmless mutant; recheck decides them
+EQUIVALENT: dict[str, str] = {  # name -> why the mutant cannot change behaviour (reviewed survivors)
+    "models.landing.xǁLandingModelǁ_touchdown__mutmut_23":
+        "touched < 0.5 -> <= 0.5: the latch is 0 or 1 (fmax of booleans)",
+    "models.landing.xǁLandingModelǁ_touchdown__mutmut_25":
+        "clearance <= 0 -> < 0: differs only for a clearance of exactly 0.0 at a frame start; the next frame "
+        "then interpolates with fraction 0 to the same point and time",
+    "models.landing.xǁLandingModelǁ_touchdown__mutmut_107":
+        "x_td < 60 -> <= 60: at x_td = 60 both HTP60 branches give 0",
+    "criteria.montecarlo.x_exceedance_curve__mutmut_4": "dtype=float -> None: the same sorted values",
+    "criteria._frequency.xǁSisoResponseǁ_roots__mutmut_24":
+        "values[k] == 0.0 -> == 1.0: brentq finds a root at an interval end as well; differs only where a "
+        "grid value is exactly 1.0",
+    "mops.recorder.x_read_history__mutmut_24": "SQL keywords and names in upper case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁ__init____mutmut_20": "SQL in lower case: SQLite ignores case",
+    "mops.recorder.x_read_history__mutmut_3":
+        "uri=True -> None: this SQLite build reads file: URIs by default (equivalent here, not everywhere)",
+    "mops.recorder.x_read_history__mutmut_5":
+        "uri=True dropped: this SQLite build reads file: URIs by default (equivalent here, not everywhere)",
+    "criteria.montecarlo.x_exceedance_curve__mutmut_6": "dtype=float dropped: the same sorted values",
 }
 
 
@@ -87,32 +108,43 @@ def run() -> None:
     subprocess.run(["mutmut", "run", "--max-children", "2", *names], check=False)
 
 
-def recheck() -> None:
-    """Run every sampled survivor in a fresh pytest over its group's test files (see the module doc)."""
-    import glob
+def recheck(groups: list[str]) -> None:
+    """Run every sampled mutant not killed by mutmut in a fresh pytest (see the module doc); ``groups``
+    (default all) by name, each into its own ``mutants/recheck-<n>.json`` so that two can run at once."""
     import os
 
     codes = group_mutants()
-    done = json.loads(RECHECK.read_text()) if RECHECK.exists() else {}
+    groups = groups or list(GROUPS)
+    out = MUTANTS / f"recheck-{list(GROUPS).index(groups[0])}.json"
+    done = {}
+    for f in MUTANTS.glob("recheck*.json"):
+        done.update(json.loads(f.read_text()))
+    tests_of = json.loads((MUTANTS / "mutmut-stats.json").read_text())["tests_by_mangled_function_name"]
     for group, names in sample().items():
-        files = sorted({f for pattern in RECHECK_FILES[group] for f in glob.glob(pattern)})
+        if group not in groups:
+            continue
         for name in names:
-            if codes[group][name] in DETECTED or codes[group][name] is None or name in done:
+            if codes[group][name] in DETECTED or name in done:  # survivors, timeouts and mutants not run
                 continue
+            covering = {t.split("::")[0] for t in tests_of.get(name.rsplit("__mutmut_", 1)[0], [])}
+            files = RECHECK_FILES[group] + ([] if group in OWN_FILES_ONLY else sorted(covering - set(RECHECK_FILES[group])))
             env = {**os.environ, "MUTANT_UNDER_TEST": name}
-            res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", *files],
+            res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-k", "not dask", *files],
                                  cwd=MUTANTS, env=env, capture_output=True, text=True, check=False)
             done[name] = res.returncode
-            RECHECK.write_text(json.dumps(done, indent=1))
+            mine = json.loads(out.read_text()) if out.exists() else {}
+            out.write_text(json.dumps({**mine, name: res.returncode}, indent=1))
             print(name, "killed" if res.returncode else "survived", flush=True)
 
 
 def score() -> None:
     """Print the score table (markdown) of the sample and the surviving mutants."""
     codes = group_mutants()
-    again = json.loads(RECHECK.read_text()) if RECHECK.exists() else {}
+    again = {}
+    for f in sorted(MUTANTS.glob("recheck*.json")):
+        again.update(json.loads(f.read_text()))
     for group in codes.values():
-        group.update({n: 1 for n, c in again.items() if n in group and c not in (0, 5)})
+        group.update({n: 0 if c in (0, 5) else 1 for n, c in again.items() if n in group})
     print("| module | sampled | killed | survived | equivalent | score (non-equivalent) |")
     print("|---|---|---|---|---|---|")
     survivors = []
@@ -121,8 +153,8 @@ def score() -> None:
         equivalent = [n for n in names if n in EQUIVALENT]
         live = {n: c for n, c in res.items() if n not in EQUIVALENT}
         killed = sum(c in DETECTED for c in live.values())
-        not_run = [n for n, c in live.items() if c is None]
-        survivors += [n for n, c in live.items() if c not in DETECTED and c is not None]
+        not_run = [n for n, c in live.items() if c is None or c in (36, -24, 24, 152, 255)]
+        survivors += [n for n, c in live.items() if c not in DETECTED and n not in not_run]
         denominator = len(live) - len(not_run)
         pct = f"{100 * killed / denominator:.0f} %" if denominator else "-"
         print(f"| {group} | {len(names)} | {killed} | {denominator - killed} | {len(equivalent)} | {pct} |"
@@ -131,4 +163,8 @@ def score() -> None:
 
 
 if __name__ == "__main__":
-    {"run": run, "recheck": recheck, "score": score}[sys.argv[1] if len(sys.argv) > 1 else "score"]()
+    command = sys.argv[1] if len(sys.argv) > 1 else "score"
+    if command == "recheck":
+        recheck(sys.argv[2:])
+    else:
+        {"run": run, "score": score}[command]()

@@ -99,8 +99,20 @@ def test_a_record_of_another_run_file_is_refused_unless_forced(problem, tmp_path
     Recorder(path, run="toy", sha256="a" * 64).close()
     with pytest.raises(RecordMismatch, match=r"hash aaaaaaaaaaaa, now bbbbbbbbbbbb.*--force"):
         Recorder(path, run="toy", sha256="b" * 64, resume=True)
-    Recorder(path, run="toy", sha256="b" * 64, resume=False).close()  # a fresh (non-resumed) record
+    Recorder(path, run="toy", sha256="b" * 64).close()  # not resuming (the default): no check
     Recorder(path, run="toy", sha256="c" * 64, resume=True, force=True).close()
     db = sqlite3.connect(path)
     assert db.execute("SELECT value FROM meta WHERE key = 'sha256'").fetchone() == ("c" * 64,)
     db.close()
+
+
+def test_a_record_without_a_hash_is_refused_on_resume(tmp_path):
+    """A record whose meta lost its hash (another tool, a partial copy) is not taken for this run file."""
+    path = tmp_path / "history.sqlite"
+    Recorder(path, run="toy", sha256="a" * 64).close()
+    db = sqlite3.connect(path)
+    with db:
+        db.execute("DELETE FROM meta WHERE key = 'sha256'")
+    db.close()
+    with pytest.raises(RecordMismatch, match=r"hash \?, now aaaaaaaaaaaa"):
+        Recorder(path, run="toy", sha256="a" * 64, resume=True)
