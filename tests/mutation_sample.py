@@ -47,9 +47,9 @@ RECHECK_FILES = {  # per group, besides the files of the tests mutmut's stats na
     "models/rcam/aerodynamics.py": ["tests/test_rcam_aero_independent.py"],
     "models/landing.py (touchdown)": ["tests/test_landing_touchdown.py"],
     "mops/recorder.py": ["tests/test_recorder_values.py"],
-    "mops/scaling.py": ["tests/test_scaling.py"],
+    "mops/scaling.py": ["tests/test_scaling.py", "tests/test_scaling_values.py"],
 }
-OWN_FILES_ONLY = {"mops/scaling.py"}  # its covering engine tests cost ~10 s per mutant: test_scaling.py alone
+OWN_FILES_ONLY = {"mops/scaling.py"}  # its covering engine tests cost ~10 s per mutant: its own files alone
 DETECTED = {1, 3, 37, -11, -9}  # mutmut codes: killed, type check, crash
 # mutmut's timeouts are not trusted: its limit comes from the stats run's call time without the
 # module fixtures' set-up, so a slow fixture times out a harmless mutant; recheck decides them
