@@ -65,6 +65,8 @@ EQUIVALENT: dict[str, str] = {  # name -> why the mutant cannot change behaviour
     "criteria._frequency.xǁSisoResponseǁ_roots__mutmut_24":
         "values[k] == 0.0 -> == 1.0: brentq finds a root at an interval end as well; differs only where a "
         "grid value is exactly 1.0",
+    "mops.scaling.xǁScalingǁ__call____mutmut_4": "dtype=float -> None: the arithmetic gives floats for any input",
+    "mops.scaling.xǁScalingǁ__call____mutmut_6": "dtype=float dropped: the arithmetic gives floats for any input",
     "mops.recorder.x_read_history__mutmut_24": "SQL keywords and names in upper case: SQLite ignores case",
     "mops.recorder.xǁRecorderǁ__init____mutmut_20": "SQL in lower case: SQLite ignores case",
     "mops.recorder.x_read_history__mutmut_3":

@@ -2,7 +2,9 @@
 
 import control
 import numpy as np
+import pytest
 
+from criteria import linear as lin
 from criteria.loops import loop_gain
 from criteria.types import LinearLoop
 
@@ -26,3 +28,10 @@ def test_loop_gain_cut_at_both_actuators_is_minus_c_times_p():
     np.testing.assert_allclose(sensors(2j), -plant(2j) @ controller(2j), rtol=1e-10, atol=1e-12)
     single = loop_gain(loop, "y2")
     assert list(single.input_labels) == list(single.output_labels) == ["y2"]
+
+
+def test_a_loop_without_a_break_point_is_a_clear_error():
+    plant = control.ss(control.tf([1.0], [1.0, 1.0]), inputs=["u"], outputs=["y"])
+    loop = LinearLoop(plant, control.ss([], [], [], [[-1.0]], inputs=["y"], outputs=["u"]))
+    with pytest.raises(ValueError, match=r"give break_at= \(an actuator or sensor name\) for a LinearLoop"):
+        lin.gain_margin_db(loop)

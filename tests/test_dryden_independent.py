@@ -14,7 +14,7 @@ from scipy.linalg import solve_continuous_lyapunov
 from scipy.signal import welch
 
 from models.environment import ENVIRONMENT_PARAMETERS
-from models.environment.turbulence import N_NOISE, N_STATES, dryden_scales, dryden_step, stationary_state
+from models.environment.turbulence import N_NOISE, N_STATES, dryden_psd, dryden_scales, dryden_step, stationary_state
 
 FT_M = 0.3048  # m per international foot
 KT_MS = 1852.0 / 3600.0  # m/s per knot
@@ -190,3 +190,14 @@ def test_stationary_start_has_the_stationary_covariance():
     expected[0, 0] = 1.0
     expected[1:3, 1:3] = expected[3:5, 3:5] = _lyapunov_scaled_double_pole()
     np.testing.assert_allclose(np.cov(z.T), expected, atol=0.03)
+
+
+@pytest.mark.parametrize("component", ["u", "v", "w"])
+def test_module_psd_is_the_standards_spectrum(component):
+    """The module's dryden_psd (per rad/s) against the standard's per-Hz form: Phi(w) = S(f) / (2 pi)."""
+    (lu, _, lw), (su, _, sw) = mil_f_8785c(120.0, 30.0)
+    length, sigma = ((lu, su) if component != "w" else (lw, sw))
+    length, sigma, v = length * FT_M, sigma * KT_MS, 65.0
+    f = np.array([0.01, 0.1, 0.5, 2.0, 8.0])
+    np.testing.assert_allclose(dryden_psd(2 * np.pi * f, sigma, length, v, component),
+                               dryden_psd_per_hz(f, sigma, length, v, component) / (2 * np.pi), rtol=1e-12)
