@@ -4,7 +4,8 @@ Periodic job, not part of CI (needs the ``mutation`` extra). From the repository
 PYTHONPATH set (mutmut runs the tests against its mutated copy in ``mutants/``)::
 
     nice -n 19 python tests/mutation_sample.py run      # generate, sample, run (tens of minutes)
-    nice -n 19 python tests/mutation_sample.py recheck  # survivors again, against whole test files
+    nice -n 19 python tests/mutation_sample.py recheck  # what mutmut did not kill, in fresh processes
+    nice -n 19 python tests/mutation_sample.py again NAME...  # named mutants after a test was added
     python tests/mutation_sample.py score               # the table of docs/testing.md
 
 ``recheck``: mutmut runs, per mutant, only the tests that called the mutated function in its stats
@@ -24,6 +25,7 @@ are listed in ``EQUIVALENT`` with the reason and left out of the score.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -68,6 +70,25 @@ EQUIVALENT: dict[str, str] = {  # name -> why the mutant cannot change behaviour
     "mops.scaling.xǁScalingǁ__call____mutmut_4": "dtype=float -> None: the arithmetic gives floats for any input",
     "mops.scaling.xǁScalingǁ__call____mutmut_6": "dtype=float dropped: the arithmetic gives floats for any input",
     "mops.recorder.x_read_history__mutmut_24": "SQL keywords and names in upper case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁrecorded__mutmut_8": "SQL in lower case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁrecorded__mutmut_9": "SQL in upper case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁ__init____mutmut_9": "PRAGMA in lower case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁ_layout__mutmut_18": "SQL in lower case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁrecord__mutmut_12": "SQL column names in upper case: SQLite ignores case",
+    "mops.recorder.xǁRecorderǁ_layout__mutmut_46":
+        "the per-problem layout cache stores None: the layout is then looked up in the record every time "
+        "(same id, slower)",
+    "mops.recorder.xǁRecorderǁrecord__mutmut_16":
+        "tunables JSON without sort_keys: read back as the same dict (only the stored text's key order differs)",
+    "mops.recorder.xǁRecorderǁ_layout__mutmut_47":
+        "the layout cache keyed by id(None): never hit, the layout is looked up in the record (same id)",
+    "mops.recorder.xǁRecorderǁrecord__mutmut_17": "sort_keys=False: read back as the same dict",
+    "mops.scaling.xǁScalingVectorǁ__init____mutmut_31": "eps array dtype=float -> None: eps are floats",
+    "mops.scaling.xǁScalingVectorǁ__init____mutmut_33": "eps array dtype=float dropped: eps are floats",
+    "mops.scaling.xǁScalingVectorǁ__call____mutmut_5": "dtype=float dropped: the arithmetic gives floats",
+    "mops.scaling.xǁScalingVectorǁ__call____mutmut_43":
+        "the placeholder denominator of sides that are absent (1.0 -> 2.0) is masked by the outer np.where",
+    "criteria.time.x__refined_max__mutmut_128": "> -> >= on exact ties of samples: the same peak value",
     "mops.recorder.xǁRecorderǁ__init____mutmut_20": "SQL in lower case: SQLite ignores case",
     "mops.recorder.x_read_history__mutmut_3":
         "uri=True -> None: this SQLite build reads file: URIs by default (equivalent here, not everywhere)",
@@ -113,8 +134,6 @@ def run() -> None:
 def recheck(groups: list[str]) -> None:
     """Run every sampled mutant not killed by mutmut in a fresh pytest (see the module doc); ``groups``
     (default all) by name, each into its own ``mutants/recheck-<n>.json`` so that two can run at once."""
-    import os
-
     codes = group_mutants()
     groups = groups or list(GROUPS)
     out = MUTANTS / f"recheck-{list(GROUPS).index(groups[0])}.json"
@@ -130,23 +149,38 @@ def recheck(groups: list[str]) -> None:
                 continue
             covering = {t.split("::")[0] for t in tests_of.get(name.rsplit("__mutmut_", 1)[0], [])}
             files = RECHECK_FILES[group] + ([] if group in OWN_FILES_ONLY else sorted(covering - set(RECHECK_FILES[group])))
-            env = {**os.environ, "MUTANT_UNDER_TEST": name}
-            res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-k", "not dask", *files],
-                                 cwd=MUTANTS, env=env, capture_output=True, text=True, check=False)
-            done[name] = res.returncode
-            mine = json.loads(out.read_text()) if out.exists() else {}
-            out.write_text(json.dumps({**mine, name: res.returncode}, indent=1))
-            print(name, "killed" if res.returncode else "survived", flush=True)
+            done[name] = _run_mutant(name, files, out)
+
+
+def _run_mutant(name: str, files: list[str], out: Path) -> int:
+    """pytest over ``files`` in a fresh process with mutant ``name`` active; the exit code, kept in ``out``."""
+    env = {**os.environ, "MUTANT_UNDER_TEST": name}
+    res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-k", "not dask", *files],
+                         cwd=MUTANTS, env=env, capture_output=True, text=True, check=False)
+    mine = json.loads(out.read_text()) if out.exists() else {}
+    out.write_text(json.dumps({**mine, name: res.returncode}, indent=1))
+    print(name, "killed" if res.returncode else "survived", flush=True)
+    return res.returncode
+
+
+def again(names: list[str]) -> None:
+    """Run the named mutants once more over their group's own test files (after a test was added for
+    them; copy the changed tests into ``mutants/tests`` first), into ``mutants/recheck-again.json``,
+    which the score takes over the earlier outcomes."""
+    codes = group_mutants()
+    for name in names:
+        group = next(g for g, c in codes.items() if name in c)
+        _run_mutant(name, RECHECK_FILES[group], MUTANTS / "recheck-again.json")
 
 
 def score() -> None:
     """Print the score table (markdown) of the sample and the surviving mutants."""
     codes = group_mutants()
-    again = {}
-    for f in sorted(MUTANTS.glob("recheck*.json")):
-        again.update(json.loads(f.read_text()))
+    rechecked = {}
+    for f in sorted(MUTANTS.glob("recheck-[0-9].json")) + [MUTANTS / "recheck-again.json"]:
+        rechecked.update(json.loads(f.read_text()) if f.exists() else {})
     for group in codes.values():
-        group.update({n: 0 if c in (0, 5) else 1 for n, c in again.items() if n in group})
+        group.update({n: 0 if c in (0, 5) else 1 for n, c in rechecked.items() if n in group})
     print("| module | sampled | killed | survived | equivalent | score (non-equivalent) |")
     print("|---|---|---|---|---|---|")
     survivors = []
@@ -168,5 +202,7 @@ if __name__ == "__main__":
     command = sys.argv[1] if len(sys.argv) > 1 else "score"
     if command == "recheck":
         recheck(sys.argv[2:])
+    elif command == "again":
+        again(sys.argv[2:])
     else:
         {"run": run, "score": score}[command]()

@@ -127,3 +127,13 @@ def test_ground_effect_increments(h):
 @pytest.mark.parametrize("x_cg, z_cg", [(0.15, 0.0), (0.31, 0.21)])
 def test_moment_transfer_to_the_cg(x_cg, z_cg):
     _compare(np.radians(8.0), x_cg=x_cg, z_cg=z_cg)
+
+
+def test_tolerance_parameters_are_uncertain_within_the_thesis_ranges():
+    """thesis Table 2.5: longitudinal factors within 10 %, lateral within 30 %, nominal 1, kind uncertain."""
+    rows = {r["name"]: r for r in AERO_PARAMETERS.table()}
+    for names, width in ((LON, 0.1), (LAT, 0.3)):
+        for n in names:
+            r = rows[f"tol_{n}"]
+            assert (r["nominal"], r["kind"], r["unit"]) == (1.0, "uncertain", "1"), n
+            assert (r["lower"], r["upper"]) == pytest.approx((1.0 - width, 1.0 + width), abs=1e-15), n

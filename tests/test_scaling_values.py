@@ -1,6 +1,7 @@
 """Scaling of scalars and arrays: the DESIGN formula evaluated by hand, and the types handed back."""
 
 import numpy as np
+import pytest
 
 from mops.scaling import Scaling, ScalingVector
 
@@ -31,3 +32,13 @@ def test_vector_matches_each_scaling_and_keeps_nan():
                                rtol=1e-12)
     out = vec(np.array([np.nan, 5.0, np.nan]))
     assert np.isnan(out[0]) and np.isnan(out[2]) and out[1] == _design(-5.0, -5.0, -10.0, eps=0.1)
+
+
+def test_good_and_bad_may_not_coincide():
+    """good = bad would divide by zero in z: refused on either side (and the wrong order too)."""
+    for kwargs in ({"good_low": 4.0, "bad_low": 4.0}, {"good_low": 4.0, "bad_low": 5.0}):
+        with pytest.raises(ValueError, match="must be below good_low"):
+            Scaling(**kwargs)
+    for kwargs in ({"good_high": 4.0, "bad_high": 4.0}, {"good_high": 5.0, "bad_high": 4.0}):
+        with pytest.raises(ValueError, match="must be below bad_high"):
+            Scaling(**kwargs)
