@@ -14,7 +14,7 @@ code run in a subprocess (``mops run`` in the resume tests) and code run at impo
 tables), and its time limit ignores fixture set-up. So every sampled mutant that mutmut did not
 kill (survived, timed out, no tests, not run) is run once more in a fresh pytest process, without a
 time limit, over its group's test files (``RECHECK_FILES``) and the files of the tests that cover it
-(the dask backend test left out: a dask cluster does not start in mutmut's forked workers); the
+(the dask backend test left out: mutmut's forked workers stalled in it); the
 outcome is kept in ``mutants/recheck-*.json``.
 
 The sample: for each module group, ``PER_GROUP`` mutants drawn with ``numpy.random.default_rng(SEED)``

@@ -42,3 +42,5 @@ def test_good_and_bad_may_not_coincide():
     for kwargs in ({"good_high": 4.0, "bad_high": 4.0}, {"good_high": 5.0, "bad_high": 4.0}):
         with pytest.raises(ValueError, match="must be below bad_high"):
             Scaling(**kwargs)
+    with pytest.raises(ValueError, match="eps must be positive, got 0.0"):
+        Scaling(good_low=6.0, bad_low=4.0, eps=0.0)
