@@ -5,6 +5,7 @@
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
 ``mops regress SUITE.yaml [--update] [--junit FILE] [--json]`` (criteria at tuned designs against a baseline)
+``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N] [--json]``
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
 
 Human progress goes to stderr; ``--json`` prints exactly one JSON line on stdout.
@@ -110,6 +111,34 @@ def _cmd_regress(a: argparse.Namespace) -> int:
     return 0 if outcome.passed else 1
 
 
+def _cmd_worst(a: argparse.Namespace) -> int:
+    from mops.config import load_run
+    from mops.record import RunFolder
+    from mops.worst import case_entry, find_worst, select, uncertain_box
+
+    folder = RunFolder(a.run_dir)
+    done = folder.step(a.step)
+    loaded = load_run(folder.path / "run.yaml")
+    box = select(uncertain_box(loaded.config), a.parameters)
+    base = loaded.cases[loaded.case_names(loaded.config.steps[done.index].cases)[0]].params
+    with _stdout_to_stderr() if a.json else contextlib.nullcontext():
+        worst = find_worst(lambda cases: folder.evaluate(done.values, done.name, list(cases), cases), done.name,
+                           base, box, method="search" if a.search else "corners", budget=a.search or 1,
+                           max_corners=a.max_corners)
+    if a.json:
+        _emit(worst.summary(), True)
+        return 0
+    print(f"step {worst.step}: {worst.evaluated} cases evaluated at its tuned design")
+    for key, w in worst.per_criterion.items():
+        raw = "-" if w["value"] is None else f"{w['value']:.6g}"
+        print(f"  {key:<24} worst at {', '.join(f'{k}={v:.6g}' for k, v in w['case'].items())}: "
+              f"raw {raw}  scaled {w['scaled']:.4g}  (demand {w['demand']:.4g})")
+    print(f"overall worst: {worst.criterion} scaled {worst.scaled:.4g}, violation {worst.violation:+.4g}"
+          f" ({'violates its demand' if worst.violation > done.feas_tol else 'no demand violated'}); as a case:")
+    print("  " + case_entry(f"{worst.step}_worst", worst.params))
+    return 0
+
+
 def _model_cmd(kind: str, argv: Sequence[str]) -> int:
     p = argparse.ArgumentParser(prog=f"mops {kind}", description=f"{kind} a registered model; "
                                 f"mops {kind} MODEL --help lists the model's options", add_help=False)
@@ -169,6 +198,17 @@ def _parser() -> argparse.ArgumentParser:
     rg.add_argument("--update", action="store_true", help="rewrite the baselines with the current numbers")
     rg.add_argument("--junit", metavar="FILE", help="write JUnit XML, one test case per (design, criterion, case)")
     rg.add_argument("--json", action="store_true", help="print one JSON line: suite, checked, changed, new_violations, pass")
+    w = sub.add_parser("worst", help="the worst case of a step's tuned design over the uncertain box")
+    w.add_argument("run_dir")
+    w.add_argument("--step", help="the step (default: the last completed)")
+    w.add_argument("--parameters", nargs="+", required=True, metavar="PATTERN",
+                   help="uncertain parameters (names or shell patterns of the run file's uncertain box)")
+    how = w.add_mutually_exclusive_group()
+    how.add_argument("--corners", action="store_true", help="corners only (the default)")
+    how.add_argument("--search", type=int, metavar="N", help="then refine the worst corner by NOMAD, N evaluations")
+    w.add_argument("--max-corners", type=int, default=64, help="corners drawn above 10 parameters (seeded)")
+    w.add_argument("--json", action="store_true",
+                   help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
     sub.add_parser("trim", help="trim a registered model (mops trim MODEL --help)", add_help=False)
     sub.add_parser("linearize", help="linearise a registered model (mops linearize MODEL --help)", add_help=False)
     sub.add_parser("bench", help="run a benchmark (mops bench NAME [--json])", add_help=False)
@@ -211,6 +251,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_report(a)
         if a.command == "regress":
             return _cmd_regress(a)
+        if a.command == "worst":
+            return _cmd_worst(a)
         if a.command == "schema":
             from mops.config import json_schema
 

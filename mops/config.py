@@ -40,6 +40,7 @@ __all__ = [
 ]
 
 Role = Literal["objective", "inequality", "equality", "passive"]
+ADDED = "added"  # the family of the cases earlier steps' worst-case loops added
 
 
 class _Strict(BaseModel):
@@ -186,6 +187,19 @@ class SolverConfig(_Strict):
     options: dict[str, Any] = Field(default_factory=dict)
 
 
+class WorstCaseConfig(_Strict):
+    """A step's worst-case loop (mops/worst.py): after the optimisation, find the worst case over the
+    corners of the uncertain ``parameters`` (names or patterns), add it, re-tune; ``rounds`` at most;
+    ``method: search`` refines the worst corner by NOMAD with ``budget`` evaluations; above 10
+    parameters a seeded random subset of ``max_corners`` corners is evaluated."""
+
+    parameters: list[str] = Field(min_length=1)
+    rounds: int = Field(default=3, ge=1)
+    method: Literal["corners", "search"] = "corners"
+    budget: int = Field(default=50, gt=0)
+    max_corners: int = Field(default=64, gt=0)
+
+
 class StepConfig(_Strict):
     """One step: set-ups optimised together, active cases and per-step overrides.
 
@@ -201,6 +215,7 @@ class StepConfig(_Strict):
     targets: dict[str, float] = Field(default_factory=dict)
     scalings: dict[str, ScalingOverride] = Field(default_factory=dict)
     solver: SolverConfig = Field(default_factory=SolverConfig)
+    worst_case: WorstCaseConfig | None = None
 
 
 class ReportConfig(_Strict):
@@ -217,6 +232,8 @@ class RunConfig(_Strict):
     modules: list[str] = Field(default_factory=list)
     tunables: dict[str, TunableConfig]
     cases: dict[str, CaseConfig] = Field(default_factory=lambda: {"nominal": CaseConfig()})
+    uncertain: dict[str, tuple[float, float]] = Field(default_factory=dict)  # case parameter -> [low, high]
+    uncertain_from: str | None = None  # a registered model whose parameter table gives the box
     analyses: dict[str, AnalysisConfig]
     setups: dict[str, SetupConfig]
     steps: list[StepConfig] = Field(min_length=1)
@@ -227,6 +244,14 @@ class RunConfig(_Strict):
     def _name(cls, v: str) -> str:
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", v):
             raise ValueError("run name may contain letters, digits, '_', '.', '-' only")
+        return v
+
+    @field_validator("uncertain")
+    @classmethod
+    def _box(cls, v: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        for name, (low, high) in v.items():
+            if not low < high:
+                raise ValueError(f"uncertain parameter {name!r}: low {low} must be below high {high}")
         return v
 
 
@@ -348,6 +373,12 @@ class LoadedRun:
     cases: dict[str, Case]
     families: dict[str, list[str]]
 
+    def with_cases(self, cases: Mapping[str, Mapping[str, float]], family: str | None = None) -> LoadedRun:
+        """This run with more cases (name -> parameters), each its own family and all in ``family``."""
+        added = {n: Case(n, p) for n, p in cases.items()}
+        families = self.families | {n: [n] for n in added} | ({family: list(added)} if family else {})
+        return replace(self, cases=self.cases | added, families=families)
+
     def case_names(self, selection: Sequence[str] | None) -> list[str]:
         """Expand case or family names (``None`` = every case) to case names, in declaration order."""
         if selection is None:
@@ -455,8 +486,11 @@ def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, 
             if s not in cfg.setups:
                 yield ["steps", i, "setups", j], f"unknown set-up {s!r} (known: {', '.join(cfg.setups)})"
         for j, n in enumerate(step.cases or []):
-            if n not in known_cases:
+            if n not in known_cases and not (n == ADDED and any(s.worst_case for s in cfg.steps[:i])):
                 yield ["steps", i, "cases", j], f"unknown case {n!r}"
+        for j, pat in enumerate(step.worst_case.parameters if step.worst_case and not cfg.uncertain_from else []):
+            if not any(_matches(pat, n) for n in cfg.uncertain):
+                yield ["steps", i, "worst_case", "parameters", j], f"{pat!r} matches no parameter of uncertain"
         for field in ("roles", "demands", "targets", "scalings"):
             for pat in getattr(step, field):
                 if not any(_matches(pat, p) for p in patterns):

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mops.config import LoadedRun, RunConfig, load_run
+from mops.config import ADDED, LoadedRun, RunConfig, load_run
 from mops.evaluation import Evaluator
 from mops.problem import build_step
 from mops.recorder import read_history, read_meta, read_steps
@@ -128,7 +128,7 @@ class Step:
     tunables: dict[str, TunableValue]
     criteria: list[Criterion]
     starts: list[Any] | None = None
-    added_cases: list[Any] | None = None
+    added_cases: dict[str, dict[str, float]] | None = None
     timings: Mapping[str, Any] | None = None
     data: Mapping[str, Any] = field(default_factory=dict, repr=False)
 
@@ -200,7 +200,8 @@ def _step_index(run: LoadedRun, step: int | str | None) -> int:
 
 
 def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], step: int | str | None = None,
-                    cases: Sequence[str] | None = None) -> Reevaluation:
+                    cases: Sequence[str] | None = None,
+                    extra_cases: Mapping[str, Mapping[str, float]] | None = None) -> Reevaluation:
     """Evaluate the problem of one step of a run file at a design, without optimising.
 
     Parameters
@@ -215,6 +216,8 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
         The step (index or name) whose set-ups, roles, demands and scalings apply; default the last.
     cases
         Case or family names to evaluate on, in place of the step's active cases; default the step's.
+    extra_cases
+        Cases not in the run file (name -> case parameters), e.g. corners of the uncertain box.
 
     Returns
     -------
@@ -223,6 +226,8 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
         (dimensionless) criteria.
     """
     loaded = run if isinstance(run, LoadedRun) else load_run(run)
+    if extra_cases:
+        loaded = loaded.with_cases(extra_cases)
     index = _step_index(loaded, step)
     unknown = sorted(set(tunables) - set(loaded.config.tunables))
     if unknown:
@@ -321,7 +326,8 @@ class RunFolder:
         return float(sum(e.seconds or 0.0 for e in self.evaluations))
 
     def evaluate(self, tunables: Mapping[str, float] | None = None, step: int | str | None = None,
-                 cases: Sequence[str] | None = None) -> Reevaluation:
+                 cases: Sequence[str] | None = None,
+                 extra_cases: Mapping[str, Mapping[str, float]] | None = None) -> Reevaluation:
         """Re-evaluate a step's problem at a design, importing the run's modules.
 
         Parameters
@@ -332,18 +338,25 @@ class RunFolder:
         step
             The step (index or name) of the run file; default the last.
         cases
-            Case or family names in place of the step's active cases; default the step's.
+            Case or family names in place of the step's active cases; default the step's (with the
+            cases its worst-case loop added, where it recorded them).
+        extra_cases
+            Cases not in the run file (name -> case parameters); the cases the run's worst-case loops
+            added (``added_cases``) are known without it.
 
         Returns
         -------
         Reevaluation
             Analysis results and raw and scaled criteria (see :func:`evaluate_design`).
         """
-        loaded = load_run(self.path / "run.yaml")
+        added = {n: p for s in self.steps for n, p in (s.added_cases or {}).items()}
+        loaded = load_run(self.path / "run.yaml").with_cases(added, ADDED)
         index = _step_index(loaded, step)
         done = [s for s in self.steps if s.name == loaded.config.steps[index].name]
         base = done[0].values if done else {}
-        return evaluate_design(loaded, base | dict(tunables or {}), index, cases)
+        if cases is None and done and done[0].added_cases:
+            cases = [*loaded.case_names(loaded.config.steps[index].cases), *done[0].added_cases]
+        return evaluate_design(loaded, base | dict(tunables or {}), index, cases, extra_cases)
 
     def _step(self, index: int, d: Mapping[str, Any]) -> Step:
         declared = self.config.tunables if (self.path / "run.yaml").exists() else {}

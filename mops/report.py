@@ -10,6 +10,7 @@
   and the reference line at 1 (every criterion exactly satisfied);
 * ``scaled_criteria.png``: worst-case scaled criteria per step with the line at 1;
 * ``convergence.png``: min-max value over the evaluations of each step;
+* ``worst_case.md``: the rounds of the steps' worst-case loops and their final checks (docs/worst-case.md);
 * the figures the run file names under ``report.figures`` (plug-ins, see :mod:`mops.registry`).
 """
 
@@ -24,6 +25,7 @@ import numpy as np
 
 from mops import registry
 from mops.record import Criterion, RunFolder, Step
+from mops.worst import rounds_table
 
 __all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates"]
 
@@ -201,6 +203,11 @@ def write_report(run_dir: str | Path) -> list[Path]:
     files.append(out / "parallel_coordinates.html")
     parallel_coordinates(folder).write_html(files[-1], include_plotlyjs=True, full_html=True)
     files += _pngs(folder, out)
+    searched = [s for s in folder.steps if s.data.get("worst_case")]
+    if searched:
+        files.append(out / "worst_case.md")
+        files[-1].write_text(f"# Run {folder.name}: worst cases\n\n"
+                             + "\n".join(rounds_table(s.name, s.data["worst_case"]) for s in searched))
     if (folder.path / "run.yaml").exists():
         for mod in folder.config.modules:
             importlib.import_module(mod)

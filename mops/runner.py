@@ -18,7 +18,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.config import load_run
+from mops.config import ADDED, load_run
 from mops.evaluation import Evaluation, Evaluator
 from mops.minmax import DEFAULT_OPTIONS, solve_minmax
 from mops.problem import StepProblem, build_step
@@ -69,8 +69,8 @@ def feas_tol(problem: StepProblem) -> float:
 
 
 def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int, success: bool,
-                message: str) -> dict[str, Any]:
-    """The public ``result.json`` entry of a finished step."""
+                message: str, **extra: Any) -> dict[str, Any]:
+    """The public ``result.json`` entry of a finished step (``extra``: more keys, e.g. ``added_cases``)."""
     tol = feas_tol(problem)
     return {
         "name": problem.config.name,
@@ -93,7 +93,7 @@ def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int,
              **({"error": e.splitlines()[0]} if e else {})}
             for c, v, s, e in zip(problem.criteria, ev.values, ev.scaled, ev.errors)
         ],
-    }
+    } | extra
 
 
 def _scaling_fields(s: Scaling) -> dict[str, float] | None:
@@ -192,26 +192,40 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     (out / "run.sha256").write_text(loaded.sha256 + "\n")
     current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
     steps: list[dict[str, Any]] = []
+    added: dict[str, dict[str, float]] = {}  # cases the steps' worst-case loops added (family "added")
     try:
         for index in range(len(loaded.config.steps)):
             done = recorder.step_result(index) if resume else None
             if done is not None:
                 steps.append(done)
                 current.update(done["tunables"])
+                added.update(done.get("added_cases") or {})
                 continue
-            problem = build_step(loaded, index, current)
-            shown = Progress(problem.config.name, stream, feas_tol=feas_tol(problem))
-            evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
-                                  on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev)))
-            if resume:
-                n = evaluator.preload(recorder.recorded(problem))
-                if stream is not None and n:
-                    stream.write(f"[{problem.config.name}] resuming: {n} recorded evaluations taken from the record\n")
-            try:
-                ev, info = _solve_step(problem, evaluator, current)
-            finally:
-                evaluator.close()
-            shown.show(end="\n")
+            def tune(loaded_run, start, index=index):
+                problem = build_step(loaded_run, index, start)
+                shown = Progress(problem.config.name, stream, feas_tol=feas_tol(problem))
+                evaluator = Evaluator(problem, jobs=jobs, backend=backend, scheduler=scheduler,
+                                      on_evaluation=lambda ev, p=problem, s=shown: (recorder.record(p, ev), s(ev)))
+                if resume:
+                    n = evaluator.preload(recorder.recorded(problem))
+                    if stream is not None and n:
+                        stream.write(f"[{problem.config.name}] resuming: {n} recorded evaluations taken from the record\n")
+                try:
+                    ev, info = _solve_step(problem, evaluator, start)
+                finally:
+                    evaluator.close()
+                shown.show(end="\n")
+                return ev, info, problem
+
+            with_added = loaded.with_cases(added, ADDED)
+            if loaded.config.steps[index].worst_case is None:
+                ev, info, problem = tune(with_added, current)
+            else:
+                from mops.worst import worst_case_loop
+
+                ev, info, problem, found, report = worst_case_loop(with_added, index, current, tune, stream)
+                info |= {"added_cases": found, "worst_case": report}
+                added.update(found)
             failed = [e for e in ev.errors if e is not None]
             if failed and stream is not None:
                 stream.write(f"[{problem.config.name}] warning: {len(failed)} of {len(ev.errors)} criteria failed at the "
