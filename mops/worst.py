@@ -30,7 +30,9 @@ import numpy as np
 
 from mops import registry
 from mops.config import LoadedRun, RunConfig
+from mops.evaluation import Evaluation
 from mops.minmax import solve_minmax
+from mops.problem import StepProblem
 from mops.record import Criterion, Reevaluation, evaluate_design
 from mops.runner import feas_tol
 
@@ -212,12 +214,13 @@ def case_entry(name: str, params: Mapping[str, float]) -> str:
     return f"{name}: {{params: {{{', '.join(f'{k}: {v!r}' for k, v in params.items())}}}}}"
 
 
-Tune = Callable[[LoadedRun, Mapping[str, float]], tuple[Any, dict[str, Any], Any]]
+Tuned = tuple[Evaluation, dict[str, Any], StepProblem]  # the result's evaluation, solver info, the problem
+Tune = Callable[[LoadedRun, Mapping[str, float]], Tuned]
 
 
 def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], tune: Tune,
-                    stream: TextIO | None = None) -> tuple[Any, dict[str, Any], Any, dict[str, dict[str, float]],
-                                                           dict[str, Any]]:
+                    stream: TextIO | None = None) -> tuple[Evaluation, dict[str, Any], StepProblem,
+                                                           dict[str, dict[str, float]], dict[str, Any]]:
     """Tune step ``index``, then add worst cases and re-tune (the step's ``worst_case`` option).
 
     Parameters
@@ -243,7 +246,8 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
     """
     step = loaded.config.steps[index]
     opt = step.worst_case
-    assert opt is not None
+    if opt is None:
+        raise ValueError(f"step {step.name!r} has no worst_case option")
     box = select(uncertain_box(loaded.config), opt.parameters)
     own = loaded.case_names(step.cases)
     base = dict(loaded.cases[own[0]].params)

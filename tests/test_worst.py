@@ -143,6 +143,17 @@ def test_without_the_loop_the_worst_model_violates_and_mops_worst_finds_it(tmp_p
     assert main(["worst", str(tmp_path / "plain"), "--step", "tune", "--parameters", "k"]) == 0
     text = capsys.readouterr().out
     assert "violates its demand" in text and "tune_worst: {params: {k: 3.0, m: 0.5}}" in text
+    assert main(["worst", str(tmp_path / "plain"), "--step", "nope", "--parameters", "k"]) == 2
+    assert "no completed step 'nope'" in capsys.readouterr().err
+
+
+def test_loop_with_search(tmp_path):
+    result = run(_write(tmp_path, "worst_case: {parameters: [k], rounds: 2, method: search, budget: 10}"),
+                 tmp_path / "out", progress=None, report=False)
+    tune = result["steps"][0]
+    assert tune["added_cases"] == {"tune_worst1": {"k": 3.0, "m": 0.5}}
+    assert tune["worst_case"]["method"] == "search" and tune["worst_case"]["rounds"][0]["evaluated"] > 2
+    assert not tune["worst_case"]["check"]["violated"]
 
 
 def _plain(tmp_path: Path) -> Path:
