@@ -11,6 +11,7 @@
   ``plotly.min.js`` from beside it (written once), so it opens offline;
 * ``scaled_criteria.png``: worst-case scaled criteria per step with the line at 1;
 * ``convergence.png``: min-max value over the evaluations of each step with the best feasible so far;
+* ``worst_case.md``: the rounds of the steps' worst-case loops and their final checks (docs/worst-case.md);
 * the figures the run file names under ``report.figures`` (plug-ins, see :mod:`mops.registry`).
 
 * ``index.html``: one page with the step summary, the parallel coordinates and the convergence.
@@ -34,6 +35,7 @@ import numpy as np
 from mops import registry
 from mops.explore import axes, axis_table, scaled_names, worst_case
 from mops.record import RecordedEvaluation, RunFolder, Step
+from mops.worst import rounds_table
 
 __all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates", "convergence_figure",
            "brushed_ranges", "evaluations_table", "LiveReport"]
@@ -414,6 +416,11 @@ def write_report(run_dir: str | Path, *, live_every: float | None = None) -> lis
     if live_every is not None:
         return files
     files += _pngs(folder, out)
+    searched = [s for s in folder.steps if s.data.get("worst_case")]
+    if searched:
+        files.append(out / "worst_case.md")
+        files[-1].write_text(f"# Run {folder.name}: worst cases\n\n"
+                             + "\n".join(rounds_table(s.name, s.data["worst_case"]) for s in searched))
     if (folder.path / "run.yaml").exists():
         for mod in folder.config.modules:
             importlib.import_module(mod)

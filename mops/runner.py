@@ -20,7 +20,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.config import LoadedRun, load_run
+from mops.config import ADDED, LoadedRun, load_run
 from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailure
 from mops.evaluation import Evaluation, Evaluator, parallel_note
 from mops.interrupts import Guard, interruptible
@@ -71,8 +71,8 @@ def feas_tol(problem: StepProblem) -> float:
 
 
 def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int, success: bool,
-                message: str) -> dict[str, Any]:
-    """The public ``result.json`` entry of a finished step."""
+                message: str, **extra: Any) -> dict[str, Any]:
+    """The public ``result.json`` entry of a finished step (``extra``: more keys, e.g. ``added_cases``)."""
     tol = feas_tol(problem)
     failed = [f"{c.key} on {c.case}" for c, e in zip(problem.criteria, ev.errors, strict=True) if e is not None]
     return {
@@ -97,7 +97,7 @@ def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int,
              **({"error": e.splitlines()[0]} if e else {})}
             for c, v, s, e in zip(problem.criteria, ev.values, ev.scaled, ev.errors)
         ],
-    }
+    } | extra
 
 
 def _scaling_fields(s: Scaling) -> dict[str, float] | None:
@@ -289,18 +289,34 @@ def _run_steps(loaded: LoadedRun, folder: RunFolder, state: str, guard: Guard, s
         current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
         steps: list[dict[str, Any]] = []
         rerun = state == "new"  # once a step is computed, every later one is too
+        added: dict[str, dict[str, float]] = {}  # cases the steps' worst-case loops added (family "added")
         for index in range(len(loaded.config.steps)):
-            problem = build_step(loaded, index, current)
-            definition = step_definition(loaded, problem, current)
+            with_added = loaded.with_cases(added, ADDED)
+            problem = build_step(with_added, index, current)
+            definition = step_definition(with_added, problem, current)
             done = None if rerun else recorder.step_result(index, definition)
             if done is not None:
                 steps.append(done)
                 current.update(done["tunables"])
+                added.update(done.get("added_cases") or {})
                 continue
             if not rerun:
                 recorder.forget_steps(index)
                 rerun = True
-            result = _run_step(problem, recorder, guard, stream, current, live, evaluator_options)
+
+            def tune(run_now: LoadedRun, start: Mapping[str, float], index: int = index) -> tuple[Any, ...]:
+                p = build_step(run_now, index, start)
+                return (*_tune(p, recorder, guard, stream, start, live, evaluator_options), p)
+
+            if problem.config.worst_case is None:
+                ev, info, problem = tune(with_added, current)
+            else:
+                from mops.worst import worst_case_loop  # imported here: mops.worst uses the runner's feas_tol
+
+                ev, info, problem, found, report = worst_case_loop(with_added, index, current, tune, stream)
+                info |= {"added_cases": found, "worst_case": report}
+                added.update(found)
+            result = _step_entry(problem, ev, info, stream)
             recorder.save_step(index, problem.config.name, result, definition)
             steps.append(result)
             current.update(result["tunables"])
@@ -311,10 +327,11 @@ def _run_steps(loaded: LoadedRun, folder: RunFolder, state: str, guard: Guard, s
     return result
 
 
-def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO | None,
-              current: Mapping[str, float], live: Callable[[Evaluation], None],
-              evaluator_options: dict[str, Any]) -> dict[str, Any]:
-    """Solve one step, recording every evaluation; its ``result.json`` entry."""
+def _tune(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO | None,
+          current: Mapping[str, float], live: Callable[[Evaluation], None],
+          evaluator_options: dict[str, Any]) -> tuple[Evaluation, dict[str, Any]]:
+    """Solve one step's problem from ``current``, recording every evaluation; the final evaluation and
+    the solver's information."""
     name = problem.config.name
     shown = Progress(name, stream, feas_tol=feas_tol(problem))
 
@@ -344,6 +361,12 @@ def _run_step(problem: StepProblem, recorder: Recorder, guard: Guard, stream: Te
         evaluator.close()
     guard.check(info["message"] if problem.config.solver.method == "pattern" else "")
     shown.show(end="\n")
+    return ev, info
+
+
+def _step_entry(problem: StepProblem, ev: Evaluation, info: dict[str, Any], stream: TextIO | None) -> dict[str, Any]:
+    """The step's ``result.json`` entry, with a warning line where criteria failed at its result."""
+    name = problem.config.name
     result = step_result(problem, ev, solver=problem.config.solver.method, **info)
     failed = result["failed_criteria"]
     if failed and stream is not None:
