@@ -126,7 +126,7 @@ def _criterion_definition(problem: StepProblem, c: Any) -> str:
 class Recorder:
     """Writes (and on resume reads) ``history.sqlite`` of one run.
 
-    The run folder (:class:`mops.runfolder.RunFolder`) has checked the record against the run file.
+    The run folder (:class:`mops.runfolder.LockedRunFolder`) has checked the record against the run file.
     """
 
     def __init__(self, path: str | Path, *, run: str, sha256: str, content: str = ""):

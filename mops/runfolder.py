@@ -24,7 +24,7 @@ from typing import IO
 
 from mops.errors import RunFolderError, RunFolderLocked
 
-__all__ = ["RunFolder", "RunFolderExists", "RecordMismatch", "RECORD_FILES", "read_meta"]
+__all__ = ["LockedRunFolder", "RunFolderExists", "RecordMismatch", "RECORD_FILES", "read_meta"]
 
 # what a generation keeps: the record of one run, WAL files with their database
 RECORD_FILES = ("history.sqlite", "history.sqlite-wal", "history.sqlite-shm", "result.json", "report",
@@ -58,7 +58,7 @@ def read_meta(db_path: Path) -> dict[str, str]:
         raise RunFolderError(f"{db_path}: not a run record: {exc}") from None
 
 
-class RunFolder:
+class LockedRunFolder:
     """The folder ``out`` of one run, locked from :meth:`open` to :meth:`close`.
 
     ``option`` names the folder in messages (``--out`` on the command line).
@@ -100,7 +100,7 @@ class RunFolder:
             self._lock.close()
             self._lock = None
 
-    def __enter__(self) -> RunFolder:
+    def __enter__(self) -> LockedRunFolder:
         self.open()
         return self
 

@@ -27,7 +27,7 @@ from mops.interrupts import Guard, interruptible
 from mops.minmax import DEFAULT_OPTIONS, solve_minmax
 from mops.problem import StepProblem, build_step
 from mops.recorder import SCHEMA_VERSION, Recorder, content_hash, step_definition
-from mops.runfolder import RunFolder, RunFolderExists
+from mops.runfolder import LockedRunFolder, RunFolderExists
 from mops.scaling import Scaling
 
 __all__ = ["run", "Progress", "step_result", "unmet", "RunFolderExists", "SchedulerUnavailable",
@@ -251,7 +251,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         stream.write(note + "\n")
     from mops.report import LiveReport, write_report  # imported here: mops.report reads through mops.record
 
-    with RunFolder(out) as folder, interruptible() as guard:
+    with LockedRunFolder(out) as folder, interruptible() as guard:
         try:
             state = folder.prepare(loaded.config.run, content_hash(loaded), SCHEMA_VERSION, resume=resume, force=force)
             live = LiveReport(out, live_report_every if report else None)
@@ -277,9 +277,9 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     return result
 
 
-def _run_steps(loaded: LoadedRun, folder: RunFolder, state: str, guard: Guard, stream: TextIO | None,
+def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Guard, stream: TextIO | None,
                live: Callable[[Evaluation], None], evaluator_options: dict[str, Any]) -> dict[str, Any]:
-    """The steps of ``loaded`` into ``folder`` (prepared: ``state`` as :meth:`RunFolder.prepare` says);
+    """The steps of ``loaded`` into ``folder`` (prepared: ``state`` as :meth:`LockedRunFolder.prepare` says);
     ``live`` sees every recorded evaluation, ``evaluator_options`` go to each step's :class:`Evaluator`."""
     out = folder.out
     recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256, content=content_hash(loaded))

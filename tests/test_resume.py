@@ -198,12 +198,12 @@ def test_command_line_run_stopped_at_a_random_moment_resumes_bit_for_bit(toy_run
 
 
 def test_second_run_on_a_folder_in_use_is_refused_at_once_naming_the_holder(toy_run, tmp_path, reference):
-    from mops.runfolder import RunFolder
+    from mops.runfolder import LockedRunFolder
 
     path, out = toy_run(), tmp_path / "out"
     _run(path, out)
     before = (out / "result.json").read_bytes()
-    with RunFolder(out):   # this process holds the folder, as a running mops run does
+    with LockedRunFolder(out):   # this process holds the folder, as a running mops run does
         others = [_mops("run", str(path), "--out", str(out), "--no-report", *extra)
                   for extra in (["--resume", "--force"], [])]
         for second in others:
