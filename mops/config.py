@@ -179,9 +179,10 @@ class SetupConfig(_Strict):
 
 
 class SolverConfig(_Strict):
-    """The step's solver: ``method`` (sqp or pattern), ``max_evals`` and method options."""
+    """The step's solver: ``method`` (a registered back-end: sqp, pattern or a plug-in),
+    ``max_evals`` (per start) and the back-end's options (checked against its schema)."""
 
-    method: Literal["sqp", "pattern"] = "sqp"
+    method: str = Field(default="sqp", examples=["sqp", "pattern"])
     max_evals: int | None = Field(default=None, gt=0)
     options: dict[str, Any] = Field(default_factory=dict)
 
@@ -432,10 +433,7 @@ def _check_setups(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list,
 
 
 def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, str]]:
-    from mops.minmax import DEFAULT_OPTIONS
-
     patterns = [f"{s}.{c}" for s, st in cfg.setups.items() for c in st.criteria]
-    engine_owned = {"batch", "jobs", "max_evals"}
     names = [s.name for s in cfg.steps]
     for i, step in enumerate(cfg.steps):
         if names.index(step.name) != i:
@@ -450,13 +448,7 @@ def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, 
             for pat in getattr(step, field):
                 if not any(_matches(pat, p) for p in patterns):
                     yield ["steps", i, field, pat], f"{pat!r} matches no criterion (criteria are named 'setup.criterion')"
-        for opt in step.solver.options:
-            if opt in engine_owned:
-                yield ["steps", i, "solver", "options", opt], (
-                    f"{opt!r} is set by the engine (max_evals: under solver; jobs: mops run --jobs)")
-            elif opt not in DEFAULT_OPTIONS:
-                yield ["steps", i, "solver", "options", opt], (
-                    f"unknown solver option {opt!r} (known: {', '.join(sorted(set(DEFAULT_OPTIONS) - engine_owned))})")
+        yield from _check_solver(step.solver, ["steps", i, "solver"])
         roles = []
         for sname in (s for s in step.setups if s in cfg.setups):
             for cname, c in cfg.setups[sname].criteria.items():
@@ -471,6 +463,28 @@ def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, 
                     yield where, f"{sname}.{cname} is an equality criterion without a target (give target:)"
         if roles and "objective" not in roles:
             yield ["steps", i, "name"], f"step {step.name!r} has no objective criterion: give one the role objective"
+
+
+def _check_solver(solver: SolverConfig, where: list) -> Iterator[tuple[list, str]]:
+    """The method is a registered back-end; its options fit the back-end's schema."""
+    from mops.solvers import OptionError, options_of, solvers
+    from mops.solvers.step import ENGINE_OPTIONS
+
+    if solver.method not in registry.names("solvers"):
+        yield [*where, "method"], f"unknown solver {solver.method!r} (known: {', '.join(solvers())})"
+        return
+    for opt in solver.options:
+        if opt in ENGINE_OPTIONS:
+            yield [*where, "options", opt], (
+                f"{opt!r} is set by the engine (max_evals: under solver; jobs: mops run --jobs)")
+    given = {k: v for k, v in solver.options.items() if k not in ENGINE_OPTIONS}
+    while True:  # every bad option, one at a time
+        try:
+            options_of(solver.method, given)
+            return
+        except OptionError as exc:
+            yield [*where, "options", exc.key], str(exc)
+            given.pop(exc.key)
 
 
 def _check_case_parameters(cfg: RunConfig, run: LoadedRun) -> Iterator[tuple[list, str]]:

@@ -1,12 +1,13 @@
 """Plug-in registry: how `models` and `setups` contribute to the engine without `mops` importing them.
 
-Three kinds of plug-in, each found in two ways:
+Four kinds of plug-in, each found in two ways:
 
 * entry points declared in a distribution's ``pyproject.toml`` (groups ``mops.models``,
-  ``mops.benchmarks``, ``mops.figures``); they are loaded lazily, on first use of their name;
+  ``mops.benchmarks``, ``mops.figures``, ``mops.solvers``); they are loaded lazily, on first use of
+  their name;
 * registration on import: a module named in a run file's ``modules:`` (or imported by the user)
-  calls :func:`register_model`, :func:`register_benchmark` or :func:`register_figure`, or uses them
-  as decorators.
+  calls :func:`register_model`, :func:`register_benchmark`, :func:`register_figure` or
+  :func:`register_solver`, or uses them as decorators.
 
 Protocols (plain callables, no base classes):
 
@@ -21,6 +22,11 @@ Protocols (plain callables, no base classes):
     ``draw(run_dir: pathlib.Path, out_dir: pathlib.Path) -> list[pathlib.Path]``: reads a run folder
     (``result.json``, ``history.sqlite``, ``run.yaml``) and writes report files into ``out_dir``;
     a run file lists the figures its report draws under ``report: {figures: [NAME, ...]}``.
+``solver``
+    a min-max back-end object (protocol in :mod:`mops.solvers.base`: ``name``, ``options``,
+    ``capabilities``, ``solve``), selected by ``solve_minmax(method=NAME)`` and a run file's
+    ``solver: {method: NAME}``; the built-in ``sqp`` and ``pattern`` register on import of
+    :mod:`mops.solvers`.
 """
 
 from __future__ import annotations
@@ -34,12 +40,13 @@ __all__ = [
     "register_model",
     "register_benchmark",
     "register_figure",
+    "register_solver",
     "get",
     "names",
     "UnknownPlugin",
 ]
 
-KINDS = ("models", "benchmarks", "figures")
+KINDS = ("models", "benchmarks", "figures", "solvers")
 _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
@@ -82,6 +89,11 @@ def register_benchmark(name: str, obj: Callable[[list[str]], dict] | None = None
 def register_figure(name: str, obj: Callable[..., list] | None = None) -> Any:
     """Register a report figure ``draw(run_dir, out_dir) -> list[Path]``; usable as a decorator."""
     return _decorator_or_call("figures", name, obj)
+
+
+def register_solver(name: str, obj: Any = None) -> Any:
+    """Register a min-max solver back-end (see :mod:`mops.solvers.base`); usable as a decorator."""
+    return _decorator_or_call("solvers", name, obj)
 
 
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:

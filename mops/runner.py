@@ -1,7 +1,7 @@
 """Running a run file: the sequence of steps (thesis Sec. 6.5), the run folder and ``result.json``.
 
 Each step starts from the previous step's tunables, builds its min-max problem, solves it with
-:func:`mops.solve_minmax` and records every evaluation. A resumed run (``resume=True``) takes the
+:func:`mops.solvers.step.solve_step` (a solver back-end through :func:`mops.solve_minmax`) and records every evaluation. A resumed run (``resume=True``) takes the
 recorded evaluations instead of recomputing them: the solvers are deterministic, so they retrace the
 killed run's path from the record and go on from where it stopped.
 """
@@ -12,7 +12,6 @@ import json
 import shutil
 import sys
 import time
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -20,10 +19,11 @@ import numpy as np
 
 from mops.config import load_run
 from mops.evaluation import Evaluation, Evaluator
-from mops.minmax import DEFAULT_OPTIONS, solve_minmax
 from mops.problem import StepProblem, build_step
 from mops.recorder import Recorder
 from mops.scaling import Scaling
+from mops.solvers import COMMON_OPTIONS
+from mops.solvers.step import solve_step
 
 __all__ = ["run", "Progress", "step_result", "RunFolderExists"]
 
@@ -65,11 +65,11 @@ class Progress:
 
 def feas_tol(problem: StepProblem) -> float:
     """The constraint violation the step still counts feasible (solver option ``feas_tol``)."""
-    return float(problem.config.solver.options.get("feas_tol", DEFAULT_OPTIONS["feas_tol"]))
+    return float(problem.config.solver.options.get("feas_tol", COMMON_OPTIONS["feas_tol"].default))
 
 
 def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int, success: bool,
-                message: str) -> dict[str, Any]:
+                message: str, status: str, starts: list[dict[str, Any]]) -> dict[str, Any]:
     """The public ``result.json`` entry of a finished step."""
     tol = feas_tol(problem)
     return {
@@ -81,7 +81,9 @@ def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int,
         "feas_tol": tol,
         "nfev": nfev,
         "success": bool(success),
+        "status": status,
         "message": message,
+        "starts": starts,
         "setups": list(problem.config.setups),
         "cases": list(problem.cases),
         "free": problem.space.names,
@@ -101,30 +103,6 @@ def _scaling_fields(s: Scaling) -> dict[str, float] | None:
         return None
     fields = {"good_low": s.good_low, "bad_low": s.bad_low, "good_high": s.good_high, "bad_high": s.bad_high}
     return {k: v for k, v in fields.items() if v is not None} | {"eps": s.eps}
-
-
-def _solve_step(problem: StepProblem, evaluator: Evaluator, start: Mapping[str, float]) -> tuple[Evaluation, dict[str, Any]]:
-    solver = problem.config.solver
-    options: dict[str, Any] = dict(solver.options)
-    if solver.max_evals is not None:
-        options["max_evals"] = solver.max_evals
-    options["batch"] = evaluator.batch_objectives
-    if solver.method == "pattern" and "block_size" not in options:
-        # blocks of n + 1 points only where expensive analyses can go out in parallel; chosen from the
-        # run file alone so that the numbers do not depend on --jobs
-        expensive = any(a.cost == "expensive" for a in problem.analyses.values())
-        options["block_size"] = len(problem.space.free) + 1 if expensive else 1
-    z0 = problem.space.z0(start)
-    n_ineq, n_eq = len(problem.role_index("inequality")), len(problem.role_index("equality"))
-    if not problem.space.free:
-        ev = evaluator.at(z0)
-        return ev, {"nfev": 1, "success": True, "message": "no free tunables: evaluated only"}
-    res = solve_minmax(
-        evaluator.objectives, z0, bounds=[(0.0, 1.0)] * len(z0),
-        ineq=evaluator.ineq if n_ineq else None, eq=evaluator.eq if n_eq else None,
-        method=solver.method, options=options,
-    )
-    return evaluator.at(res.x), {"nfev": int(res.nfev), "success": bool(res.success), "message": str(res.message)}
 
 
 _OLD = {"history.sqlite": "history.old.sqlite", "history.sqlite-wal": "history.old.sqlite-wal",
@@ -182,7 +160,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
                 if stream is not None and n:
                     stream.write(f"[{problem.config.name}] resuming: {n} recorded evaluations taken from the record\n")
             try:
-                ev, info = _solve_step(problem, evaluator, current)
+                ev, info = solve_step(problem, evaluator, current)
             finally:
                 evaluator.close()
             shown.show(end="\n")

@@ -220,10 +220,12 @@ def test_pattern_seed_changes_the_search():
         ({"bounds": [(2.0, 3.0), (-1.0, 1.0)]}, r"x0\[0\] = 1.0 lies outside"),
         ({"bounds": [(0.0, 3.0)]}, "1 entries for 2 variables"),
         ({"bounds": [(0.0, 3.0), (1.0, -1.0)]}, r"bounds of x\[1\]"),
-        ({"method": "pattern"}, "finite bounds"),
-        ({"method": "pattern", "bounds": [(0.0, 3.0), (-1.0, np.inf)]}, "finite bounds"),
         ({"options": {"fd_scheme": "backward"}}, "fd_scheme"),
-        ({"options": {"nomad_params": ["MAX_BB_EVAL 40"]}}, "use the option 'max_evals'"),
+        ({"method": "pattern", "bounds": [(0.0, 3.0), (-1.0, 1.0)], "options": {"nomad_params": ["MAX_BB_EVAL 40"]}},
+         "use the option 'max_evals'"),
+        ({"options": {"nomad_params": ["DIRECTION_TYPE GPS"]}}, "option of 'pattern'"),
+        ({"method": "pattern", "options": {"restarts": 2}}, "option of 'sqp'"),
+        ({"options": {"maxiter": 2.5}}, "maxiter must be an integer"),
     ],
 )
 def test_bad_inputs_give_clear_errors(kwargs, match):
