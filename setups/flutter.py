@@ -26,6 +26,7 @@ and tests: batch Gamma values over many gains and cases (:func:`closed_loop_pole
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import control
 import numpy as np
@@ -181,19 +182,41 @@ def retune(systems: Sequence[control.StateSpace], scalings: Mapping[str, Scaling
     return lo + best.x * (hi - lo)
 
 
+def _order_minmax(run_file: Path) -> list[float]:
+    """Step 1's min-max value with the set-up's tunables in each of their 24 orders (run file as is)."""
+    import itertools  # noqa: PLC0415 - benchmark-only imports
+    import tempfile  # noqa: PLC0415
+
+    import yaml  # noqa: PLC0415
+
+    from mops.runner import run  # noqa: PLC0415
+
+    spec = yaml.safe_load(run_file.read_text())
+    spec["steps"], spec["report"] = spec["steps"][:1], {"figures": []}
+    names = spec["setups"]["flutter"]["tunables"]
+    values = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, order in enumerate(itertools.permutations(names)):
+            spec["setups"]["flutter"]["tunables"] = list(order)
+            path = Path(tmp) / f"order{k}.yaml"
+            path.write_text(yaml.safe_dump(spec))
+            values.append(run(path, Path(tmp) / f"run{k}", report=False, progress=None)["steps"][0]["minmax"])
+    return values
+
+
 def bench(argv: Sequence[str]) -> dict:
     """Benchmark ``flutter`` (``mops bench flutter [--repeat N]``): the whole run, report included.
 
     Runs ``setups/flutter_damping.yaml`` into a temporary folder N times (default 1) and returns the
     median wall time [s] and its ratio to the 60 s budget, the open-loop flutter speed [m/s], the
     tuned gains and the acceptance check of the tuned gains on 100 airspeeds in 200..330 m/s x mass
-    factors 0.85, 1.0, 1.15: worst DAMP [-], SIGMA [rad/s], OMEGA [rad/s].
+    factors 0.85, 1.0, 1.15: worst DAMP [-], SIGMA [rad/s], OMEGA [rad/s]; and ``order_spread``,
+    max - min of step 1's min-max value over all 24 orders of the four tunables (target <= 0.01).
     """
     import argparse  # noqa: PLC0415 - benchmark-only imports
     import sys  # noqa: PLC0415
     import tempfile  # noqa: PLC0415
     import time  # noqa: PLC0415
-    from pathlib import Path  # noqa: PLC0415
 
     from models.flutter import flutter_speed  # noqa: PLC0415
     from mops.runner import run  # noqa: PLC0415
@@ -212,7 +235,9 @@ def bench(argv: Sequence[str]) -> dict:
     tuned = result["steps"][-1]["tunables"]
     worst = gamma_worst(tuned, case_grid(np.linspace(200.0, 330.0, 100), (0.85, 1.0, 1.15)))
     median = float(np.median(seconds))
-    return {"run_seconds": median, "budget_ratio": median / 60.0,
+    step_one = _order_minmax(run_file)
+    print(f"step 1 min-max over 24 tunable orders: {min(step_one):.4f} to {max(step_one):.4f}", file=sys.stderr)
+    return {"order_spread": max(step_one) - min(step_one), "order_minmax": step_one,"run_seconds": median, "budget_ratio": median / 60.0,
             "flutter_speed": flutter_speed(lambda u: plant(u).A, 0.0, 1000.0).speed,
             "gains": {g: tuned[g] for g in GAINS}, "minmax": [s["minmax"] for s in result["steps"]],
             **{f"dense_{k}": v for k, v in worst.items()}}

@@ -45,8 +45,9 @@ setups:
       H2bend: {analysis: loop, function: "criteria.linear:h2_norm", args: {inputs: alpha0, outputs: h},
                unit: m/(rad s^0.5), role: passive, cases: [speeds],
                description: "H2 norm alpha0 -> plunge h (bending response to alpha0 white noise)"}
+# step 1: four starts (x0 and three Sobol points): the gradient method stops at the cliffs of OMEGA (mops.solvers.sqp)
 steps:
-  - {name: nominal_mass, setups: [flutter], cases: [speeds], solver: {method: sqp, max_evals: 300}}
+  - {name: nominal_mass, setups: [flutter], cases: [speeds], solver: {method: sqp, max_evals: 300, options: {starts: 4}}}
   - {name: fuel_mass, setups: [flutter], cases: [speeds, fuel], roles: {"flutter.DZmax": inequality},
      solver: {method: pattern, max_evals: 500}}
 report:

@@ -53,12 +53,12 @@ def test_a_plugin_from_the_entry_point_group_solves_and_reports_its_status(rando
 
 TOY = """\
 run: plugin
-modules: [toy_setup]
+modules: [{modules}toy_setup]
 tunables:
   a: {{start: 0.8, lower: -2.0, upper: 2.0, unit: "-"}}
   b: {{start: -0.6, lower: -2.0, upper: 2.0, unit: "-"}}
 analyses:
-  pt: {{function: "toy_setup:point"}}
+  pt: {{function: {analysis}}}
 setups:
   wells:
     tunables: [a, b]
@@ -70,9 +70,14 @@ steps:
 """
 
 
+def toy(solver: str, analysis: str = '"toy_setup:point"', modules: str = "") -> str:
+    """The two-wells run file with ``solver`` (flow YAML), the analysis ``pt`` and extra ``modules``."""
+    return TOY.format(solver=solver, analysis=analysis, modules=modules)
+
+
 def test_a_run_file_step_with_the_plugin(random_entry_point, tmp_path):
     path = tmp_path / "plugin.yaml"
-    path.write_text(TOY.format(solver="{method: random, max_evals: 24, options: {block: 4}}"))
+    path.write_text(toy("{method: random, max_evals: 24, options: {block: 4}}"))
     step = run(path, tmp_path / "out", report=False, progress=None)["steps"][0]
     assert step["solver"] == "random" and step["status"] == "max_evals" and step["nfev"] == 21
     assert step["minmax"] < 1.8 ** 2 + 0.6 ** 2  # better than the start
@@ -87,7 +92,7 @@ def test_a_run_file_step_with_the_plugin(random_entry_point, tmp_path):
 ])
 def test_solver_options_are_checked_at_load_with_file_line_key(tmp_path, solver_text, key, message):
     path = tmp_path / "bad.yaml"
-    path.write_text(TOY.format(solver=solver_text))
+    path.write_text(toy(solver_text))
     sys.path.insert(0, str(Path(__file__).parent))
     try:
         with pytest.raises(ConfigError) as err:
