@@ -150,7 +150,7 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("linearize", help="linearise a registered model (mops linearize MODEL --help)", add_help=False)
     sub.add_parser("bench", help="run a benchmark (mops bench NAME [--json])", add_help=False)
     sub.add_parser("schema", help="print the JSON Schema of run files")
-    sub.add_parser("plugins", help="list registered models, benchmarks and figures")
+    sub.add_parser("plugins", help="list registered models, benchmarks, figures and solvers")
     return p
 
 

@@ -32,9 +32,9 @@ def random_entry_point(tmp_path, monkeypatch):
     (dist / "entry_points.txt").write_text("[mops.solvers]\nrandom = random_search:SOLVER\n")
     monkeypatch.syspath_prepend(str(tmp_path / "site"))
     monkeypatch.syspath_prepend(str(Path(__file__).parent))
-    monkeypatch.setattr(registry, "_registered", {k: dict(v) for k, v in registry._registered.items()})
     assert "random" in [ep.name for ep in metadata.entry_points(group="mops.solvers")]
     yield
+    registry._registered["solvers"].pop("random", None)  # loaded from the entry point on first use
     sys.modules.pop("random_search", None)
 
 

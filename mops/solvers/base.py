@@ -173,7 +173,7 @@ COMMON_OPTIONS: dict[str, Option] = {
 }
 
 
-def check_options(solver: Solver, given: Mapping[str, Any], others: Mapping[str, Solver] = {}) -> dict[str, Any]:
+def check_options(solver: Solver, given: Mapping[str, Any], others: Mapping[str, Solver] | None = None) -> dict[str, Any]:
     """Every option of ``solver`` (common and own), the given ones checked, the rest defaulted.
 
     Raises :class:`OptionError` for an unknown option (naming the back-end it belongs to, if one of
@@ -183,7 +183,7 @@ def check_options(solver: Solver, given: Mapping[str, Any], others: Mapping[str,
     out: dict[str, Any] = {}
     for key, value in given.items():
         if key not in schema:
-            owners = sorted(name for name, s in others.items() if key in s.options)
+            owners = sorted(name for name, s in (others or {}).items() if key in s.options)
             hint = (f"it is an option of {', '.join(map(repr, owners))}" if owners
                     else f"known: {', '.join(sorted(schema))}")
             raise OptionError(key, f"unknown solver option {key!r} for {solver.name!r} ({hint})")
