@@ -1,12 +1,13 @@
 """Plug-in registry: how `models` and `setups` contribute to the engine without `mops` importing them.
 
-Four kinds of plug-in, each found in two ways (views by registration only):
+Five kinds of plug-in, each found in two ways (views by registration only):
 
 * entry points declared in a distribution's ``pyproject.toml`` (groups ``mops.models``,
-  ``mops.benchmarks``, ``mops.figures``); they are loaded lazily, on first use of their name;
+  ``mops.benchmarks``, ``mops.figures``, ``mops.solvers``); they are loaded lazily, on first use of
+  their name;
 * registration on import: a module named in a run file's ``modules:`` (or imported by the user)
-  calls :func:`register_model`, :func:`register_benchmark` or :func:`register_figure`, or uses them
-  as decorators.
+  calls :func:`register_model`, :func:`register_benchmark`, :func:`register_figure` or
+  :func:`register_solver`, or uses them as decorators.
 
 Protocols (plain callables, no base classes):
 
@@ -25,6 +26,11 @@ Protocols (plain callables, no base classes):
     ``view(result, *, ax=None) -> matplotlib.figure.Figure``: draws one analysis result (into ``ax``
     where given); registered with :func:`register_view` for an analysis function or a result type,
     under the name ``module:qualname`` of that function or type (the run file's ``function:`` form).
+``solver``
+    a min-max back-end object (protocol in :mod:`mops.solvers.base`: ``name``, ``options``,
+    ``capabilities``, ``solve``), selected by ``solve_minmax(method=NAME)`` and a run file's
+    ``solver: {method: NAME}``; the built-in ``sqp`` and ``pattern`` register on import of
+    :mod:`mops.solvers`.
 
 Plug-ins also declare the exception types that mean bad input to them (a model's unknown parameter, a
 trim that cannot balance) with :func:`register_error` (or entry points in group ``mops.errors``):
@@ -46,6 +52,7 @@ __all__ = [
     "register_benchmark",
     "register_figure",
     "register_view",
+    "register_solver",
     "get",
     "names",
     "UnknownPlugin",
@@ -53,7 +60,7 @@ __all__ = [
     "error_types",
 ]
 
-KINDS = ("models", "benchmarks", "figures", "views")
+KINDS = ("models", "benchmarks", "figures", "views", "solvers")
 _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
@@ -183,6 +190,11 @@ def error_types() -> tuple[type[BaseException], ...]:
     return tuple(dict.fromkeys(found))
 
 
+def register_solver(name: str, obj: Any = None) -> Any:
+    """Register a min-max solver back-end (see :mod:`mops.solvers.base`); usable as a decorator."""
+    return _decorator_or_call("solvers", name, obj)
+
+
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:
     return {ep.name: ep for ep in metadata.entry_points(group=f"mops.{kind}")}
 
@@ -192,7 +204,7 @@ def names(kind: str) -> list[str]:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures", "views"}
+    kind : {"models", "benchmarks", "figures", "views", "solvers"}
         The plug-in kind.
 
     Returns
@@ -210,7 +222,7 @@ def get(kind: str, name: str) -> Any:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures", "views"}
+    kind : {"models", "benchmarks", "figures", "views", "solvers"}
         The plug-in kind.
     name : str
         The plug-in's name.

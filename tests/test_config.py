@@ -142,6 +142,6 @@ def test_schema_exports():
     assert list(validator.iter_errors(yaml.safe_load(TOY_RUN))) == []
     for old, new, where in (("lower: -2.0", "lowr: -2.0", ["tunables", "a"]),  # misspelt key
                             ("start: 1.5", "start: fast", ["tunables", "a", "start"]),  # not a number
-                            ("method: sqp", "method: newton", ["steps", 0, "solver", "method"])):  # not a solver
+                            ("method: sqp", "method: 3", ["steps", 0, "solver", "method"])):  # not a name (back-ends are plug-ins)
         errors = list(validator.iter_errors(yaml.safe_load(TOY_RUN.replace(old, new, 1))))
         assert errors and list(errors[0].absolute_path) == where, (old, [e.message for e in errors])

@@ -104,7 +104,8 @@ def test_landing_run_end_to_end_resumes_after_a_kill_and_reports(tmp_path):
     assert full.returncode == 0, err
     assert "mc: chunk 2/2 done" in err  # the batches went out in two chunks
     n_full, n_one = _count(tmp_path / "full"), _count(tmp_path / "full", "sqp_100")
-    assert n_one == 14 and n_full > n_one + 20
+    assert n_one == json.loads((tmp_path / "full" / "result.json").read_text())["steps"][0]["nfev"]
+    assert n_full > n_one + 20
 
     out = tmp_path / "killed"
     proc = _mops("run", str(path), "--out", str(out), "--no-report")

@@ -27,7 +27,7 @@ def test_steps_tunables_criteria_as_objects(toy_folder):
     two = folder.step()
     assert two is folder.step("two") is folder.step(1)
     raw = result["steps"][1]
-    assert two.minmax == raw["minmax"] and two.feasible and two.status == "feasible"
+    assert two.minmax == raw["minmax"] and two.feasible and two.status == raw["status"] == "converged"
     assert two.values == raw["tunables"]
     assert two.tunables["c"].unit == "s" and two.tunables["c"].free and (two.tunables["c"].lower, two.tunables["c"].upper) == (0.1, 10.0)
     assert not folder.step("one").tunables["c"].free
@@ -35,7 +35,8 @@ def test_steps_tunables_criteria_as_objects(toy_folder):
     assert left.role == "inequality" and left.demand == 5.0 and left.unit == "-"
     assert [(c.key, c.case, c.value, c.scaled) for c in two.criteria] == \
         [(f"{c['setup']}.{c['name']}", c["case"], c["value"], c["scaled"]) for c in raw["criteria"]]
-    assert two.starts is None and two.added_cases is None and two.timings is None
+    assert [s["minmax"] for s in two.starts] == [raw["minmax"]] and two.starts == raw["starts"]  # one start
+    assert two.added_cases is None and two.timings is None
 
 
 def test_optional_keys_of_other_issues_are_read(toy_folder):
