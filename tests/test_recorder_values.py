@@ -1,7 +1,8 @@
 """The run record read back value by value: what was written is what a resume and read_history get.
 
 In-process (the resume tests drive ``mops run`` in subprocesses): evaluations with failures and NaN,
-exact float tunables, criteria layouts matched by definition, step results, the run-file hash check.
+exact float tunables, criteria layouts matched by definition, step results matched by step definition,
+the run-file content check of the run folder.
 """
 
 import sqlite3
@@ -13,7 +14,8 @@ from conftest import TOY_RUN
 from mops.config import load_run
 from mops.evaluation import Evaluation
 from mops.problem import build_step
-from mops.recorder import Recorder, RecordMismatch, read_history
+from mops.recorder import SCHEMA_VERSION, Recorder, RecordMismatch, read_history
+from mops.runfolder import LockedRunFolder
 
 
 @pytest.fixture
@@ -37,7 +39,7 @@ def _evaluations(problem):
 
 def test_recorded_evaluations_come_back_exactly(problem, tmp_path):
     path = tmp_path / "history.sqlite"
-    rec = Recorder(path, run="toy", sha256="abc", resume=False)
+    rec = Recorder(path, run="toy", sha256="abc")
     evs = _evaluations(problem)
     for ev in evs:
         rec.record(problem, ev)
@@ -72,15 +74,16 @@ def test_a_resumed_record_finds_its_layout_and_step_results(problem, toy_run, tm
     rec = Recorder(path, run="toy", sha256="abc")
     for ev in _evaluations(problem)[:2]:
         rec.record(problem, ev)
-    assert rec.step_result(0) is None
-    rec.save_step(0, "one", {"name": "one", "minmax": 1.25, "tunables": {"a": 0.3}})
+    assert rec.step_result(0, "def-one") is None
+    rec.save_step(0, "one", {"name": "one", "minmax": 1.25, "tunables": {"a": 0.3}}, "def-one")
     rec.close()
 
-    again = Recorder(path, run="toy", sha256="abc", resume=True)
+    again = Recorder(path, run="toy", sha256="abc")
     fresh = build_step(load_run(toy_run()), 0, {"a": 1.5, "b": 0.5, "c": 0.5})  # same criteria, new objects
     assert [t for t, *_ in again.recorded(fresh)] == [{"a": 0.1 + 0.2, "b": 1 / 3}, {"a": 2.0, "b": -1e-300}]
-    assert again.step_result(0) == {"name": "one", "minmax": 1.25, "tunables": {"a": 0.3}}
-    assert again.step_result(1) is None
+    assert again.step_result(0, "def-one") == {"name": "one", "minmax": 1.25, "tunables": {"a": 0.3}}
+    assert again.step_result(0, "def-changed") is None  # a step whose definition changed is re-run
+    assert again.step_result(1, "def-one") is None
     # a criterion defined differently (another reference point) is another layout: nothing to reuse
     changed = build_step(load_run(toy_run(TOY_RUN.replace("args: {a0: 1.0}", "args: {a0: 0.5}"))), 0,
                          {"a": 1.5, "b": 0.5, "c": 0.5})
@@ -90,29 +93,28 @@ def test_a_resumed_record_finds_its_layout_and_step_results(problem, toy_run, tm
     again.close()
     db = sqlite3.connect(path)
     assert db.execute("SELECT COUNT(DISTINCT layout_id) FROM layouts").fetchone() == (2,)
-    assert dict(db.execute("SELECT key, value FROM meta")) == {"run": "toy", "sha256": "abc", "schema": "1"}
+    assert dict(db.execute("SELECT key, value FROM meta")) == {"run": "toy", "sha256": "abc", "content_sha256": "",
+                                                                 "schema": SCHEMA_VERSION}
     db.close()
 
 
-def test_a_record_of_another_run_file_is_refused_unless_forced(problem, tmp_path):
-    path = tmp_path / "history.sqlite"
-    Recorder(path, run="toy", sha256="a" * 64).close()
-    with pytest.raises(RecordMismatch, match=r"hash aaaaaaaaaaaa, now bbbbbbbbbbbb.*--force"):
-        Recorder(path, run="toy", sha256="b" * 64, resume=True)
-    Recorder(path, run="toy", sha256="b" * 64).close()  # not resuming (the default): no check
-    Recorder(path, run="toy", sha256="c" * 64, resume=True, force=True).close()
-    db = sqlite3.connect(path)
-    assert db.execute("SELECT value FROM meta WHERE key = 'sha256'").fetchone() == ("c" * 64,)
-    db.close()
+def test_a_record_of_another_run_file_is_refused_unless_forced(tmp_path):
+    Recorder(tmp_path / "history.sqlite", run="toy", sha256="s", content="a" * 64).close()
+    folder = LockedRunFolder(tmp_path)
+    with pytest.raises(RecordMismatch, match=r"content hash aaaaaaaaaaaa, now bbbbbbbbbbbb.*--force"):
+        folder.prepare("toy", "b" * 64, SCHEMA_VERSION, resume=True, force=False)
+    assert folder.prepare("toy", "a" * 64, SCHEMA_VERSION, resume=True, force=False) == "same"
+    assert folder.prepare("toy", "b" * 64, SCHEMA_VERSION, resume=True, force=True) == "changed"
+    assert [g.name for g in folder.generations()] == ["1"]  # the old state kept before the forced resume
 
 
 def test_a_record_without_a_hash_is_refused_on_resume(tmp_path):
     """A record whose meta lost its hash (another tool, a partial copy) is not taken for this run file."""
     path = tmp_path / "history.sqlite"
-    Recorder(path, run="toy", sha256="a" * 64).close()
+    Recorder(path, run="toy", sha256="s", content="a" * 64).close()
     db = sqlite3.connect(path)
     with db:
-        db.execute("DELETE FROM meta WHERE key = 'sha256'")
+        db.execute("DELETE FROM meta WHERE key = 'content_sha256'")
     db.close()
-    with pytest.raises(RecordMismatch, match=r"hash \?, now aaaaaaaaaaaa"):
-        Recorder(path, run="toy", sha256="a" * 64, resume=True)
+    with pytest.raises(RecordMismatch, match=r"content hash \?, now aaaaaaaaaaaa"):
+        LockedRunFolder(tmp_path).prepare("toy", "a" * 64, SCHEMA_VERSION, resume=True, force=False)
