@@ -105,6 +105,10 @@ def test_run_file_reference_covers_the_schema():
     ("models.environment.turbulence", "TURBULENCE_PARAMETERS", "models/autoland.md"),
     ("models.landing", "APPROACH_PARAMETERS", "models/autoland.md"),
     ("models.autopilot_standin", "PARAMETERS", "models/autoland.md"),
+    ("models.laws.tecs", "PARAMETERS", "models/autoland.md"),
+    ("models.laws.glideslope", "PARAMETERS", "models/autoland.md"),
+    ("models.laws.flare", "PARAMETERS", "models/autoland.md"),
+    ("models.laws.localiser", "PARAMETERS", "models/autoland.md"),
     ("models.flutter.section", "PARAMETERS", "models/flutter.md"),
 ])
 def test_data_sheets_list_every_declared_parameter(module, name, page):

@@ -1,0 +1,129 @@
+"""The autoland controller: SCA inner loops, TECS, glide slope, flare, retard and localiser track.
+
+Architecture of thesis Fig. 6.3: guidance (:mod:`models.laws.glideslope`, :mod:`models.laws.flare`,
+:mod:`models.laws.localiser`) -> speed and path tracking (:mod:`models.laws.tecs`) -> stability and
+command augmentation (:mod:`models.laws.sca`) -> surfaces; thrust through TECS's inverse thrust map
+and backlash compensation. The continuous-time parts run through :func:`models.laws.frame.frame_step`
+at the computer's frame; the discrete parts are:
+
+* **mode logic**, latched per landing with ``if_else`` (one compiled step runs the whole landing):
+  glide slope track from the start (the landings start on the beam), flare below ``fl_H_flare``
+  radio height (the runway-relative sink-rate filter is reset then), retard below ``fl_H_retard``;
+  in the flare TECS's pitch integrator and the mean approach pitch hold, TECS's thrust channel follows
+  the flare's sink-rate error (as a path error) and the speed, until the retard commands idle;
+* **engagement**: at the first frame the commands are the trim's surfaces and throttle, and the NDI's
+  offsets (the SCA's ``ndi_offset_*``, here controller states) take the difference to the law's
+  output, so the law engages incrementally on the trim (thesis Sec. 5.3);
+* **pitch-rate ramp** of the flare (``fl_theta_ramp``) on the pitch reference.
+
+It is a controller for :class:`models.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
+``MEASUREMENTS``, ``step``, ``initial_state``); :func:`autoland_landing_model` builds that model.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Mapping
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from models.landing import LandingModel
+from models.laws import flare, glideslope, localiser, sca, tecs
+from models.laws.frame import frame_step
+from models.parameters import ParameterSet
+
+__all__ = ["PARAMETERS", "STATE_NAMES", "MEASUREMENTS", "step", "initial_state", "autoland_landing_model"]
+
+_OFFSETS = ("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR")
+PARAMETERS = (ParameterSet([q for q in sca.PARAMETERS if q.name not in _OFFSETS]) + tecs.PARAMETERS
+              + glideslope.PARAMETERS + flare.PARAMETERS + localiser.PARAMETERS)
+_CONTINUOUS = (*sca.STATE_NAMES, *tecs.STATE_NAMES, *glideslope.STATE_NAMES, *flare.STATE_NAMES)
+_DISCRETE = ("flare", "retard", "engaged", *_OFFSETS, "trim_dA", "trim_dT", "trim_dR", "trim_thr", "V_ref",
+             "trim_theta", "theta_ref_prev")
+STATE_NAMES = (*_CONTINUOUS, *_DISCRETE)
+"""Continuous law states, then modes [0/1], NDI offsets [rad], trim surfaces and throttle [rad], approach
+speed [m/s, calibrated], trim pitch [rad] and the last pitch reference [rad]."""
+MEASUREMENTS = tuple(dict.fromkeys((*sca.MEASUREMENTS, "Vcas", "Vgnd", "nx", "nz", "gamma", "chi", "gs_dev",
+                                    "loc_dev", "h_radio")))
+"""Sensor channels the controller reads (:data:`models.sensors.CHANNEL_NAMES`)."""
+_N_SCA, _N_TECS, _N_GS = len(sca.STATE_NAMES), len(tecs.STATE_NAMES), len(glideslope.STATE_NAMES)
+
+
+def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[str, ca.SX], dt: float):
+    """(continuous state derivative, commands (5,), signals) with the discrete states ``d`` held."""
+    s_sca, s_tecs = s[:_N_SCA], s[_N_SCA:_N_SCA + _N_TECS]
+    s_gs, s_fl = s[_N_SCA + _N_TECS:_N_SCA + _N_TECS + _N_GS], s[_N_SCA + _N_TECS + _N_GS:]
+    in_flare = d["flare"]
+    alpha_hat = s_sca[3] + m["theta"] - ca.asin(m["h_dot"] / m["Vtas"])  # the SCA's alpha filter (eq. 5.31)
+    gs_dot, gamma_e_gs, gs_signals = glideslope.law(m, s_gs, p)
+    v_gnd = ca.fmax(m["Vgnd"], 10.0)
+    # thrust limits as increments on the trim's thrust per weight
+    tw_trim = tecs.thrust_per_weight(d["trim_thr"], p["mass"])
+    limits = (tecs.thrust_per_weight(p["min_throttle"], p["mass"]) - tw_trim,
+              tecs.thrust_per_weight(p["max_throttle"], p["mass"]) - tw_trim)
+    # the flare's sink-rate error enters TECS as a path error; its pitch command replaces TECS's
+    h_dot_cmd, h_dot_rwy = flare.runway_sink_rates(m, s_fl, p)
+    gamma_e = ca.if_else(in_flare > 0.5, (h_dot_cmd - h_dot_rwy) / v_gnd, gamma_e_gs)
+    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, d["V_ref"], m, alpha_hat, s_tecs, p, limits)
+    theta_c_approach = d["trim_theta"] + d_theta
+    fl_dot, theta_c_flare, _, fl_signals = flare.law(m, s_fl, theta_c_approach, in_flare, p)
+    step_max = p["fl_theta_ramp"] * dt
+    ramped = d["theta_ref_prev"] + ca.fmin(ca.fmax(theta_c_flare - d["theta_ref_prev"], -step_max), step_max)
+    theta_ref = ca.if_else(in_flare > 0.5, ramped, theta_c_approach)
+    tecs_dot[1] = (1.0 - in_flare) * tecs_dot[1]  # pitch integrator holds in the flare
+    lateral = localiser.references(m, p)
+    ref = {"phi_ref": lateral["phi_ref"], "theta_ref": theta_ref, "psi_ref": lateral["psi_ref"]}
+    sca_dot, surfaces, sca_signals = sca.law(m, ref, s_sca, {**p, **{n: d[n] for n in _OFFSETS}})
+    thr_c, thr_demand = tecs.throttle_command(tw_trim + d_tw, m, p)
+    thr_c = ca.if_else(d["retard"] > 0.5, p["min_throttle"], thr_c)
+    signals = {**tecs_signals, **gs_signals, **fl_signals, **sca_signals, "gamma_e": gamma_e, "theta_ref": theta_ref,
+               "theta_c_approach": theta_c_approach, "thr_demand": thr_demand, "loc_y": lateral["loc_y"],
+               "phi_ref": lateral["phi_ref"]}
+    return ca.vertcat(sca_dot, tecs_dot, gs_dot, fl_dot), ca.vertcat(surfaces, thr_c, thr_c), signals
+
+
+def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+    """Commands ``(dA_c, dT_c, dR_c, dth1_c, dth2_c)`` [rad], next states and signals of one frame.
+
+    ``m``: measurements by channel name; ``xa``: states :data:`STATE_NAMES`; ``p``: parameters by name
+    (these tunables, the ILS data, the known aircraft parameters); ``dt`` [s]."""
+    n_c = len(_CONTINUOUS)
+    s, d = xa[:n_c], dict(zip(_DISCRETE, ca.vertsplit(xa[n_c:])))
+    flare_now = ca.fmax(d["flare"], ca.if_else(m["h_radio"] < p["fl_H_flare"], 1.0, 0.0))
+    retard_now = ca.fmax(d["retard"], ca.if_else(m["h_radio"] < p["fl_H_retard"], 1.0, 0.0))
+    init = flare_now - d["flare"]  # 1 at the frame of flare initiation: reset the runway-relative filter
+    i_fl = _N_SCA + _N_TECS + _N_GS
+    s[i_fl] = ca.if_else(init > 0.5, m["h_radio"], s[i_fl])
+    s[i_fl + 1] = ca.if_else(init > 0.5, 0.0, s[i_fl + 1])
+    d = {**d, "flare": flare_now, "retard": retard_now}
+    s_next, cmd, signals = frame_step(lambda _, x: _law(m, x, d, p, dt), None, s, dt)
+    trim = ca.vertcat(d["trim_dA"], d["trim_dT"], d["trim_dR"], d["trim_thr"], d["trim_thr"])
+    engaged = d["engaged"] > 0.5
+    offsets = ca.vertcat(*[d[n] for n in _OFFSETS])
+    offsets_next = ca.if_else(engaged, offsets, offsets + trim[:3] - cmd[:3])
+    cmd = ca.if_else(engaged, cmd, trim)
+    d_next = ca.vertcat(flare_now, retard_now, 1.0, offsets_next, *[d[n] for n in _DISCRETE[6:-1]],
+                        signals["theta_ref"])
+    return cmd, ca.vertcat(s_next, d_next), {"flare": flare_now, "retard": retard_now, **signals}
+
+
+def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
+    """States (n, N) at engagement from the trim values by name (aircraft states, ``V_ref`` [m/s]): law
+    states zero except the filtered speed (V_ref) and the mean pitch (trim pitch); modes off, not engaged."""
+    v_ref = np.asarray(trim["V_ref"], dtype=float)
+    z = np.zeros_like(v_ref)
+    theta = np.asarray(trim["theta"], dtype=float)
+    cont = {n: z for n in _CONTINUOUS} | {"tecs_V_hat": v_ref, "fl_theta0": theta}
+    disc = {n: z for n in _DISCRETE} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
+                                         "trim_thr": trim["thr1"], "V_ref": v_ref, "trim_theta": theta,
+                                         "theta_ref_prev": theta}
+    return np.vstack([np.broadcast_to(np.asarray(v, dtype=float), z.shape) for v in
+                      [*(cont[n] for n in _CONTINUOUS), *(disc[n] for n in _DISCRETE)]])
+
+
+@lru_cache(maxsize=2)
+def autoland_landing_model(ground_effect: bool = True) -> LandingModel:
+    """The landing model with the autoland controller (built once per process)."""
+    return LandingModel(controller=sys.modules[__name__], ground_effect=ground_effect)

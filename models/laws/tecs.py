@@ -1,0 +1,101 @@
+"""Total Energy Control System (TECS), the speed and path tracking function (thesis Sec. 6.3, Fig. 6.4).
+
+Inputs are the flight-path angle error gamma_e [rad] (from the guidance mode, e.g. the glide slope's
+eq. 6.6) and the calibrated airspeed. The acceleration error is
+V'_e / g = K_V (V_c - Vcas) / g - V^' / g (thesis: Vcas, not the filtered speed, in the proportional
+feedback), V^' the complementary-filtered acceleration of Fig. 6.5:
+V^' = V' + (Vcas - V^) / tau_V, the state V^ following V^' (V' inertial, eq. 6.3).
+
+Total energy rate error E_e = gamma_e + V'_e / g drives the thrust per unit weight,
+dT_c / W = K_TP E_e + K_TI int E_e; the distribution error with priority gain K_F,
+D_e = K_F gamma_e - (2 - K_F) V'_e / g, drives the pitch reference to the SCA,
+dtheta_ref = K_EP D_e + K_EI int D_e (increments on the engagement values). K_F = 1 weighs path
+and speed equally, K_F -> 2 gives the path priority. Reading of Fig. 6.4, whose labels survive only
+in part: proportional paths on the errors (so that the engagement on the trim is free of transients;
+Lambregts' original feeds back the measured gamma and V'/g there) is a project assumption.
+
+When the thrust command saturates it stays at its limit, its integrator holds, and the speed loop is
+opened (V'_e leaves the distribution error): the elevator then tracks the path alone, the speed floats. The thrust command becomes a throttle command through the inverse thrust map
+of the RCAM (thrust = dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation
+from the measured thrust (the RCAM models no N1): while the measured throttle-equivalent thrust
+thrust / (m_ref g) trails the demanded throttle the command is pushed through half the assumed dead
+band, relaxing to the demand as the engine arrives (Fig. 6.3, "BL comp").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import casadi as ca
+
+from models.environment.units import DEG
+from models.parameters import Parameter, ParameterSet
+from models.rcam.airframe import G, M_REF
+
+__all__ = ["PARAMETERS", "STATE_NAMES", "acceleration", "law", "thrust_per_weight", "throttle_command"]
+
+_GAIN = "assumption: start value of the tuning (project choice; thesis Table 6.3 gives no numbers)"
+PARAMETERS = ParameterSet([
+    Parameter("tecs_K_TP", 1.0, "1/rad", "known", _GAIN, 0.0, 10.0,
+              "thrust per weight per energy-rate error (proportional)"),
+    Parameter("tecs_K_TI", 0.3, "1/(rad s)", "known", _GAIN, 0.0, 10.0,
+              "thrust per weight per integrated energy-rate error"),
+    Parameter("tecs_K_EP", 1.0, "rad/rad", "known", _GAIN, 0.0, 10.0, "pitch reference per distribution error"),
+    Parameter("tecs_K_EI", 0.3, "1/s", "known", _GAIN, 0.0, 10.0, "pitch reference per integrated distribution error"),
+    Parameter("tecs_K_F", 1.0, "1", "known", "thesis Fig. 6.4 (priority gain; 1 = balanced, assumption)", 0.0, 2.0,
+              "priority gain shifting control priority to the flight path"),
+    Parameter("tecs_K_V", 0.1, "1/s", "known", _GAIN, 0.0, 2.0, "commanded acceleration per speed error"),
+    Parameter("tecs_tau_V", 5.0, "s", "known", _GAIN, 0.2, 30.0, "time constant of the V'/g complementary filter"),
+    Parameter("tecs_bl_comp", 1.0, "1", "known", "project switch (1: backlash compensation on, 0: off)", 0.0, 1.0,
+              "backlash compensation on (1) or off (0)"),
+    Parameter("tecs_bl_width", 0.35 * DEG, "rad", "known",
+              "assumption: mid of the drawn throttle backlash 0.2..0.5 deg (docs/models/autoland.md sec. 5)",
+              0.0, 2 * DEG, "throttle backlash width assumed by the compensation"),
+    Parameter("tecs_bl_band", 0.05 * DEG, "rad", "known", "assumption: project choice", 1e-4 * DEG, 1 * DEG,
+              "throttle mismatch over which the compensation goes from none to full"),
+])
+
+STATE_NAMES = ("tecs_int_E", "tecs_int_D", "tecs_V_hat")
+"""Integrated energy-rate error [rad s], integrated distribution error [rad s], filtered speed [m/s]."""
+
+
+def acceleration(m: Mapping[str, ca.SX], alpha: ca.SX) -> ca.SX:
+    """Inertial acceleration along the flight path over g [1] (thesis eq. 6.3) from the body load
+    factors (``nx``, ``nz`` positive up), the angle of attack ``alpha`` [rad] (velocity in the body
+    x-z plane, sideslip neglected) and the flight-path angle ``gamma`` [rad]."""
+    return m["nx"] * ca.cos(alpha) - m["nz"] * ca.sin(alpha) - ca.sin(m["gamma"])
+
+
+def law(gamma_e: ca.SX, V_c: ca.SX, m: Mapping[str, ca.SX], alpha: ca.SX, s: ca.SX, p: Mapping[str, ca.SX],
+        thrust_limits: tuple[ca.SX, ca.SX]) -> tuple[ca.SX, ca.SX, ca.SX, dict[str, ca.SX]]:
+    """(state derivative, dT_c / W [1], dtheta_ref [rad], signals) of TECS (module doc).
+
+    ``gamma_e`` [rad], ``V_c`` commanded calibrated airspeed [m/s], ``alpha`` [rad]; ``thrust_limits``
+    the least and greatest dT_c / W the engines can give (the speed loop opens beyond them)."""
+    int_E, int_D, V_hat = ca.vertsplit(s)
+    V_hat_dot = G * acceleration(m, alpha) + (m["Vcas"] - V_hat) / p["tecs_tau_V"]
+    Vdot_e = p["tecs_K_V"] * (V_c - m["Vcas"]) / G - V_hat_dot / G
+    E_e = gamma_e + Vdot_e
+    thrust_free = p["tecs_K_TP"] * E_e + p["tecs_K_TI"] * int_E
+    saturated = ca.logic_or(thrust_free < thrust_limits[0], thrust_free > thrust_limits[1])
+    speed = ca.if_else(saturated, 0.0, 1.0)  # speed loop opened when thrust saturates: the path has priority
+    D_e = p["tecs_K_F"] * gamma_e - (2.0 - p["tecs_K_F"]) * speed * Vdot_e
+    thrust = ca.fmin(ca.fmax(thrust_free, thrust_limits[0]), thrust_limits[1])
+    theta_ref = p["tecs_K_EP"] * D_e + p["tecs_K_EI"] * int_D
+    s_dot = ca.vertcat(ca.if_else(saturated, 0.0, E_e), D_e, V_hat_dot)
+    return s_dot, thrust, theta_ref, {"E_e": E_e, "D_e": D_e, "Vdot_e": Vdot_e, "V_hat_dot": V_hat_dot,
+                                      "speed_loop": speed}
+
+
+def thrust_per_weight(throttle: ca.SX, mass: ca.SX) -> ca.SX:
+    """Thrust of both engines per weight [1] at a throttle-equivalent setting [rad] (RCAM thrust map)."""
+    return 2.0 * throttle * M_REF / mass
+
+
+def throttle_command(thrust_w: ca.SX, m: Mapping[str, ca.SX], p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
+    """(throttle command [rad], demanded throttle [rad]) for a thrust per weight ``thrust_w`` [1]:
+    inverse thrust map, then the backlash compensation from the measured thrust (module doc)."""
+    demand = thrust_w * p["mass"] / (2.0 * M_REF)
+    measured = 0.5 * (m["thrust1"] + m["thrust2"]) / (M_REF * G)
+    push = ca.fmin(ca.fmax((demand - measured) / p["tecs_bl_band"], -1.0), 1.0)
+    return demand + p["tecs_bl_comp"] * 0.5 * p["tecs_bl_width"] * push, demand
