@@ -1,0 +1,162 @@
+"""Set-up analyses of the autoland laws (thesis Sec. 6.4, Tables 6.4 and 6.5): nominal and Monte Carlo landings.
+
+The landing model (:mod:`models.landing`) with the autoland controller (:mod:`models.laws.autoland`:
+SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tunables by name
+(``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...). Two batched analyses (:mod:`mops.batching`):
+
+* :func:`nominal`: one deterministic landing per (design, case), in calm air without sensor noise
+  (the disturbance inputs zero; biases and the case's parameters as given). Returns a
+  :class:`~criteria.types.TimeResponse` of the landing (height, sink rate, pitch, throttle, surfaces,
+  modes; for the views) whose ``meta`` holds the flare criteria's scalars: ``XTDnom`` [m], ``VZTDnom``
+  [m/s], ``THgrad`` [rad] (nose drop: the largest fall of the pitch attitude from its running maximum
+  between flare initiation and touchdown), ``dHgrad`` [m/s^2] (the largest rate of increase of the
+  sink rate in the flare), ``DEdot`` [rad/s] (the largest tailplane rate), ``failed`` (0/1).
+* :func:`monte_carlo`: ``n`` landings of the autoland Monte Carlo set (16 operational parameters,
+  :data:`models.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
+  :func:`setups.landing_standin.landings` flies them (one compiled simulation per batch, the samples'
+  disturbances and starts prepared once). Each landing is reduced inside the analysis to scalars
+  (:data:`MC_QUANTITIES`): its touchdown quantities and its window statistics between 10 s after the
+  start and its flare initiation (:func:`window_statistics`); only these (a
+  :class:`~criteria.types.SampleSet`) leave the analysis, never the time histories.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from scipy.signal import lfilter
+
+from criteria.types import SampleSet, TimeResponse
+from models.landing import LandingModel
+from models.laws.autoland import autoland_landing_model
+from models.parameters import ParameterError
+from mops.batching import analysis_threads, batched
+from mops.cases import Case
+from setups.landing_standin import QUANTITIES, _samples
+
+__all__ = ["nominal", "monte_carlo", "window_statistics", "MC_QUANTITIES", "NOMINAL_SIGNALS"]
+
+WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
+VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
+LOW_HEIGHT = 50.0  # m radio height below which maxGLDdev50 looks (docs/autoland-setups.md, reading of Table 6.4)
+WINDOW_NAMES = ("maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd")
+"""Per-landing window statistics: max |glide-path deviation| [m], the same below 50 m radio height [m],
+mean |deviation| [m], max |pitch - its window mean| [rad], max |Vcas filtered 5 s - approach speed|
+[m/s], RMS pitch-reference rate [rad/s]."""
+MC_QUANTITIES = (*QUANTITIES, *WINDOW_NAMES)
+_WINDOW_LOG = ("true_gs_dev", "x", "theta", "true_Vcas", "true_h_radio", "ctrl_theta_ref", "ctrl_flare")
+NOMINAL_SIGNALS = ("h", "true_h_radio", "true_h_dot", "theta", "ctrl_theta_ref", "cmd_dth1_c", "thr1", "dT", "dA",
+                   "dR", "true_Vcas", "ctrl_flare", "ctrl_retard", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy", "x", "y",
+                   "touched")
+"""Logged signals of the nominal landing (names of the landing model's signals; SI units, rad)."""
+
+
+def _by_case(cases: Sequence[Case]) -> list[list[int]]:
+    groups: dict[str, list[int]] = {}
+    for k, case in enumerate(cases):
+        groups.setdefault(case.name, []).append(k)
+    return list(groups.values())
+
+
+def _checked(model: LandingModel, points, cases, pairs, out) -> list[int]:
+    """The pairs whose values are known and in range; the others get their ParameterError in ``out``."""
+    flown = []
+    for k in pairs:
+        try:
+            model.parameters.vector({**cases[k].params, **points[k]})
+            flown.append(k)
+        except ParameterError as exc:
+            out[k] = exc
+    return flown
+
+
+def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping[str, np.ndarray]) -> dict:
+    """Per-landing window statistics :data:`WINDOW_NAMES` (arrays (M,)) from logs (M, n_frames) of
+    :data:`_WINDOW_LOG` and the landings' parameters by name (M,). The window is from
+    :data:`WINDOW_START` to the frame before flare initiation (the whole landing if it never flares).
+    The glide-path deviation is the true ILS deviation at the antenna in metres,
+    deviation angle times the distance to the glide path antenna."""
+    t = np.arange(logs["x"].shape[1]) * dt
+    theta_gs = params["glide_path_angle"][:, None]
+    dev = logs["true_gs_dev"] * (0.12 * theta_gs / 75.0) * (params["gs_antenna_x"][:, None] - logs["x"])
+    window = (t[None, :] >= WINDOW_START) & (np.cumsum(logs["ctrl_flare"] > 0.5, axis=1) == 0)
+    low = window & (logs["true_h_radio"] < LOW_HEIGHT)
+    a = np.abs(dev)
+    n_win = np.maximum(window.sum(axis=1), 1)
+    theta_mean = np.where(window, logs["theta"], 0.0).sum(axis=1) / n_win
+    alpha = np.exp(-dt / VCAS_FILTER)
+    v0 = logs["true_Vcas"][:, :1]
+    v_filt = lfilter([1 - alpha], [1, -alpha], logs["true_Vcas"] - v0, axis=1)  # from rest at the start speed
+    ref_rate = np.diff(logs["ctrl_theta_ref"], axis=1, prepend=logs["ctrl_theta_ref"][:, :1]) / dt
+    masked_max = lambda x, m: np.where(m, x, 0.0).max(axis=1)  # noqa: E731
+    return {"maxGLDdev": masked_max(a, window), "maxGLDdev50": masked_max(a, low),
+            "meanGLDdev": np.where(window, a, 0.0).sum(axis=1) / n_win,
+            "maxTHEdev": masked_max(np.abs(logs["theta"] - theta_mean[:, None]), window),
+            "maxVCdev": masked_max(np.abs(v_filt), window),
+            "THcmd": np.sqrt(np.where(window, ref_rate**2, 0.0).sum(axis=1) / n_win)}
+
+
+@batched
+def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
+                duration: float = 70.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
+    """Analysis: ``n`` Monte Carlo landings per (design, case) pair, flown for ``duration`` [s] from runway
+    x ``x_start`` [m], Monte Carlo ``seed`` (module doc). Returns per pair the per-landing scalars
+    :data:`MC_QUANTITIES` (n,) with the failed landings flagged (their values NaN), or the pair's
+    :class:`~models.parameters.ParameterError`."""
+    model = autoland_landing_model()
+    out: list[SampleSet | Exception | None] = [None] * len(points)
+    names = model.parameters.names
+    for pairs in _by_case(cases):
+        samples = _samples(int(n), int(seed), tuple(sorted(cases[pairs[0]].params.items())))
+        flown = _checked(model, points, cases, pairs, out)
+        batch = model.prepare_designs(samples, [points[k] for k in flown], duration, seed=seed, x_start=x_start)
+        raw = model.simulator(_WINDOW_LOG, batch.n_frames).run(batch.x0, batch.params, batch.disturbances,
+                                                                batch.sample, n_threads=analysis_threads())
+        res = model.result(raw, batch.trim_failed)
+        stats = window_statistics(raw.logs, model.dt, dict(zip(names, batch.params)))
+        for j, k in enumerate(flown):
+            rows = slice(j * n, (j + 1) * n)
+            failed = res.failed[rows].copy()
+            values = {q: res.touchdown[q][rows].copy() for q in QUANTITIES}
+            values.update({q: np.where(failed, np.nan, v[rows]) for q, v in stats.items()})
+            out[k] = SampleSet(values, failed)
+    return out
+
+
+def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, dt: float) -> dict[str, float]:
+    """THgrad [rad], dHgrad [m/s^2], DEdot [rad/s] of one landing's logs (module doc)."""
+    in_flare = (L["ctrl_flare"] > 0.5) & (t < t_td)
+    theta = np.where(in_flare, L["theta"], -np.inf)
+    drop = np.maximum.accumulate(theta) - L["theta"]
+    sink_rate_rise = -np.diff(L["true_h_dot"], prepend=L["true_h_dot"][0]) / dt
+    before = t < t_td
+    return {"THgrad": float(np.max(np.where(in_flare, drop, 0.0))),
+            "dHgrad": float(np.max(np.where(in_flare, sink_rate_rise, -np.inf), initial=0.0)),
+            "DEdot": float(np.max(np.abs(np.diff(L["dT"][before])) / dt, initial=0.0))}
+
+
+@batched
+def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 70.0,
+            x_start: float = -3500.0) -> list[TimeResponse | Exception]:
+    """Analysis: one landing per (design, case) pair in calm air without sensor noise (module doc)."""
+    model = autoland_landing_model()
+    out: list[TimeResponse | Exception | None] = [None] * len(points)
+    for pairs in _by_case(cases):
+        flown = _checked(model, points, cases, pairs, out)
+        batch = model.prepare_designs([dict(cases[pairs[0]].params)], [points[k] for k in flown], duration,
+                                      x_start=x_start)
+        calm = np.zeros_like(batch.disturbances)
+        raw = model.simulator(NOMINAL_SIGNALS, batch.n_frames).run(batch.x0, batch.params, calm, batch.sample,
+                                                                   n_threads=analysis_threads())
+        res = model.result(raw, batch.trim_failed)
+        t = np.arange(batch.n_frames) * model.dt
+        for j, k in enumerate(flown):
+            L = {s: v[j] for s, v in raw.logs.items()}
+            failed = bool(res.failed[j])
+            meta = {"XTDnom": float(res.touchdown["x_td"][j]), "VZTDnom": float(res.touchdown["vz_td"][j]),
+                    "failed": float(failed)}
+            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt) if not failed
+                        else dict.fromkeys(("THgrad", "dHgrad", "DEdot"), np.nan))
+            out[k] = TimeResponse(t, L, meta)
+    return out
