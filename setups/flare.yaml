@@ -1,0 +1,83 @@
+# Flare of the autoland laws (thesis Sec. 6.4, Table 6.5, eq. 6.8; docs/autoland-setups.md "Set-up flare"):
+# the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on 400 on-line Monte
+# Carlo landings (16 operational parameters, docs/models/autoland.md sec. 5, common random numbers: the
+# same draws, wind and noise at every design). The inner loops (SCA), TECS and the glide slope stay at
+# their documented start values (models/laws/sca.py, tecs.py, glideslope.py): no SCA run's
+# *.result.json is committed yet. Limits (docs/models/autoland.md sec. 1): touchdown within 60..900 m
+# past the threshold, sink rate below 3.05 m/s, main gear above the runway at 60 m (HTP60 > 0), each
+# exceeded with probability at most 1e-6 (normal model, eq. 6.8); no failed landing (FAILmc = 0).
+run: flare
+description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
+modules: [setups.autoland_landing]
+tunables:
+  fl_H_flare:    {start: 12.1,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
+  fl_H_bias:     {start: 1.4,   lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
+  fl_tau_h:      {start: 3.9,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
+  fl_K_RW:       {start: 0.05,  lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
+  fl_K_FL:       {start: -0.03, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
+  fl_K_FW:       {start: 1.0,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
+  fl_theta_ramp: {start: 0.18,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_H_retard:   {start: 6.0,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
+cases:
+  nominal: {params: {}}
+analyses:
+  nom: {function: "setups.autoland_landing:nominal", batched: true, args: {duration: 70.0, x_start: -3500.0}}
+  mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
+       args: {n: 400, seed: 1, duration: 70.0, x_start: -3500.0}}
+setups:
+  flare:
+    tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard]
+    criteria:
+      # nominal landing: touchdown near 300..450 m (ILS aim point 286 m past the threshold), gently
+      XTDnom:    {analysis: nom, function: "criteria.landing:nominal_value", args: {name: XTDnom}, unit: m,
+                  good_low: 250.0, bad_low: 150.0, good_high: 450.0, bad_high: 600.0,
+                  description: touchdown distance of the nominal landing}
+      VZTDnom:   {analysis: nom, function: "criteria.landing:nominal_value", args: {name: VZTDnom}, unit: m/s,
+                  good_high: 0.9, bad_high: 1.5, description: sink rate at touchdown of the nominal landing}
+      # thesis: no nose drop before touchdown; 0.3 deg had to be tolerated (docs/autoland-setups.md)
+      THgrad:    {analysis: nom, function: "criteria.landing:nominal_value", args: {name: THgrad}, unit: rad,
+                  good_high: 0.00175, bad_high: 0.00524, description: "nose drop in the flare (0.1 deg good, 0.3 deg bad)"}
+      # the sink rate must not grow in the flare: 0.1 m/s^2 good, 0.5 m/s^2 bad (assumption)
+      dHgrad:    {analysis: nom, function: "criteria.landing:nominal_value", args: {name: dHgrad}, unit: m/s^2,
+                  good_high: 0.1, bad_high: 0.5, description: largest rate of increase of the sink rate in the flare}
+      # tailplane activity: 5 deg/s good, 10 deg/s bad, as the SCA's DEdot (setups/sca_longitudinal.yaml)
+      DEdot:     {analysis: nom, function: "criteria.landing:nominal_value", args: {name: DEdot}, unit: rad/s,
+                  good_high: 0.0872665, bad_high: 0.174533, description: largest tailplane rate of the nominal landing}
+      meanXTD:   {analysis: mc, function: "criteria.montecarlo:mean", args: {name: x_td}, unit: m, role: passive,
+                  description: mean touchdown distance}
+      stdevXTD:  {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: x_td}, unit: m, role: passive,
+                  description: standard deviation of the touchdown distance}
+      # eq. 6.8, normal model: within 60..900 m at 1e-6 (docs/models/autoland.md sec. 1)
+      limXTDlow: {analysis: mc, function: "criteria.montecarlo:limit_value",
+                  args: {name: x_td, probability: 1.0e-6, side: lower}, unit: m, good_low: 100.0, bad_low: 60.0,
+                  description: touchdown distance undershot with probability 1e-6}
+      limXTDhigh: {analysis: mc, function: "criteria.montecarlo:limit_value",
+                   args: {name: x_td, probability: 1.0e-6}, unit: m, good_high: 800.0, bad_high: 900.0,
+                   description: touchdown distance exceeded with probability 1e-6}
+      meanVZTD:  {analysis: mc, function: "criteria.montecarlo:mean", args: {name: vz_td}, unit: m/s, role: passive,
+                  description: mean sink rate at touchdown}
+      stdevVZTD: {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: vz_td}, unit: m/s, role: passive,
+                  description: standard deviation of the sink rate at touchdown}
+      # structural limit 3.05 m/s assumed for the RCAM (docs/models/autoland.md sec. 1)
+      limVZTD:   {analysis: mc, function: "criteria.montecarlo:limit_value", args: {name: vz_td, probability: 1.0e-6},
+                  unit: m/s, good_high: 2.5, bad_high: 3.05, description: sink rate exceeded with probability 1e-6}
+      meanHTP60: {analysis: mc, function: "criteria.montecarlo:mean", args: {name: htp60}, unit: m, role: passive,
+                  description: mean main-gear height 60 m past the threshold}
+      stdevHTP60: {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: htp60}, unit: m, role: passive,
+                   description: standard deviation of HTP60}
+      # the gear above the runway at 60 m past the threshold, 1e-6 (0.5 m good, 0 bad)
+      limHTP60:  {analysis: mc, function: "criteria.montecarlo:limit_value",
+                  args: {name: htp60, probability: 1.0e-6, side: lower}, unit: m, good_low: 0.5, bad_low: 0.0,
+                  description: HTP60 undershot with probability 1e-6}
+      # the empirical tail as a cross-check of the normal model (docs/models/autoland.md sec. 2)
+      gpdXTDhigh: {analysis: mc, function: "criteria.montecarlo:tail_limit_gpd", args: {name: x_td, probability: 1.0e-6},
+                   unit: m, role: passive, description: touchdown distance at 1e-6 from a GPD tail fit}
+      gpdVZTD:   {analysis: mc, function: "criteria.montecarlo:tail_limit_gpd", args: {name: vz_td, probability: 1.0e-6},
+                  unit: m/s, role: passive, description: sink rate at 1e-6 from a GPD tail fit}
+      # a failed landing leaves the statistics and would improve them: none allowed (raw value, demand 0)
+      FAILmc:    {analysis: mc, function: "criteria.montecarlo:failed_fraction", args: {name: x_td}, unit: "-",
+                  role: inequality, demand: 0.0,
+                  description: "share of landings that diverged, did not trim or did not touch down"}
+steps:
+  - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100}}}, solver: {method: pattern, max_evals: 60}}
+  - {name: pattern_400, setups: [flare], solver: {method: pattern, max_evals: 60}}

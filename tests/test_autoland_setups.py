@@ -1,0 +1,95 @@
+"""The autoland set-ups: Monte Carlo reductions, FAILmc makes failed landings infeasible, runs end to end."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from criteria.landing import maximum
+from mops.cases import Case
+from mops.config import load_run
+from mops.evaluation import Evaluator
+from mops.problem import build_step, tunable_objects
+from setups.autoland_landing import MC_QUANTITIES, WINDOW_NAMES, monte_carlo, nominal
+
+ROOT = Path(__file__).parents[1]
+SHORT = {"duration": 30.0, "x_start": -1200.0}  # a 1.2 km final: touchdown after about 21 s
+
+
+@pytest.fixture(autouse=True)
+def _compiled_cache(compiled_cache, monkeypatch):
+    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
+
+
+def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
+    """``setups/<name>.yaml`` with n landings on the short final and ``evals`` evaluations per step."""
+    text = (ROOT / "setups" / f"{name}.yaml").read_text()
+    for old, new in (("n: 400, seed: 1, duration: 70.0, x_start: -3500.0", f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
+                     ("args: {duration: 70.0, x_start: -3500.0}", "args: {duration: 30.0, x_start: -1200.0}"),
+                     ("args: {n: 100}", f"args: {{n: {max(n // 2, 2)}}}"), ("max_evals: 60", f"max_evals: {evals}")):
+        text = text.replace(old, new)
+    path = tmp_path / f"{name}_small.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_monte_carlo_returns_per_landing_scalars_reproducibly_and_batched_equals_single():
+    designs = [{}, {"fl_H_flare": 15.0}]
+    cases = [Case("nominal"), Case("nominal")]
+    batch = monte_carlo(designs, cases, n=4, seed=2, **SHORT)
+    single = monte_carlo([designs[1]], [cases[1]], n=4, seed=2, **SHORT)[0]
+    assert set(batch[0].samples) == set(MC_QUANTITIES) and len(batch[0]) == 4
+    for q in MC_QUANTITIES:
+        np.testing.assert_array_equal(batch[1][q], single[q])  # bit for bit
+        assert all(np.ndim(v) == 1 for v in batch[0].samples.values())  # scalars per landing, no histories
+    assert not np.array_equal(batch[0]["x_td"], batch[1]["x_td"])
+    # the window statistics are physical: deviations of metres, the pitch within a few degrees of its mean
+    s = batch[0]
+    assert np.all((s["maxGLDdev"] >= s["meanGLDdev"]) & (s["meanGLDdev"] > 0.0) & (s["maxGLDdev"] < 20.0))
+    assert np.all(s["maxGLDdev50"] <= s["maxGLDdev"]) and np.all(s["maxTHEdev"] < 0.1)
+    assert maximum(s, "maxGLDdev") == pytest.approx(np.max(s["maxGLDdev"]))
+    assert {"maxGLDdev", "THcmd"} <= set(WINDOW_NAMES)
+
+
+def test_nominal_landing_is_deterministic_with_its_flare_scalars():
+    a, b = nominal([{}, {}], [Case("nominal"), Case("heavy", {"mass": 140_000.0})], **SHORT)
+    assert a.meta["failed"] == 0.0 and 150.0 < a.meta["XTDnom"] < 600.0 and 0.0 < a.meta["VZTDnom"] < 3.05
+    assert a.meta["XTDnom"] != b.meta["XTDnom"]
+    again = nominal([{}], [Case("nominal")], **SHORT)[0]
+    assert again.meta == a.meta
+    assert {"THgrad", "dHgrad", "DEdot"} <= set(a.meta) and a.meta["DEdot"] > 0.0
+
+
+def test_failed_landings_make_the_design_infeasible(tmp_path):
+    run = load_run(small("flare", tmp_path))
+    start = {name: t.start for name, t in tunable_objects(run).items()}
+    problem = build_step(run, 1, start)
+    evaluator = Evaluator(problem)
+    # H_bias -8 m: the exponential flare aims to level off 8 m above the runway (radio antenna); of the 8
+    # landings one floats beyond the 30 s simulated (no touchdown: failed), the others still touch down
+    good, floating = evaluator.evaluate_many([start, {**start, "fl_H_bias": -8.0}])
+    names = [c.name for c in problem.criteria]
+    fail = names.index("FAILmc")
+    assert good.values[fail] == 0.0 and good.maxcv == 0.0
+    assert floating.values[fail] > 0.0 and floating.maxcv > 0.0  # infeasible
+
+
+def _mops(*args):
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    return subprocess.run([sys.executable, "-m", "mops.cli", *args], env=env, capture_output=True, text=True,
+                          cwd=ROOT, timeout=900)
+
+
+@pytest.mark.slow
+def test_flare_runs_end_to_end_with_its_criteria_names(tmp_path):
+    out = tmp_path / "flare"
+    done = _mops("run", str(small("flare", tmp_path)), "--out", str(out), "--json")
+    assert done.returncode == 0, done.stderr
+    result = json.loads((out / "result.json").read_text())
+    names = {c["name"] for c in result["steps"][-1]["criteria"]}
+    assert {"limXTDlow", "limXTDhigh", "limVZTD", "limHTP60", "FAILmc", "XTDnom", "THgrad"} <= names
+    assert (out / "report" / "criteria.md").exists()
