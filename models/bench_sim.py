@@ -2,7 +2,8 @@
 
 The production landing model (:mod:`models.landing`: RCAM with actuators, engines with backlash,
 ground effect; sensors with delay, noise, bias and quantisation; Dryden turbulence, wind and shear;
-ILS and radio altimeter) with the stand-in autopilot, N landings of the autoland Monte Carlo set,
+ILS and radio altimeter) with the stand-in autopilot (``--laws standin``, the default) or the autoland
+laws (``--laws autoland``: :mod:`models.laws.autoland`, SCA + TECS + glide slope + flare), N landings of the autoland Monte Carlo set,
 each with its own parameters and disturbances, 100 Hz RK4 plant integration and 50 Hz control.
 In the same run the first ``--n-ref`` landings go through the per-sample path that integrates the
 same plant right-hand side with SciPy's RK45 (rtol 1e-6) between the 20 ms controller samples.
@@ -23,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from models.landing import AUTOLAND_MONTE_CARLO, landing_model
+from models.laws.autoland import autoland_landing_model
 from models.montecarlo import draw
 from models.simulation import default_cache_dir, simulate_reference
 
@@ -30,7 +32,8 @@ __all__ = ["main"]
 
 LOG = ("h", "x", "true_Vcas", "theta", "cmd_dT_c")  # signals compared with the reference path
 LIMITS = {"batch_s": 4.0, "ratio": 100.0, "peak_mem_mb": 1024.0}  # pass: batch below, ratio above, memory below
-PEAK_LINE = "ru_maxrss_kb="  # the child's report of its own peak memory on stdout
+PEAK_LINE = "ru_maxrss_kb="
+_MODELS = {"standin": landing_model, "autoland": autoland_landing_model}  # --laws: the landing model's builder  # the child's report of its own peak memory on stdout
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -41,6 +44,8 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--repeats", type=int, default=3, help="batch runs timed (median; default 3)")
     ap.add_argument("--seed", type=int, default=1, help="Monte Carlo seed (default 1)")
     ap.add_argument("--cache-dir", type=Path, default=None, help="compiled-simulator cache (default ~/.cache/mops)")
+    ap.add_argument("--laws", choices=sorted(_MODELS), default="standin",
+                    help="controller of the landing model (default standin)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)  # the memory-measuring subprocess
     return ap
 
@@ -49,7 +54,7 @@ def _peak_memory_mb(args: argparse.Namespace) -> float:
     """Peak resident memory [MB] of a fresh interpreter that prepares and runs the batch once: its own
     ru_maxrss (RUSAGE_SELF, so a compiler it starts is not counted), read from its ``PEAK_LINE`` on stdout."""
     cmd = [sys.executable, "-m", "models.bench_sim", "--child", "--n", str(args.n), "--duration",
-           str(args.duration), "--seed", str(args.seed)]
+           str(args.duration), "--seed", str(args.seed), "--laws", args.laws]
     if args.cache_dir:
         cmd += ["--cache-dir", str(args.cache_dir)]
     out = subprocess.run(cmd, check=True, env=dict(os.environ), stdout=subprocess.PIPE, text=True).stdout
@@ -64,10 +69,10 @@ def _log(msg: str) -> None:
 
 
 def main(argv: list[str]) -> dict:
-    """Run the benchmark; returns batch_s, compile_s, ref_per_landing_s, ratio, ref_deviation, peak_mem_mb,
+    """Run the benchmark; returns laws (the ``--laws`` choice), batch_s, compile_s, ref_per_landing_s, ratio, ref_deviation, peak_mem_mb,
     n and pass (see the module docstring), plus the detail figures named in the table."""
     args = _parser().parse_args(argv)
-    model = landing_model()
+    model = _MODELS[args.laws]()
     cache_dir = args.cache_dir or default_cache_dir()
     t0 = time.perf_counter()
     samples = draw(AUTOLAND_MONTE_CARLO, args.n, args.seed, parameters=model.parameters)
@@ -104,7 +109,7 @@ def main(argv: list[str]) -> dict:
 
     per_landing = batch_s / args.n
     ratio = ref_per_landing_s / per_landing
-    result = {"batch_s": batch_s, "compile_s": sim.compile_s, "ref_per_landing_s": ref_per_landing_s,
+    result = {"laws": args.laws, "batch_s": batch_s, "compile_s": sim.compile_s, "ref_per_landing_s": ref_per_landing_s,
               "ratio": ratio, "ref_deviation": deviation, "peak_mem_mb": peak_mb, "n": args.n,
               "batch_per_landing_s": per_landing, "setup_s": setup_s, "batch_runs_s": times,
               "ref_n": m, "ref_dev_by_signal": by_signal, "ref_dev_x_td_m": dx_td, "ref_dev_vz_td_mps": dvz_td,

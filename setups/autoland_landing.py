@@ -11,6 +11,10 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   [m/s], ``THgrad`` [rad] (nose drop: the largest fall of the pitch attitude from its running maximum
   between flare initiation and touchdown), ``dHgrad`` [m/s^2] (the largest rate of increase of the
   sink rate in the flare), ``DEdot`` [rad/s] (the largest tailplane rate), ``failed`` (0/1).
+* :func:`approach`: the TECS set-up's simulations on the approach (:data:`APPROACH_SIMS`): a flight-path
+  angle step and a speed step with the glide slope mode off (calm air, no sensor noise), and the
+  approach on the glide slope in turbulence and sensor noise (seeded); a
+  :class:`~criteria.types.TimeResponse` with ``meta`` ``t_cmd`` and ``command_<signal>``.
 * :func:`monte_carlo`: ``n`` landings of the autoland Monte Carlo set (16 operational parameters,
   :data:`models.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
   :func:`setups.landing_standin.landings` flies them (one compiled simulation per batch, the samples'
@@ -35,7 +39,8 @@ from mops.batching import analysis_threads, batched
 from mops.cases import Case
 from setups.landing_standin import QUANTITIES, _samples
 
-__all__ = ["nominal", "monte_carlo", "window_statistics", "MC_QUANTITIES", "NOMINAL_SIGNALS"]
+__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "MC_QUANTITIES", "NOMINAL_SIGNALS",
+           "APPROACH_SIMS"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -50,6 +55,21 @@ NOMINAL_SIGNALS = ("h", "true_h_radio", "true_h_dot", "theta", "ctrl_theta_ref",
                    "dR", "true_Vcas", "ctrl_flare", "ctrl_retard", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy", "x", "y",
                    "touched")
 """Logged signals of the nominal landing (names of the landing model's signals; SI units, rad)."""
+
+
+_STEP_T = 5.0  # s after engagement: the command steps of the TECS simulations
+APPROACH_SIMS = {
+    # flight-path angle step of 1 deg (up) from the glide path, speed held
+    "gamma": {"calm": True, "params": {"ap_gs_engaged": 0.0, "ap_step_t": _STEP_T, "ap_step_gamma": 0.0174533},
+              "commands": {"gamma": 0.0174533, "Vcas": 0.0}},
+    # speed step of +5 m/s (calibrated), flight-path angle held
+    "speed": {"calm": True, "params": {"ap_gs_engaged": 0.0, "ap_step_t": _STEP_T, "ap_step_V": 5.0},
+              "commands": {"gamma": 0.0, "Vcas": 5.0}},
+    # the glide slope approach in turbulence and sensor noise
+    "turbulence": {"calm": False, "params": {}, "commands": {}},
+}
+"""The TECS set-up's approach simulations: design-independent parameters, calm air or not, commands."""
+APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_theta_ref", "theta", "true_gs_dev")
 
 
 def _by_case(cases: Sequence[Case]) -> list[list[int]]:
@@ -99,7 +119,7 @@ def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping
 
 @batched
 def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
-                duration: float = 70.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
+                duration: float = 80.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
     """Analysis: ``n`` Monte Carlo landings per (design, case) pair, flown for ``duration`` [s] from runway
     x ``x_start`` [m], Monte Carlo ``seed`` (module doc). Returns per pair the per-landing scalars
     :data:`MC_QUANTITIES` (n,) with the failed landings flagged (their values NaN), or the pair's
@@ -137,7 +157,7 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
 
 
 @batched
-def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 70.0,
+def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 80.0,
             x_start: float = -3500.0) -> list[TimeResponse | Exception]:
     """Analysis: one landing per (design, case) pair in calm air without sensor noise (module doc)."""
     model = autoland_landing_model()
@@ -159,4 +179,29 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
             meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt) if not failed
                         else dict.fromkeys(("THgrad", "dHgrad", "DEdot"), np.nan))
             out[k] = TimeResponse(t, L, meta)
+    return out
+
+
+@batched
+def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, sim: str, duration: float = 30.0,
+             x_start: float = -3500.0, seed: int = 1) -> list[TimeResponse | Exception]:
+    """Analysis: the approach simulation ``sim`` of :data:`APPROACH_SIMS` per (design, case) pair, ``duration``
+    [s] from runway x ``x_start`` [m] (disturbances of Monte Carlo sample 0 of ``seed`` unless calm).
+    Signals ``gamma`` [rad], ``Vcas`` [m/s] and :data:`APPROACH_SIGNALS` by their model names."""
+    spec = APPROACH_SIMS[sim]
+    model = autoland_landing_model()
+    out: list[TimeResponse | Exception | None] = [None] * len(points)
+    for pairs in _by_case(cases):
+        flown = _checked(model, points, cases, pairs, out)
+        batch = model.prepare_designs([dict(cases[pairs[0]].params)], [{**points[k], **spec["params"]} for k in flown],
+                                      duration, seed=seed, x_start=x_start)
+        dist = np.zeros_like(batch.disturbances) if spec["calm"] else batch.disturbances
+        raw = model.simulator(APPROACH_SIGNALS, batch.n_frames).run(batch.x0, batch.params, dist, batch.sample,
+                                                                    n_threads=analysis_threads())
+        t = np.arange(batch.n_frames) * model.dt
+        meta = {"t_cmd": _STEP_T, **{f"command_{n}": v for n, v in spec["commands"].items()}}
+        for j, k in enumerate(flown):
+            signals = {n: v[j] for n, v in raw.logs.items()}
+            signals.update(gamma=signals["true_gamma"], Vcas=signals["true_Vcas"])
+            out[k] = TimeResponse(t, signals, meta)
     return out

@@ -21,9 +21,9 @@ tunables:
 cases:
   nominal: {params: {}}
 analyses:
-  nom: {function: "setups.autoland_landing:nominal", batched: true, args: {duration: 70.0, x_start: -3500.0}}
+  nom: {function: "setups.autoland_landing:nominal", batched: true, args: {duration: 80.0, x_start: -3500.0}}
   mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
-       args: {n: 400, seed: 1, duration: 70.0, x_start: -3500.0}}
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
 setups:
   flare:
     tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard]

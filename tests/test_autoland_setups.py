@@ -28,8 +28,8 @@ def _compiled_cache(compiled_cache, monkeypatch):
 def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
     """``setups/<name>.yaml`` with n landings on the short final and ``evals`` evaluations per step."""
     text = (ROOT / "setups" / f"{name}.yaml").read_text()
-    for old, new in (("n: 400, seed: 1, duration: 70.0, x_start: -3500.0", f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
-                     ("args: {duration: 70.0, x_start: -3500.0}", "args: {duration: 30.0, x_start: -1200.0}"),
+    for old, new in (("n: 400, seed: 1, duration: 80.0, x_start: -3500.0", f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
+                     ("args: {duration: 80.0, x_start: -3500.0}", "args: {duration: 30.0, x_start: -1200.0}"),
                      ("args: {n: 100}", f"args: {{n: {max(n // 2, 2)}}}"), ("max_evals: 60", f"max_evals: {evals}")):
         text = text.replace(old, new)
     path = tmp_path / f"{name}_small.yaml"
@@ -93,3 +93,20 @@ def test_flare_runs_end_to_end_with_its_criteria_names(tmp_path):
     names = {c["name"] for c in result["steps"][-1]["criteria"]}
     assert {"limXTDlow", "limXTDhigh", "limVZTD", "limHTP60", "FAILmc", "XTDnom", "THgrad"} <= names
     assert (out / "report" / "criteria.md").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["tecs", "glideslope"])
+def test_tecs_and_glideslope_run_end_to_end(tmp_path, name):
+    path = small(name, tmp_path, evals=3)
+    text = path.read_text().replace("duration: 35.0", "duration: 12.0").replace("max_evals: 60,", "max_evals: 3,")
+    path.write_text(text)
+    out = tmp_path / name
+    done = _mops("run", str(path), "--out", str(out), "--json")
+    assert done.returncode == 0, done.stderr
+    result = json.loads((out / "result.json").read_text())
+    crit = {c["name"]: c for c in result["steps"][-1]["criteria"]}
+    expected = {"tecs": {"GArt", "GAos", "GAst", "VArt", "VAos", "VAst", "GAVA", "VAGA", "dTHR", "THRturb", "THCturb"},
+                "glideslope": {"maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd", "FAILmc"}}
+    assert set(crit) == expected[name]
+    assert all(np.isfinite(c["value"]) for c in crit.values())

@@ -109,6 +109,7 @@ def test_run_file_reference_covers_the_schema():
     ("models.laws.glideslope", "PARAMETERS", "models/autoland.md"),
     ("models.laws.flare", "PARAMETERS", "models/autoland.md"),
     ("models.laws.localiser", "PARAMETERS", "models/autoland.md"),
+    ("models.laws.autoland", "STEP_PARAMETERS", "models/autoland.md"),
     ("models.flutter.section", "PARAMETERS", "models/flutter.md"),
 ])
 def test_data_sheets_list_every_declared_parameter(module, name, page):

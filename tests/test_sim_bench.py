@@ -7,9 +7,11 @@ from models.bench_sim import main
 
 
 @pytest.mark.filterwarnings("ignore:All-NaN slice")  # 1 s ends before touchdown: the touchdown deviations are NaN
-def test_tiny_benchmark_reports_its_figures(tmp_path):
-    r = main(["--n", "2", "--duration", "1", "--n-ref", "1", "--repeats", "1", "--cache-dir", str(tmp_path)])
-    assert r["n"] == 2 and r["ref_n"] == 1 and len(r["batch_runs_s"]) == 1
+@pytest.mark.parametrize("laws", ["standin", "autoland"])
+def test_tiny_benchmark_reports_its_figures(tmp_path, laws):
+    r = main(["--n", "2", "--duration", "1", "--n-ref", "1", "--repeats", "1", "--cache-dir", str(tmp_path),
+              "--laws", laws])
+    assert r["laws"] == laws and r["n"] == 2 and r["ref_n"] == 1 and len(r["batch_runs_s"]) == 1
     # a fresh interpreter with numpy and CasADi loaded holds tens of MB at least, and far below a GB here
     assert 30.0 < r["peak_mem_mb"] < 1024.0
     assert r["ref_deviation"] < 1e-2 and np.isfinite(r["ratio"]) and r["ratio"] > 0

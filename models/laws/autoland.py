@@ -14,7 +14,10 @@ at the computer's frame; the discrete parts are:
 * **engagement**: at the first frame the commands are the trim's surfaces and throttle, and the NDI's
   offsets (the SCA's ``ndi_offset_*``, here controller states) take the difference to the law's
   output, so the law engages incrementally on the trim (thesis Sec. 5.3);
-* **pitch-rate ramp** of the flare (``fl_theta_ramp``) on the pitch reference.
+* **pitch-rate ramp** of the flare (``fl_theta_ramp``) on the pitch reference;
+* **command steps** of the TECS set-up (:data:`STEP_PARAMETERS`, off by default): with the glide slope
+  mode off TECS holds the nominal glide path angle (gamma_e = -theta_GS + step - h' / Vgnd), and the path
+  and speed commands step at ``ap_step_t`` after engagement.
 
 It is a controller for :class:`models.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
 ``MEASUREMENTS``, ``step``, ``initial_state``); :func:`autoland_landing_model` builds that model.
@@ -32,19 +35,28 @@ import numpy as np
 from models.landing import LandingModel
 from models.laws import flare, glideslope, localiser, sca, tecs
 from models.laws.frame import frame_step
-from models.parameters import ParameterSet
+from models.parameters import Parameter, ParameterSet
 
 __all__ = ["PARAMETERS", "STATE_NAMES", "MEASUREMENTS", "step", "initial_state", "autoland_landing_model"]
 
 _OFFSETS = ("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR")
+_SC = "scenario definition of the TECS set-up (docs/autoland-setups.md, Table 6.3: path and speed steps)"
+STEP_PARAMETERS = ParameterSet([
+    Parameter("ap_gs_engaged", 1.0, "1", "known", _SC, 0.0, 1.0,
+              "glide slope mode (1) or flight-path angle hold on the nominal glide path angle (0)"),
+    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6, "time of the path and speed command steps"),
+    Parameter("ap_step_gamma", 0.0, "rad", "known", _SC, -0.1, 0.1, "flight-path angle command step (hold mode)"),
+    Parameter("ap_step_V", 0.0, "m/s", "known", _SC, -20.0, 20.0, "calibrated airspeed command step"),
+])
+"""Command steps of the TECS set-up (off by default: the landing flies the glide slope at V_app)."""
 PARAMETERS = (ParameterSet([q for q in sca.PARAMETERS if q.name not in _OFFSETS]) + tecs.PARAMETERS
-              + glideslope.PARAMETERS + flare.PARAMETERS + localiser.PARAMETERS)
+              + glideslope.PARAMETERS + flare.PARAMETERS + localiser.PARAMETERS + STEP_PARAMETERS)
 _CONTINUOUS = (*sca.STATE_NAMES, *tecs.STATE_NAMES, *glideslope.STATE_NAMES, *flare.STATE_NAMES)
 _DISCRETE = ("flare", "retard", "engaged", *_OFFSETS, "trim_dA", "trim_dT", "trim_dR", "trim_thr", "V_ref",
-             "trim_theta", "theta_ref_prev")
+             "trim_theta", "theta_ref_prev", "clock")
 STATE_NAMES = (*_CONTINUOUS, *_DISCRETE)
 """Continuous law states, then modes [0/1], NDI offsets [rad], trim surfaces and throttle [rad], approach
-speed [m/s, calibrated], trim pitch [rad] and the last pitch reference [rad]."""
+speed [m/s, calibrated], trim pitch [rad], the last pitch reference [rad] and the time since engagement [s]."""
 MEASUREMENTS = tuple(dict.fromkeys((*sca.MEASUREMENTS, "Vcas", "Vgnd", "nx", "nz", "gamma", "chi", "gs_dev",
                                     "loc_dev", "h_radio")))
 """Sensor channels the controller reads (:data:`models.sensors.CHANNEL_NAMES`)."""
@@ -65,8 +77,12 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
               tecs.thrust_per_weight(p["max_throttle"], p["mass"]) - tw_trim)
     # the flare's sink-rate error enters TECS as a path error; its pitch command replaces TECS's
     h_dot_cmd, h_dot_rwy = flare.runway_sink_rates(m, s_fl, p)
-    gamma_e = ca.if_else(in_flare > 0.5, (h_dot_cmd - h_dot_rwy) / v_gnd, gamma_e_gs)
-    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, d["V_ref"], m, alpha_hat, s_tecs, p, limits)
+    stepped = ca.if_else(d["clock"] >= p["ap_step_t"] - 0.5 * dt, 1.0, 0.0)
+    gamma_hold = -p["glide_path_angle"] + stepped * p["ap_step_gamma"] - m["h_dot"] / v_gnd
+    gamma_e_path = ca.if_else(p["ap_gs_engaged"] > 0.5, gamma_e_gs, gamma_hold)
+    gamma_e = ca.if_else(in_flare > 0.5, (h_dot_cmd - h_dot_rwy) / v_gnd, gamma_e_path)
+    V_c = d["V_ref"] + stepped * p["ap_step_V"]
+    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, V_c, m, alpha_hat, s_tecs, p, limits)
     theta_c_approach = d["trim_theta"] + d_theta
     fl_dot, theta_c_flare, _, fl_signals = flare.law(m, s_fl, theta_c_approach, in_flare, p)
     step_max = p["fl_theta_ramp"] * dt
@@ -104,8 +120,8 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
     offsets = ca.vertcat(*[d[n] for n in _OFFSETS])
     offsets_next = ca.if_else(engaged, offsets, offsets + trim[:3] - cmd[:3])
     cmd = ca.if_else(engaged, cmd, trim)
-    d_next = ca.vertcat(flare_now, retard_now, 1.0, offsets_next, *[d[n] for n in _DISCRETE[6:-1]],
-                        signals["theta_ref"])
+    d_next = ca.vertcat(flare_now, retard_now, 1.0, offsets_next, *[d[n] for n in _DISCRETE[6:-2]],
+                        signals["theta_ref"], d["clock"] + dt)
     return cmd, ca.vertcat(s_next, d_next), {"flare": flare_now, "retard": retard_now, **signals}
 
 

@@ -1,0 +1,43 @@
+# Glide slope mode (thesis Sec. 6.3, Fig. 6.6, eq. 6.6; Table 6.4 as reconstructed in
+# docs/autoland-setups.md "Set-up glide slope"): the height gain K_h and the complementary filter's tau_h
+# tuned on the Monte Carlo landings the flare set-up flies (400 per design, common random numbers,
+# statistics between 10 s after the start and each landing's flare initiation). SCA and TECS at their
+# documented start values (no SCA run's *.result.json is committed yet). The capture criteria GSrt,
+# GSos, GSst need a start off the beam, which the landing model does not trim yet: not here.
+# Good/bad values are project choices (assumptions) with the reason as comment.
+run: glideslope
+description: glide slope mode on 400 Monte Carlo approaches, thesis Table 6.4 (reconstructed)
+modules: [setups.autoland_landing]
+tunables:
+  gs_K_h:   {start: 0.15, lower: 0.02, upper: 1.0,  unit: 1/s, description: vertical speed per metre below the beam}
+  gs_tau_h: {start: 4.0,  lower: 0.5,  upper: 20.0, unit: s,   description: complementary vertical-speed filter time constant}
+cases:
+  nominal: {params: {}}
+analyses:
+  mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
+setups:
+  glideslope:
+    tunables: [gs_K_h, gs_tau_h]
+    criteria:
+      # the worst landing: within 5 m of the beam good, 10 m bad (wind shear cases dominate, thesis)
+      maxGLDdev:   {analysis: mc, function: "criteria.landing:maximum", args: {name: maxGLDdev}, unit: m,
+                    good_high: 5.0, bad_high: 10.0, description: largest per-landing glide-path deviation}
+      # low down the path must be tighter: 2 m good, 4 m bad below 50 m radio height
+      maxGLDdev50: {analysis: mc, function: "criteria.landing:maximum", args: {name: maxGLDdev50}, unit: m,
+                    good_high: 2.0, bad_high: 4.0, description: largest deviation below 50 m radio height}
+      meanGLDdev:  {analysis: mc, function: "criteria.montecarlo:mean", args: {name: meanGLDdev}, unit: m,
+                    good_high: 1.0, bad_high: 2.0, description: mean per-landing mean deviation}
+      # passenger comfort: 2 deg good, 4 deg bad of pitch about its mean
+      maxTHEdev:   {analysis: mc, function: "criteria.landing:maximum", args: {name: maxTHEdev}, unit: rad,
+                    good_high: 0.0349, bad_high: 0.0698, description: largest pitch deviation from its mean}
+      # speed about V_app (5 s filter): 3 m/s good, 5 m/s bad
+      maxVCdev:    {analysis: mc, function: "criteria.landing:maximum", args: {name: maxVCdev}, unit: m/s,
+                    good_high: 3.0, bad_high: 5.0, description: largest deviation of filtered Vcas from V_app}
+      THcmd:       {analysis: mc, function: "criteria.montecarlo:mean", args: {name: THcmd}, unit: rad/s,
+                    role: passive, description: mean RMS pitch command rate}
+      FAILmc:      {analysis: mc, function: "criteria.montecarlo:failed_fraction", args: {name: x_td}, unit: "-",
+                    role: inequality, demand: 0.0,
+                    description: "share of landings that diverged, did not trim or did not touch down"}
+steps:
+  - {name: pattern_100, setups: [glideslope], analyses: {mc: {args: {n: 100}}}, solver: {method: pattern, max_evals: 60}}
