@@ -32,7 +32,7 @@ def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
                      ("args: {duration: 80.0, x_start: -3500.0}", "args: {duration: 30.0, x_start: -1200.0}"),
                      ("args: {n: 100}", f"args: {{n: {max(n // 2, 2)}}}"), ("max_evals: 60", f"max_evals: {evals}")):
         text = text.replace(old, new)
-    path = tmp_path / f"{name}_small.yaml"
+    path = tmp_path / (name + "-small.yaml")
     path.write_text(text)
     return path
 
