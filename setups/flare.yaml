@@ -8,7 +8,7 @@
 # exceeded with probability at most 1e-6 (normal model, eq. 6.8); no failed landing (FAILmc = 0).
 run: flare
 description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
-modules: [setups.autoland_landing]
+modules: [setups.autoland_landing, setups.landing_views]
 tunables:
   fl_H_flare:    {start: 12.1,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
   fl_H_bias:     {start: 1.4,   lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}

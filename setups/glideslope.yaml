@@ -7,7 +7,7 @@
 # Good/bad values are project choices (assumptions) with the reason as comment.
 run: glideslope
 description: glide slope mode on 400 Monte Carlo approaches, thesis Table 6.4 (reconstructed)
-modules: [setups.autoland_landing]
+modules: [setups.autoland_landing, setups.landing_views]
 tunables:
   gs_K_h:   {start: 0.15, lower: 0.02, upper: 1.0,  unit: 1/s, description: vertical speed per metre below the beam}
   gs_tau_h: {start: 4.0,  lower: 0.5,  upper: 20.0, unit: s,   description: complementary vertical-speed filter time constant}

@@ -110,3 +110,18 @@ def test_tecs_and_glideslope_run_end_to_end(tmp_path, name):
                 "glideslope": {"maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd", "FAILmc"}}
     assert set(crit) == expected[name]
     assert all(np.isfinite(c["value"]) for c in crit.values())
+
+
+def test_landing_views_draw_the_nominal_landing_and_the_touchdowns():
+    import setups.landing_views as views
+    from mops import explore
+
+    nom = nominal([{}], [Case("nominal")], **SHORT)[0]
+    mc = monte_carlo([{}], [Case("nominal")], n=4, seed=2, **SHORT)[0]
+    assert explore.view_for(nom, "setups.autoland_landing:nominal") is views.nominal_landing_view
+    assert explore.view_for(mc, "setups.autoland_landing:monte_carlo") is views.touchdown_view
+    for fig in (views.nominal_landing_view(nom), views.touchdown_view(mc)):
+        for ax in fig.axes:
+            assert ax.get_xlabel() and ax.get_ylabel() and ax.get_legend() is not None
+    labels = [t.get_text() for ax in views.touchdown_view(mc).axes for t in ax.get_legend().get_texts()]
+    assert "beyond 900 m" in labels and "below 60 m" in labels and "beyond 3.05 m/s" in labels
