@@ -2,9 +2,9 @@
 
 The production landing model (:mod:`models.landing`: RCAM with actuators, engines with backlash,
 ground effect; sensors with delay, noise, bias and quantisation; Dryden turbulence, wind and shear;
-ILS and radio altimeter) with the stand-in autopilot (``--laws standin``, the default) or the autoland
-laws (``--laws autoland``: :mod:`models.laws.autoland`, SCA + TECS + glide slope + flare), N landings of the autoland Monte Carlo set,
-each with its own parameters and disturbances, 100 Hz RK4 plant integration and 50 Hz control.
+ILS and radio altimeter) with the autoland laws (``--laws autoland``, the default:
+:mod:`models.laws.autoland`, SCA + TECS + glide slope + flare) or the stand-in autopilot
+(``--laws standin``), N landings of the autoland Monte Carlo set, each with its own parameters and disturbances, 100 Hz RK4 plant integration and 50 Hz control.
 In the same run the first ``--n-ref`` landings go through the per-sample path that integrates the
 same plant right-hand side with SciPy's RK45 (rtol 1e-6) between the 20 ms controller samples.
 Peak memory is the ru_maxrss of a fresh subprocess that runs the batch once, as it reports it itself.
@@ -32,8 +32,8 @@ __all__ = ["main"]
 
 LOG = ("h", "x", "true_Vcas", "theta", "cmd_dT_c")  # signals compared with the reference path
 LIMITS = {"batch_s": 4.0, "ratio": 100.0, "peak_mem_mb": 1024.0}  # pass: batch below, ratio above, memory below
-PEAK_LINE = "ru_maxrss_kb="
-_MODELS = {"standin": landing_model, "autoland": autoland_landing_model}  # --laws: the landing model's builder  # the child's report of its own peak memory on stdout
+PEAK_LINE = "ru_maxrss_kb="  # the child's report of its own peak memory on stdout
+_MODELS = {"standin": landing_model, "autoland": autoland_landing_model}  # --laws: the landing model's builder
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -44,8 +44,8 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--repeats", type=int, default=3, help="batch runs timed (median; default 3)")
     ap.add_argument("--seed", type=int, default=1, help="Monte Carlo seed (default 1)")
     ap.add_argument("--cache-dir", type=Path, default=None, help="compiled-simulator cache (default ~/.cache/mops)")
-    ap.add_argument("--laws", choices=sorted(_MODELS), default="standin",
-                    help="controller of the landing model (default standin)")
+    ap.add_argument("--laws", choices=sorted(_MODELS), default="autoland",
+                    help="controller of the landing model (default autoland)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)  # the memory-measuring subprocess
     return ap
 
@@ -69,8 +69,8 @@ def _log(msg: str) -> None:
 
 
 def main(argv: list[str]) -> dict:
-    """Run the benchmark; returns laws (the ``--laws`` choice), batch_s, compile_s, ref_per_landing_s, ratio, ref_deviation, peak_mem_mb,
-    n and pass (see the module docstring), plus the detail figures named in the table."""
+    """Run the benchmark; returns laws (the ``--laws`` choice), batch_s, compile_s, ref_per_landing_s, ratio,
+    ref_deviation, peak_mem_mb, n and pass (see the module docstring), plus the detail figures named in the table."""
     args = _parser().parse_args(argv)
     model = _MODELS[args.laws]()
     cache_dir = args.cache_dir or default_cache_dir()

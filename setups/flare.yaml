@@ -18,6 +18,8 @@ tunables:
   fl_K_FW:       {start: 1.0,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
   fl_theta_ramp: {start: 0.18,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
   fl_H_retard:   {start: 6.0,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
+  fl_K_H1:       {start: 1.0,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_K_H2:       {start: 0.25,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
 analyses:
@@ -26,7 +28,7 @@ analyses:
        args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
 setups:
   flare:
-    tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard]
+    tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard, fl_K_H1, fl_K_H2]
     criteria:
       # nominal landing: touchdown near 300..450 m (ILS aim point 286 m past the threshold), gently
       XTDnom:    {analysis: nom, function: "criteria.landing:nominal_value", args: {name: XTDnom}, unit: m,

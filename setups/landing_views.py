@@ -28,7 +28,8 @@ __all__ = ["nominal_landing_view", "touchdown_view", "LIMITS"]
 
 LIMITS = {"x_td": (60.0, 900.0), "vz_td": (None, 3.05), "htp60": (0.0, None)}
 """Certification limits [m, m/s, m] (lower, upper) of docs/models/autoland.md sec. 1."""
-_PANELS = (("height [m]", ("h", "true_h_radio")), ("vertical speed [m/s]", ("true_h_dot", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy")),
+_PANELS = (("height [m]", ("h", "true_h_radio")),
+           ("vertical speed [m/s]", ("true_h_dot", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy")),
            ("pitch [rad]", ("theta", "ctrl_theta_ref")), ("throttle [rad]", ("cmd_dth1_c", "thr1")),
            ("surfaces [rad]", ("dT", "dA", "dR")), ("mode [-]", ("ctrl_flare", "ctrl_retard", "touched")))
 
@@ -87,7 +88,8 @@ def touchdown_view(result: SampleSet, *, ax: Any = None) -> Any:
         if low is not None:
             xs, lp = exceedance_curve(-x)
             a.plot(-xs, 10.0**lp, ".-", ms=2, label=f"P({name} < x)")
-            a.axvspan(min(low, -xs.max()) - abs(low) * 0.2 - 1.0, low, color="r", alpha=0.1, label=f"below {low:g} {unit}")
+            a.axvspan(min(low, -xs.max()) - abs(low) * 0.2 - 1.0, low, color="r", alpha=0.1,
+                      label=f"below {low:g} {unit}")
         a.axhline(1e-6, color="k", ls=":", lw=0.8, label="1e-6")
         a.set_yscale("log")
         a.set(xlabel=f"{name} [{unit}]", ylabel="probability [-]", ylim=(1e-7, 1.5))

@@ -28,7 +28,8 @@ def _compiled_cache(compiled_cache, monkeypatch):
 def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
     """``setups/<name>.yaml`` with n landings on the short final and ``evals`` evaluations per step."""
     text = (ROOT / "setups" / f"{name}.yaml").read_text()
-    for old, new in (("n: 400, seed: 1, duration: 80.0, x_start: -3500.0", f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
+    for old, new in (("n: 400, seed: 1, duration: 80.0, x_start: -3500.0",
+                      f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
                      ("args: {duration: 80.0, x_start: -3500.0}", "args: {duration: 30.0, x_start: -1200.0}"),
                      ("args: {n: 100}", f"args: {{n: {max(n // 2, 2)}}}"), ("max_evals: 60", f"max_evals: {evals}")):
         text = text.replace(old, new)

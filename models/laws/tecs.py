@@ -15,7 +15,8 @@ in part: proportional paths on the errors (so that the engagement on the trim is
 Lambregts' original feeds back the measured gamma and V'/g there) is a project assumption.
 
 When the thrust command saturates it stays at its limit, its integrator holds, and the speed loop is
-opened (V'_e leaves the distribution error): the elevator then tracks the path alone, the speed floats. The thrust command becomes a throttle command through the inverse thrust map
+opened (V'_e leaves the distribution error): the elevator then tracks the path alone, the speed floats.
+The thrust command becomes a throttle command through the inverse thrust map
 of the RCAM (thrust = dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation
 from the measured thrust (the RCAM models no N1): while the measured throttle-equivalent thrust
 thrust / (m_ref g) trails the demanded throttle the command is pushed through half the assumed dead
