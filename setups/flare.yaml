@@ -6,20 +6,24 @@
 # *.result.json is committed yet. Limits (docs/models/autoland.md sec. 1): touchdown within 60..900 m
 # past the threshold, sink rate below 3.05 m/s, main gear above the runway at 60 m (HTP60 > 0), each
 # exceeded with probability at most 1e-6 (normal model, eq. 6.8); no failed landing (FAILmc = 0).
+# Start values: the tuned design of three pattern-search runs of this set-up on 2026-12-15 (100 then 400
+# landings from the start values of models/laws/flare.py; result in setups/regress/flare.result.json),
+# which meets every limit on the 400 landings: limXTDlow 98 m, limXTDhigh 802 m, limVZTD 2.82 m/s,
+# limHTP60 0.50 m, FAILmc 0 (min-max 0.90). fl_H_flare, fl_tau_h, fl_K_H2 and fl_H_retard sit at their bounds.
 run: flare
 description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
-  fl_H_flare:    {start: 12.1,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
-  fl_H_bias:     {start: 1.4,   lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
-  fl_tau_h:      {start: 3.9,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
-  fl_K_RW:       {start: 0.05,  lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
-  fl_K_FL:       {start: -0.03, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
-  fl_K_FW:       {start: 1.0,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
-  fl_theta_ramp: {start: 0.18,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
-  fl_H_retard:   {start: 6.0,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
-  fl_K_H1:       {start: 1.0,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
-  fl_K_H2:       {start: 0.25,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
+  fl_H_flare:    {start: 24.88,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
+  fl_H_bias:     {start: 1.464,   lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
+  fl_tau_h:      {start: 7.955,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
+  fl_K_RW:       {start: 0.043,  lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
+  fl_K_FL:       {start: -0.0135, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
+  fl_K_FW:       {start: 1.16,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
+  fl_theta_ramp: {start: 0.452,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_H_retard:   {start: 12,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
+  fl_K_H1:       {start: 3.006,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_K_H2:       {start: 6,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
 analyses:
