@@ -88,7 +88,9 @@ def _mops(*args):
 @pytest.mark.slow
 def test_flare_runs_end_to_end_with_its_criteria_names(tmp_path):
     out = tmp_path / "flare"
-    done = _mops("run", str(small("flare", tmp_path)), "--out", str(out), "--json")
+    # 80 landings (40 in step 1): enough for the passive GPD tail fits (10 valid samples, 3 excesses), whose
+    # failure on every case at a step's start would stop the run (failure rule)
+    done = _mops("run", str(small("flare", tmp_path, n=80)), "--out", str(out), "--json")
     assert done.returncode == 0, done.stderr
     result = json.loads((out / "result.json").read_text())
     names = {c["name"] for c in result["steps"][-1]["criteria"]}
