@@ -96,6 +96,18 @@ def test_uncertain_box_from_a_registered_model_table(tmp_path):
     assert box == {"k": (0.5, 3.0), "m": (0.0, 1.0)}  # m unbounded in the table: from the run file
 
 
+def test_rcam_tolerances_are_the_box_of_uncertain_from_rcam(tmp_path):
+    from models.rcam.aircraft import PARAMETERS
+
+    text = WORST_RUN.replace("WORST", LOOP).replace("uncertain: {k: [0.5, 3.0], m: [0.0, 1.0]}",
+                                                  "uncertain_from: rcam\nuncertain: {k: [0.5, 3.0], m: [0.0, 1.0]}")
+    (tmp_path / "r.yaml").write_text(text)
+    box = uncertain_box(load_run(tmp_path / "r.yaml").config)
+    uncertain = [p for p in PARAMETERS if p.kind == "uncertain"]
+    assert len(uncertain) == 27 and box["tol_Ixz"] == (0.7, 1.3)  # rcam data sheet: 30 % lateral
+    assert {p.name: (p.lower, p.upper) for p in uncertain} | {"k": (0.5, 3.0), "m": (0.0, 1.0)} == box
+
+
 def test_config_errors_name_the_key(tmp_path):
     with pytest.raises(ConfigError, match=r"steps\[0\]\.worst_case\.parameters\[0\]: 'x' matches no parameter"):
         load_run(_write(tmp_path, "worst_case: {parameters: [x]}"))

@@ -7,7 +7,9 @@ beta = 0), ``--no-ground-effect``, ``--const-density`` (the published 1.225 kg/m
 ``--wind X Y Z`` (runway frame, m/s); for linearize also ``--inputs``, ``--outputs`` (comma
 lists of names), ``--delay S`` with ``--pade-order N`` or ``--dt S`` (discrete time).
 Errors (unbalanced or impossible trim, unknown or out-of-range parameter) raise ``ValueError``
-subclasses with a message that names the problem.
+subclasses with a message that names the problem. ``parameters`` is the model's parameter table: a run
+file's ``uncertain_from: rcam`` takes its uncertain tolerances (``tol_*``) with their bounds as the
+worst-case box (docs/worst-case.md).
 """
 
 from __future__ import annotations
@@ -18,9 +20,10 @@ import numpy as np
 
 from models.linearize import linearize as linearize_model
 from models.parameters import ParameterError
+from models.rcam.aircraft import PARAMETERS as parameters
 from models.rcam.operating_point import trim_flight
 
-__all__ = ["add_arguments", "trim", "linearize"]
+__all__ = ["add_arguments", "trim", "linearize", "parameters"]
 
 
 def _param(text: str) -> tuple[str, float]:
