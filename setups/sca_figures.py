@@ -36,6 +36,14 @@ def _controllers(run_dir: Path) -> tuple[list[tuple[str, dict]], dict]:
     return [(s["name"], s["tunables"]) for s in result["steps"]], run.cases
 
 
+def _save(fig: plt.Figure, path: Path) -> Path:
+    """Write ``fig`` as a PNG at 110 dpi, close it, return its path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 @register_figure("sca_simulations")
 def draw_simulations(run_dir: Path, out_dir: Path) -> list[Path]:
     """The three simulations of Table 5.1 for every controller (colour) and case (line style) [deg]."""
@@ -53,11 +61,7 @@ def draw_simulations(run_dir: Path, out_dir: Path) -> list[Path]:
             ax.set(xlabel="t [s]", ylabel=f"{name} [deg{'/s' if name.endswith('_dot') else ''}]", title=f"{sim}: {name}")
             ax.grid(True)
         axes[0].legend(fontsize=6)
-        path = Path(out_dir) / f"sca_sim_{sim}.png"
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        files.append(path)
+        files.append(_save(fig, Path(out_dir) / f"sca_sim_{sim}.png"))
     return files
 
 
@@ -83,11 +87,7 @@ def draw_loops(run_dir: Path, out_dir: Path) -> list[Path]:
     axes[0, 0].set_ylabel("|L| [dB]")
     axes[1, 0].set_ylabel("phase [deg]")
     axes[0, 0].legend(fontsize=6)
-    path = Path(out_dir) / "sca_loops.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, Path(out_dir) / "sca_loops.png")]
 
 
 @register_figure("sca_poles")
@@ -106,13 +106,10 @@ def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
     for sign in (1, -1):
         ax.plot(-y / slope, sign * y, "k--", lw=0.8)
     ax.set(xlabel="real [1/s]", ylabel="imag [rad/s]", title=f"closed-loop poles, damping line {DAMPING_LINE}")
+    ax.set_aspect("equal", adjustable="datalim")  # the damping line at its true angle
     ax.grid(True)
     ax.legend(fontsize=6)
-    path = Path(out_dir) / "sca_poles.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return [path]
+    return [_save(fig, Path(out_dir) / "sca_poles.png")]
 
 
 @register_figure("sca_fresh_damping")
