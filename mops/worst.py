@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import fnmatch
 import itertools
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TextIO
@@ -264,16 +265,18 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
     ev, info, problem = tune(loaded, start)
     rounds: list[dict[str, Any]] = []
     for r in range(1, opt.rounds + 1):
+        t0 = time.perf_counter()
         worst = find_worst(at(ev.tunables), step.name, base, box, method=opt.method, budget=opt.budget,
                            max_corners=opt.max_corners)
+        searched = f"{worst.evaluated} points in {time.perf_counter() - t0:.1f} s"
         row: dict[str, Any] = {"round": r, "criterion": worst.criterion, "case": worst.varied,
                                "before": worst.scaled, "violation_before": worst.violation, "evaluated": worst.evaluated}
         tol = feas_tol(problem)
         if worst.violation <= tol or worst.params in added.values():
             row["added"] = None
             rounds.append(row)
-            _say(stream, step.name, f"round {r}: worst {worst.criterion} {worst.scaled:.4g} at {_label(worst.varied)}: "
-                                    f"no demand violated{'' if worst.violation <= tol else ' (case already added)'}")
+            _say(stream, step.name, f"round {r} ({searched}): worst {worst.criterion} {worst.scaled:.4g} at "
+                                    f"{_label(worst.varied)}: no demand violated{'' if worst.violation <= tol else ' (case already added)'}")
             break
         name = f"{step.name}_worst{r}"
         added[name] = worst.params
@@ -282,14 +285,16 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
                     if c.case == name and c.key == worst.criterion)
         row |= {"added": name, "after": float(after)}
         rounds.append(row)
-        _say(stream, step.name, f"round {r}: worst {worst.criterion} {worst.scaled:.4g} at {_label(worst.varied)} "
-                                f"-> added {name}, re-tuned: {after:.4g}")
+        _say(stream, step.name, f"round {r} ({searched}): worst {worst.criterion} {worst.scaled:.4g} at "
+                                f"{_label(worst.varied)} -> added {name}, re-tuned: {after:.4g}")
+    t0 = time.perf_counter()
     check_corners = corners(box, opt.max_corners, CHECK_SEED)
     check_points = check_corners + box_samples(box, opt.max_corners, CHECK_SEED)
     cases, criteria = _evaluate_points(at(ev.tunables), base, check_points, "check")
     check = _worst_of(step.name, cases, criteria, list(box))
     violated = check.violation > feas_tol(problem)
-    _say(stream, step.name, f"check on {check.evaluated} points (seed {CHECK_SEED}): worst {check.criterion} "
+    _say(stream, step.name, f"check on {check.evaluated} points (seed {CHECK_SEED}, "
+                            f"{time.perf_counter() - t0:.1f} s): worst {check.criterion} "
                             f"{check.scaled:.4g} at {_label(check.varied)}: {'VIOLATED' if violated else 'ok'}")
     report = {"parameters": list(box), "method": opt.method, "rounds": rounds,
               "check": {"seed": CHECK_SEED, "evaluated": check.evaluated, "corners": len(check_corners),
