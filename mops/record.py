@@ -201,7 +201,8 @@ def _step_index(run: LoadedRun, step: int | str | None) -> int:
 
 def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], step: int | str | None = None,
                     cases: Sequence[str] | None = None,
-                    extra_cases: Mapping[str, Mapping[str, float]] | None = None) -> Reevaluation:
+                    extra_cases: Mapping[str, Mapping[str, float]] | None = None,
+                    evaluator_options: Mapping[str, Any] | None = None) -> Reevaluation:
     """Evaluate the problem of one step of a run file at a design, without optimising.
 
     Parameters
@@ -218,6 +219,9 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
         Case or family names to evaluate on, in place of the step's active cases; default the step's.
     extra_cases
         Cases not in the run file (name -> case parameters), e.g. corners of the uncertain box.
+    evaluator_options
+        Keyword arguments of the :class:`~mops.evaluation.Evaluator` (``jobs``, ``backend``, ...): with
+        ``jobs`` above 1 the cases of expensive analyses go to parallel workers.
 
     Returns
     -------
@@ -241,7 +245,7 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
         loaded = dataclasses.replace(loaded, config=loaded.config.model_copy(update={"steps": steps}))
     point = {n: t.start for n, t in loaded.config.tunables.items()} | {k: float(v) for k, v in tunables.items()}
     problem = build_step(loaded, index, point)
-    evaluator = Evaluator(problem)
+    evaluator = Evaluator(problem, **(evaluator_options or {}))
     try:
         ev = evaluator.evaluate_many([point])[0]
         results = {(a, c): evaluator.result(a, c, point) for a, c in problem.needed}

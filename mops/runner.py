@@ -292,7 +292,8 @@ def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Gu
             else:
                 from mops.worst import worst_case_loop  # imported here: mops.worst uses the runner's feas_tol
 
-                ev, info, problem, found, report = worst_case_loop(with_added, index, current, tune, stream)
+                ev, info, problem, found, report = worst_case_loop(with_added, index, current, tune, stream,
+                                                                   evaluator_options)
                 info |= {"added_cases": found, "worst_case": report}
                 added.update(found)
             result = _step_entry(problem, ev, info, stream)

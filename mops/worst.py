@@ -220,8 +220,8 @@ Tune = Callable[[LoadedRun, Mapping[str, float]], Tuned]
 
 
 def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], tune: Tune,
-                    stream: TextIO | None = None) -> tuple[Evaluation, dict[str, Any], StepProblem,
-                                                           dict[str, dict[str, float]], dict[str, Any]]:
+                    stream: TextIO | None = None, evaluator_options: Mapping[str, Any] | None = None
+                    ) -> tuple[Evaluation, dict[str, Any], StepProblem, dict[str, dict[str, float]], dict[str, Any]]:
     """Tune step ``index``, then add worst cases and re-tune (the step's ``worst_case`` option).
 
     Parameters
@@ -237,6 +237,9 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
         run's cases (the runner's, recording every evaluation).
     stream
         Where the rounds are reported (None: nowhere).
+    evaluator_options
+        Keyword arguments of the searches' and the check's :class:`~mops.evaluation.Evaluator` (the
+        runner's ``jobs``, ``backend``, ...): the corners of expensive analyses go to its parallel workers.
 
     Returns
     -------
@@ -260,7 +263,7 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
         return dataclasses.replace(loaded.with_cases(added), config=loaded.config.model_copy(update={"steps": steps}))
 
     def at(design: Mapping[str, float]) -> Evaluate:
-        return lambda cases: evaluate_design(loaded, design, index, list(cases), cases)
+        return lambda cases: evaluate_design(loaded, design, index, list(cases), cases, evaluator_options)
 
     ev, info, problem = tune(loaded, start)
     rounds: list[dict[str, Any]] = []
@@ -275,8 +278,9 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
         if worst.violation <= tol or worst.params in added.values():
             row["added"] = None
             rounds.append(row)
+            why = "no demand violated" if worst.violation <= tol else "case already added"
             _say(stream, step.name, f"round {r} ({searched}): worst {worst.criterion} {worst.scaled:.4g} at "
-                                    f"{_label(worst.varied)}: no demand violated{'' if worst.violation <= tol else ' (case already added)'}")
+                                    f"{_label(worst.varied)}: {why}")
             break
         name = f"{step.name}_worst{r}"
         added[name] = worst.params
