@@ -272,8 +272,9 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
         worst = find_worst(at(ev.tunables), step.name, base, box, method=opt.method, budget=opt.budget,
                            max_corners=opt.max_corners)
         searched = f"{worst.evaluated} points in {time.perf_counter() - t0:.1f} s"
-        row: dict[str, Any] = {"round": r, "criterion": worst.criterion, "case": worst.varied,
-                               "before": worst.scaled, "violation_before": worst.violation, "evaluated": worst.evaluated}
+        row: dict[str, Any] = {"round": r, "tunables": dict(ev.tunables), "criterion": worst.criterion,
+                               "case": worst.varied, "before": worst.scaled, "violation_before": worst.violation,
+                               "evaluated": worst.evaluated}
         tol = feas_tol(problem)
         if worst.violation <= tol or worst.params in added.values():
             row["added"] = None
