@@ -1,6 +1,6 @@
 """``mops bench sim``: the compiled batch of Monte Carlo landings against a per-sample solve_ivp path.
 
-The production landing model (:mod:`models.landing`: RCAM with actuators, engines with backlash,
+The production landing model (:mod:`models.scenarios.landing`: RCAM with actuators, engines with backlash,
 ground effect; sensors with delay, noise, bias and quantisation; Dryden turbulence, wind and shear;
 ILS and radio altimeter) with the autoland laws (``--laws autoland``, the default:
 :mod:`models.laws.autoland`, SCA + TECS + glide slope + flare) or the stand-in autopilot
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models.landing import AUTOLAND_MONTE_CARLO, landing_model
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.laws.autoland import autoland_landing_model
 from models.montecarlo import draw
 from models.simulation import default_cache_dir, simulate_reference

@@ -1,6 +1,6 @@
 """Set-up analyses of the autoland laws (thesis Sec. 6.4, Tables 6.4 and 6.5): nominal and Monte Carlo landings.
 
-The landing model (:mod:`models.landing`) with the autoland controller (:mod:`models.laws.autoland`:
+The landing model (:mod:`models.scenarios.landing`) with the autoland controller (:mod:`models.laws.autoland`:
 SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tunables by name
 (``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...). Two batched analyses (:mod:`mops.batching`):
 
@@ -16,7 +16,7 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   approach on the glide slope in turbulence and sensor noise (seeded); a
   :class:`~criteria.types.TimeResponse` with ``meta`` ``t_cmd`` and ``command_<signal>``.
 * :func:`monte_carlo`: ``n`` landings of the autoland Monte Carlo set (16 operational parameters,
-  :data:`models.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
+  :data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
   :func:`setups.landing_standin.landings` flies them (one compiled simulation per batch, the samples'
   disturbances and starts prepared once). Each landing is reduced inside the analysis to scalars
   (:data:`MC_QUANTITIES`): its touchdown quantities and its window statistics between 10 s after the
@@ -32,7 +32,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from criteria.types import SampleSet, TimeResponse
-from models.landing import LandingModel
+from models.scenarios.landing import LandingModel
 from models.laws.autoland import autoland_landing_model
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched

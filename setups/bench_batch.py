@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from models.landing import landing_model
+from models.scenarios.landing import landing_model
 from mops.batching import analysis_threads
 from mops.config import load_run
 from mops.evaluation import Evaluator

@@ -1,8 +1,8 @@
 """Set-up ``landing_standin``: Monte Carlo landings of the RCAM with the stand-in autopilot.
 
-The landing model (:mod:`models.landing`) with :mod:`models.autopilot_standin`, whose gains are the
+The landing model (:mod:`models.scenarios.landing`) with :mod:`models.rcam.autopilot_standin`, whose gains are the
 tunables (run-file tunables are named after its parameters, ``ap_K_theta`` ...). One analysis,
-:func:`landings`, flies ``n`` landings of the autoland Monte Carlo set (:data:`models.landing.AUTOLAND_MONTE_CARLO`,
+:func:`landings`, flies ``n`` landings of the autoland Monte Carlo set (:data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`,
 thesis Ch. 6) per (design, case) with common random numbers: landing i has the same parameters, wind,
 turbulence and sensor noise at every design and every perturbed point, since they depend on (seed, i)
 only. It is batched (:mod:`mops.batching`): all designs of a batch fly in one compiled simulation
@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 from functools import lru_cache
 
 from criteria.types import SampleSet
-from models.landing import AUTOLAND_MONTE_CARLO, landing_model
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
@@ -27,7 +27,7 @@ from mops.cases import Case
 __all__ = ["landings", "QUANTITIES"]
 
 QUANTITIES = ("x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60")
-"""Touchdown quantities a landing result holds (:class:`models.landing.LandingResult`; SI units)."""
+"""Touchdown quantities a landing result holds (:class:`models.scenarios.landing.LandingResult`; SI units)."""
 
 
 @lru_cache(maxsize=8)

@@ -39,7 +39,7 @@ GROUPS = {  # group -> (meta files under mutants/, optional function-name filter
     "criteria/": (["criteria/*.py"], None),
     "models/environment/": (["models/environment/*.py"], None),
     "models/rcam/aerodynamics.py": (["models/rcam/aerodynamics.py"], None),
-    "models/landing.py (touchdown)": (["models/landing.py"], ("ǁ_touchdown__", "ǁresult__")),
+    "models/scenarios/landing.py (touchdown)": (["models/scenarios/landing.py"], ("ǁ_touchdown__", "ǁresult__")),
     "mops/recorder.py": (["mops/recorder.py"], None),
     "mops/scaling.py": (["mops/scaling.py"], None),
 }
@@ -47,7 +47,7 @@ RECHECK_FILES = {  # per group, besides the files of the tests mutmut's stats na
     "criteria/": ["tests/test_criteria_loop_gain.py", "tests/test_criteria_bench_report.py"],
     "models/environment/": ["tests/test_dryden_independent.py", "tests/test_runway_surface.py"],
     "models/rcam/aerodynamics.py": ["tests/test_rcam_aero_independent.py"],
-    "models/landing.py (touchdown)": ["tests/test_landing_touchdown.py"],
+    "models/scenarios/landing.py (touchdown)": ["tests/test_landing_touchdown.py"],
     "mops/recorder.py": ["tests/test_recorder_values.py"],
     "mops/scaling.py": ["tests/test_scaling.py", "tests/test_scaling_values.py"],
 }
@@ -56,12 +56,12 @@ DETECTED = {1, 3, 37, -11, -9}  # mutmut codes: killed, type check, crash
 # mutmut's timeouts are not trusted: its limit comes from the stats run's call time without the
 # module fixtures' set-up, so a slow fixture times out a harmless mutant; recheck decides them
 EQUIVALENT: dict[str, str] = {  # name -> why the mutant cannot change behaviour (reviewed survivors)
-    "models.landing.xǁLandingModelǁ_touchdown__mutmut_23":
+    "models.scenarios.landing.xǁLandingModelǁ_touchdown__mutmut_23":
         "touched < 0.5 -> <= 0.5: the latch is 0 or 1 (fmax of booleans)",
-    "models.landing.xǁLandingModelǁ_touchdown__mutmut_25":
+    "models.scenarios.landing.xǁLandingModelǁ_touchdown__mutmut_25":
         "clearance <= 0 -> < 0: differs only for a clearance of exactly 0.0 at a frame start; the next frame "
         "then interpolates with fraction 0 to the same point and time",
-    "models.landing.xǁLandingModelǁ_touchdown__mutmut_107":
+    "models.scenarios.landing.xǁLandingModelǁ_touchdown__mutmut_107":
         "x_td < 60 -> <= 60: at x_td = 60 both HTP60 branches give 0",
     "criteria.montecarlo.x_exceedance_curve__mutmut_4": "dtype=float -> None: the same sorted values",
     "criteria._frequency.xǁSisoResponseǁ_roots__mutmut_24":

@@ -95,7 +95,7 @@ def test_run_file_reference_covers_the_schema():
 @pytest.mark.parametrize("module, name, page", [
     ("models.rcam.airframe", "AIRFRAME_PARAMETERS", "models/rcam.md"),
     ("models.rcam.aerodynamics", "AERO_PARAMETERS", "models/rcam.md"),
-    ("models.rcam.atmosphere", "ATMOSPHERE_PARAMETERS", "models/rcam.md"),
+    ("models.environment.atmosphere", "ATMOSPHERE_PARAMETERS", "models/rcam.md"),
     ("models.rcam.actuators", "ACTUATOR_PARAMETERS", "models/rcam.md"),
     ("models.sensors", "SENSOR_PARAMETERS", "models/autoland.md"),
     ("models.environment.ils", "ILS_PARAMETERS", "models/autoland.md"),
@@ -103,8 +103,8 @@ def test_run_file_reference_covers_the_schema():
     ("models.environment.runway", "RUNWAY_PARAMETERS", "models/autoland.md"),
     ("models.environment.radio_altimeter", "RADIO_ALTIMETER_PARAMETERS", "models/autoland.md"),
     ("models.environment.turbulence", "TURBULENCE_PARAMETERS", "models/autoland.md"),
-    ("models.landing", "APPROACH_PARAMETERS", "models/autoland.md"),
-    ("models.autopilot_standin", "PARAMETERS", "models/autoland.md"),
+    ("models.scenarios.landing", "APPROACH_PARAMETERS", "models/autoland.md"),
+    ("models.rcam.autopilot_standin", "PARAMETERS", "models/autoland.md"),
     ("models.laws.tecs", "PARAMETERS", "models/autoland.md"),
     ("models.laws.glideslope", "PARAMETERS", "models/autoland.md"),
     ("models.laws.flare", "PARAMETERS", "models/autoland.md"),
@@ -127,7 +127,7 @@ def test_data_sheets_list_every_declared_parameter(module, name, page):
 
 
 def test_monte_carlo_sheet_lists_every_distribution():
-    from models.landing import AUTOLAND_MONTE_CARLO
+    from models.scenarios.landing import AUTOLAND_MONTE_CARLO
 
     text = (DOCS / "models" / "autoland.md").read_text()
     for name, dist in AUTOLAND_MONTE_CARLO.items():

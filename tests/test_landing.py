@@ -8,7 +8,7 @@ from criteria.types import SampleSet
 from models.environment.ils import glide_slope_error
 from models.environment.runway import surface_height
 from models.environment.wind import mean_wind
-from models.landing import AUTOLAND_MONTE_CARLO, landing_model
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
 from models.rcam import aircraft

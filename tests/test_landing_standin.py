@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models.landing import landing_model
+from models.scenarios.landing import landing_model
 from models.parameters import ParameterError
 from mops.cases import Case
 from mops.recorder import read_history

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from models.landing import TOUCHDOWN_NAMES, landing_model
+from models.scenarios.landing import TOUCHDOWN_NAMES, landing_model
 from models.rcam import aircraft
 from models.simulation import SimulationResult
 

@@ -10,7 +10,7 @@ from models.ndi import NotControlAffine, engagement_offset, incremental_command,
     rcam_moment_inversion
 from models.rcam import aircraft
 from models.rcam.operating_point import trim_flight
-from models.rcam.rigid_body import dcm_body_to_runway
+from models.rigid_body import dcm_body_to_runway
 import rcam_moments_numpy as ref
 
 NAMES = aircraft.STATE_NAMES

@@ -9,7 +9,7 @@ import pytest
 from models.rcam import aerodynamics
 from models.rcam.aircraft import (OUTPUT_NAMES, PARAMETERS, STATE_NAMES, aircraft_function)
 from models.rcam.airframe import CBAR, S
-from models.rcam.rigid_body import dcm_body_to_runway, euler_rates, rigid_body_rates
+from models.rigid_body import dcm_body_to_runway, euler_rates, rigid_body_rates
 
 IX = {n: i for i, n in enumerate(STATE_NAMES)}
 IY = {n: i for i, n in enumerate(OUTPUT_NAMES)}

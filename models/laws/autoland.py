@@ -19,7 +19,7 @@ at the computer's frame; the discrete parts are:
   mode off TECS holds the nominal glide path angle (gamma_e = -theta_GS + step - h' / Vgnd), and the path
   and speed commands step at ``ap_step_t`` after engagement.
 
-It is a controller for :class:`models.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
+It is a controller for :class:`models.scenarios.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
 ``MEASUREMENTS``, ``step``, ``initial_state``); :func:`autoland_landing_model` builds that model.
 """
 
@@ -32,7 +32,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from models.landing import LandingModel
+from models.scenarios.landing import LandingModel
 from models.laws import flare, glideslope, localiser, sca, tecs
 from models.laws.frame import frame_step
 from models.parameters import Parameter, ParameterSet

@@ -34,9 +34,10 @@ import casadi as ca
 
 from models.parameters import ParameterSet
 from models.trim import SymbolicModel
-from models.rcam import actuators, aerodynamics, airframe, atmosphere
+from models.environment import atmosphere
+from models.rcam import actuators, aerodynamics, airframe
 from models.rcam.airframe import ENGINE_X, ENGINE_Y, ENGINE_Z, G, M_REF
-from models.rcam.rigid_body import dcm_body_to_runway, euler_rates, rigid_body_rates
+from models.rigid_body import dcm_body_to_runway, euler_rates, rigid_body_rates
 
 __all__ = ["STATE_NAMES", "INPUT_NAMES", "WIND_NAMES", "OUTPUT_NAMES", "PARAMETERS",
            "DISTURBANCE_NAMES", "aircraft_rhs", "aircraft_function", "symbolic_model"]

@@ -1,12 +1,12 @@
 """Level flight with command steps or a crosswind step: RCAM + wind + sensors + 50 Hz FCC + SCA law.
 
-The composition (one frame, :class:`models.simulation.FrameModel`):
+A composition (:mod:`models.scenarios.composition`; one frame, :class:`models.simulation.FrameModel`):
 
 * **aircraft**: :func:`models.rcam.aircraft.aircraft_function`, without ground effect (at 1000 ft,
   exp(-k h / b) < 1e-20), with actuator limits and throttle backlash unless ``limits=False``;
-* **environment**: a crosswind step ``wind_step_y`` [m/s, runway y] at ``wind_step_t``, plus Dryden
-  turbulence (:func:`models.environment.turbulence.dryden_step`) driven by the disturbance input (none
-  when it is zero and the filters start at rest);
+* **environment**: a crosswind step ``wind_step_y`` [m/s, runway y] at ``wind_step_t`` (the mean
+  wind), plus Dryden turbulence (:func:`models.environment.turbulence.dryden_step`) driven by the
+  disturbance input (none when it is zero and the filters start at rest);
 * **sensors**: :func:`models.sensors.sample` (noise from the disturbance input, bias, quantisation)
   and :func:`models.sensors.delay` (``fcc_delay_frames``); ``ideal_sensors=True`` reads the true
   signals (no noise, bias or quantisation; the delay stays);
@@ -26,7 +26,7 @@ half-frame of the zero-order hold as Pade approximations of order ``pade_order``
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
@@ -37,21 +37,21 @@ import numpy as np
 from models import sensors
 from models.environment.turbulence import N_NOISE as N_TURB_NOISE
 from models.environment.turbulence import N_STATES as N_TURB
-from models.environment.turbulence import TURBULENCE_PARAMETERS, dryden_step
+from models.environment.turbulence import TURBULENCE_PARAMETERS
 from models.environment.units import FT
 from models.environment.wind import WIND_PARAMETERS
 from models.laws import sca
 from models.laws.frame import frame_step
-from models.linearize import linearize
 from models.montecarlo import sample_generator
 from models.parameters import Parameter, ParameterSet
 from models.rcam import aircraft
 from models.rcam.airframe import G
 from models.rcam.operating_point import trim_flight
-from models.simulation import FrameModel, Simulator
-from models.trim import SymbolicModel, TrimPoint
+from models.scenarios.composition import Composition, Frame, true_measurements
+from models.trim import TrimPoint
 
-__all__ = ["SCENARIO_PARAMETERS", "COMMANDS", "MEASUREMENTS", "LevelFlight", "level_flight"]
+__all__ = ["SCENARIO_PARAMETERS", "SPEED_HOLD_PARAMETERS", "COMMANDS", "MEASUREMENTS", "SpeedHoldSCA",
+           "LevelFlight", "level_flight"]
 
 _SC = "scenario definition (thesis Table 5.1: level flight at 1000 ft; steps at t_s = 1 s)"
 _ENG = "computed from the trim (engagement), not a user setting"
@@ -71,6 +71,8 @@ SCENARIO_PARAMETERS = ParameterSet([
               "crosswind step, runway y"),
     Parameter("wind_step_t", 0.0, "s", "environment", "thesis Table 5.1 sim 3 (t = 0)", 0.0, 100.0,
               "time of the crosswind step"),
+])
+SPEED_HOLD_PARAMETERS = ParameterSet([
     Parameter("at_K_V", 0.01, "rad/(m/s)", "known", _AT, 0.0, 1.0, "throttle per Vcas error"),
     Parameter("at_K_Vi", 0.002, "rad/(m s)", "known", _AT, 0.0, 1.0, "throttle per integral of the Vcas error"),
 ])
@@ -81,7 +83,6 @@ TURBULENCE_STREAM = 1  # disturbance stream of the turbulence noise (as the land
 COMMANDS = aircraft.INPUT_NAMES  # dA_c, dT_c, dR_c, dth1_c, dth2_c [rad]
 MEASUREMENTS = (*sca.MEASUREMENTS, "Vcas")  # channels the FCC reads
 FCC_STATES = (*sca.STATE_NAMES, "int_Vcas")
-_TRUE_FROM_OUTPUTS = ("Vtas", "Vcas", "alpha", "ny", "h_dot", "thrust1", "thrust2")
 _DROPPED = ("x", "y")  # runway position: nothing in level flight depends on it
 
 
@@ -95,16 +96,9 @@ class Trim:
     @cached_property
     def readings(self) -> np.ndarray:
         """True values of :data:`MEASUREMENTS` at the trim (SI, rad)."""
-        vals = _true_measurements(ca.DM(self.point.x), ca.DM(self.point.y))
+        states = dict(zip(aircraft.STATE_NAMES, self.point.x))
+        vals = true_measurements(states, dict(zip(aircraft.OUTPUT_NAMES, self.point.y)), {}, MEASUREMENTS)
         return np.array([float(vals[n]) for n in MEASUREMENTS])
-
-
-def _true_measurements(xc: ca.SX, y: ca.SX) -> dict[str, ca.SX]:
-    out = dict(zip(aircraft.OUTPUT_NAMES, ca.vertsplit(y)))
-    true = {n: out[n] for n in _TRUE_FROM_OUTPUTS}
-    true.update({n: xc[aircraft.STATE_NAMES.index(n)] for n in ("p", "q", "r", "phi", "theta", "psi")})
-    true["h_baro"] = xc[aircraft.STATE_NAMES.index("h")]
-    return {n: true[n] for n in MEASUREMENTS}
 
 
 def references(t, p: Mapping[str, ca.SX], dt: float) -> dict[str, ca.SX]:
@@ -126,61 +120,65 @@ def fcc_law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX, p: Mappi
     return ca.vertcat(s_dot, e_v), ca.vertcat(surfaces, dth_c, dth_c), signals
 
 
-class LevelFlight:
-    """The level-flight scenario (module doc); ``limits`` switches the actuator limits, ``ideal_sensors``
-    bypasses noise, bias and quantisation."""
+class SpeedHoldSCA:
+    """The FCC's law of this scenario as a composition's law: the SCA and the speed hold, inputs the
+    channels and the references by name, run by :func:`models.laws.frame.frame_step`."""
+
+    PARAMETERS = sca.PARAMETERS + SPEED_HOLD_PARAMETERS
+    STATE_NAMES = FCC_STATES
+    MEASUREMENTS = MEASUREMENTS
+
+    @staticmethod
+    def step(inputs: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX], dt: float):
+        """(commands, next states, signals) of one frame."""
+        s_next, cmd, signals = frame_step(lambda i, z: fcc_law(i, i, z, p), inputs, s, dt)
+        return cmd, s_next, signals
+
+    @staticmethod
+    def law(inputs: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
+        """(state derivative, commands) of the continuous law."""
+        return fcc_law(inputs, inputs, s, p)[:2]
+
+
+class LevelFlight(Composition):
+    """The level-flight scenario (module doc), a composition with this class as the scenario definition;
+    ``limits`` switches the actuator limits, ``ideal_sensors`` bypasses noise, bias and quantisation."""
+
+    PARAMETERS = SCENARIO_PARAMETERS
+    LATCH_NAMES = ()
+    FROZEN_LATCH = None
+    TRUE_CHANNELS = ()
 
     def __init__(self, *, dt: float = 0.02, n_sub: int = 2, limits: bool = True, ideal_sensors: bool = False):
-        self.dt, self.limits, self.ideal_sensors = dt, limits, ideal_sensors
-        self.parameters = (aircraft.PARAMETERS + sensors.SENSOR_PARAMETERS + sca.PARAMETERS + SCENARIO_PARAMETERS
-                           + _TURBULENCE_PARAMETERS)
-        self.nxc = len(aircraft.STATE_NAMES)
-        self.n_buf = sensors.MAX_DELAY_FRAMES * len(MEASUREMENTS)
-        self._ac = aircraft.aircraft_function(ground_effect=False, backlash=limits, limits=limits)
-        self._simulators: dict[tuple, Simulator] = {}
         self._trims: dict[tuple, Trim] = {}
         self._plants: dict[tuple, control.StateSpace] = {}
-        self.frame_model = self._build(n_sub)
+        super().__init__(aircraft, _TURBULENCE_PARAMETERS, self, SpeedHoldSCA(), dt=dt, n_sub=n_sub,
+                         ground_effect=False, limits=limits, ideal_sensors=ideal_sensors)
 
-    # ---- the frame
-    def _sampled(self, true: Mapping[str, ca.SX], noise: ca.SX, p: Mapping[str, ca.SX]) -> ca.SX:
-        if self.ideal_sensors:
-            return ca.vertcat(*[true[n] for n in MEASUREMENTS])
-        return sensors.sample(true, noise, p, MEASUREMENTS)
+    # ---- the scenario definition
+    def ground_height(self, xc: Mapping[str, ca.SX], p: Mapping[str, ca.SX]) -> float:
+        """Far from any ground (the ground effect is off): 0."""
+        return 0.0
 
-    def _build(self, n_sub: int) -> FrameModel:
-        n_fcc = len(FCC_STATES)
-        xc, xd = ca.SX.sym("xc", self.nxc), ca.SX.sym("xd", N_TURB + self.n_buf + n_fcc + 1)
-        d = ca.SX.sym("d", N_TURB_NOISE + len(sensors.NOISY_CHANNELS))
-        p_vec, p = self.parameters.symbols()
-        p_ac = ca.vertcat(*[p[n] for n in aircraft.PARAMETERS.names])
-        t = xd[-1]
-        h = xc[aircraft.STATE_NAMES.index("h")]
-        speed = ca.norm_2(xc[0:3])  # Dryden time scales from the inertial speed (the mean air is still)
-        z_next, (ug, vg, wg) = dryden_step(xd[:N_TURB], d[:N_TURB_NOISE], h, speed, p, self.dt)
-        step = ca.if_else(t >= p["wind_step_t"] - 0.5 * self.dt, p["wind_step_y"], 0.0)
-        wind = ca.vertcat(ug, step + vg, -wg)  # runway frame, z down
-        _, y = self._ac(xc, ca.DM.zeros(5), wind, p_ac, 0.0)
-        true = _true_measurements(xc, y)
-        buffer = xd[N_TURB: N_TURB + self.n_buf]
-        seen, buf_next = sensors.delay(self._sampled(true, d[N_TURB_NOISE:], p), buffer, p["fcc_delay_frames"])
-        measured = dict(zip(MEASUREMENTS, ca.vertsplit(seen)))
-        ref = references(t, p, self.dt)
-        s = xd[N_TURB + self.n_buf: N_TURB + self.n_buf + n_fcc]
-        s_next, cmd, law_signals = frame_step(lambda inputs, z: fcc_law(*inputs, z, p), (measured, ref), s, self.dt)
-        xd_next = ca.vertcat(z_next, buf_next, s_next, t + self.dt)
-        out = dict(zip(aircraft.OUTPUT_NAMES, ca.vertsplit(y)))
-        signals = {"t": t, **{n: xc[i] for i, n in enumerate(aircraft.STATE_NAMES)},
-                   **{n: out[n] for n in ("Vtas", "Vcas", "alpha", "beta", "ny", "nz", "h_dot")},
-                   "psi_dot": (xc[4] * ca.sin(xc[6]) + xc[5] * ca.cos(xc[6])) / ca.cos(xc[7]),
-                   **{f"meas_{n}": v for n, v in measured.items()}, **ref,
-                   **{n: cmd[i] for i, n in enumerate(COMMANDS)}, "wind_x": wind[0], "wind_y": wind[1], "wind_z": wind[2],
-                   **law_signals}
-        discrete = ca.Function("level_flight_fcc", [xc, xd, d, p_vec], [xd_next, ca.vertcat(cmd, wind),
-                                                                          ca.vertcat(*signals.values())])
-        u = ca.SX.sym("u", 8)
-        plant = ca.Function("level_flight_plant", [xc, u, p_vec], [self._ac(xc, u[0:5], u[5:8], p_ac, 0.0)[0]])
-        return FrameModel(plant, discrete, tuple(signals), dt=self.dt, n_sub=n_sub)
+    def mean_wind(self, h_agl: ca.SX, p: Mapping[str, ca.SX], t: ca.SX | float) -> tuple:
+        """The crosswind step ``wind_step_y`` at ``wind_step_t`` [m/s, runway y]."""
+        return 0.0, ca.if_else(t >= p["wind_step_t"] - 0.5 * self.dt, p["wind_step_y"], 0.0)
+
+    def commands(self, t: ca.SX | float, p: Mapping[str, ca.SX], dt: float) -> dict[str, ca.SX]:
+        """The references (:func:`references`)."""
+        return references(t, p, dt)
+
+    def latches(self, xc, latch, out, t, p, dt) -> tuple[ca.SX, dict[str, ca.SX]]:
+        """None."""
+        return ca.SX(0, 1), {}
+
+    def signals(self, f: Frame) -> dict[str, ca.SX]:
+        """Aircraft states, air data, the heading rate, measurements, references, commands, wind, the law's signals."""
+        x = f.xc
+        return {"t": f.t, **x, **{n: f.out[n] for n in ("Vtas", "Vcas", "alpha", "beta", "ny", "nz", "h_dot")},
+                "psi_dot": (x["q"] * ca.sin(x["phi"]) + x["r"] * ca.cos(x["phi"])) / ca.cos(x["theta"]),
+                **{f"meas_{n}": v for n, v in f.measured.items()}, **f.commands, **f.cmd,
+                "wind_x": f.wind[0], "wind_y": f.wind[1], "wind_z": f.wind[2], **f.law_signals}
 
     # ---- trim and parameters of a case
     def trim(self, case: Mapping[str, float]) -> Trim:
@@ -217,15 +215,14 @@ class LevelFlight:
         states, or still air), a sensor buffer full of the trim's readings, the law at rest
         (:func:`models.laws.sca.initial_state`), time 0."""
         v = trim.point.values()
-        xc = trim.point.x
         p = dict(zip(self.parameters.names, p_vec))
         readings = trim.readings
         if not self.ideal_sensors:
             readings = np.array(_sample_function()(readings, np.zeros(len(sensors.NOISY_CHANNELS)),
                                                    [p[n] for n in sensors.SENSOR_PARAMETERS.names])).ravel()
-        law0 = sca.initial_state(v["alpha"], v["theta"], v["gamma"])
+        law0 = np.concatenate([sca.initial_state(v["alpha"], v["theta"], v["gamma"]), [0.0]])
         z0 = np.zeros(N_TURB) if turbulence is None else np.asarray(turbulence, dtype=float)
-        return np.concatenate([xc, z0, sensors.initial_buffer(readings), law0, [0.0], [0.0]])
+        return np.concatenate([trim.point.x, self.initial_discrete(z0, readings, law0, np.zeros(0))])
 
     def disturbances(self, n_frames: int, seed: int | None) -> np.ndarray:
         """Unit normal inputs (1, n_frames, nd): turbulence noise from stream 1 of sample (seed, 0)
@@ -235,79 +232,35 @@ class LevelFlight:
             d[0, :, :N_TURB_NOISE] = sample_generator(seed, 0, TURBULENCE_STREAM).standard_normal((n_frames, N_TURB_NOISE))
         return d
 
-    # ---- run-time forms
-    def simulator(self, log: Sequence[str], n_frames: int, **kw) -> Simulator:
-        """The compiled batch simulator (built once per process per logged signals and frame count)."""
-        key = (tuple(log), int(n_frames), tuple(sorted(kw.items())))
-        if key not in self._simulators:
-            self._simulators[key] = Simulator(self.frame_model, log, n_frames, **kw)
-        return self._simulators[key]
-
-    def plant_model(self) -> SymbolicModel:
-        """The aircraft with the FCC's measurements as outputs named ``sensed_<channel>`` (true values; for
-        linearisation; a symbolic model's outputs may not share names with its states)."""
-        x, u, d = ca.SX.sym("x", self.nxc), ca.SX.sym("u", 5), ca.SX.sym("d", 0)
-        p = ca.SX.sym("p", len(aircraft.PARAMETERS))
-        rhs = aircraft.aircraft_function(ground_effect=False, backlash=False, limits=False)
-        xdot, y = rhs(x, u, ca.DM.zeros(3), p, 0.0)
-        meas = _true_measurements(x, y)
-        f = ca.Function("level_flight_sensors", [x, u, d, p], [xdot, ca.vertcat(*meas.values())])
-        return SymbolicModel(f, aircraft.STATE_NAMES, COMMANDS, tuple(f"sensed_{n}" for n in MEASUREMENTS))
-
+    # ---- linearisation
     def linear_loop(self, case: Mapping[str, float], tunables: Mapping[str, float], *,
                     pade_order: int = 1, hold_frames: float = 0.5) -> tuple[control.StateSpace, control.StateSpace]:
         """(plant, controller) of the closed loop linearised at the case's trim, connected by signal names
         with a positive interconnection (the convention of ``criteria.types.LinearLoop``).
 
-        Plant: aircraft with actuators (limits, backlash off), outputs the true measurements named as the
-        channels (``p``, ``q``, ``r``, ``phi``, ``theta``, ``psi``, ``Vtas``, ``Vcas``, ``alpha``, ``ny``,
-        ...), inputs the commands (``dA_c``, ``dT_c``, ``dR_c``, ``dth1_c``, ``dth2_c``). Pade
-        approximations of order ``pade_order``: on every command, the hold's ``hold_frames`` frames (the
-        zero-order hold delays by half a frame; the law's midpoint rule adds none, see
-        :mod:`models.laws.frame`); on every sensor output, the transport delay of ``fcc_delay_frames``
-        frames (not on the commands: a reference would then be delayed too). Controller: the FCC law
-        (continuous form) with the references as extra inputs. Noise, bias, quantisation, backlash and
-        limits do not enter (their Jacobians are zero or undefined). The default first-order Pade keeps the
-        loop's eigenvectors well conditioned (higher orders repeat near-identical blocks in 19 channels);
-        margins and the step responses of the tests move by less than 0.15 dB and 1e-4 of the peak
-        between orders 1 and 3. The plant is cached per case.
+        Plant (:meth:`~models.scenarios.composition.Composition.linear_plant`): aircraft with actuators
+        (limits, backlash off), outputs the true measurements named as the channels (``p``, ``q``,
+        ``r``, ``phi``, ``theta``, ``psi``, ``Vtas``, ``Vcas``, ``alpha``, ``ny``, ...), inputs the
+        commands (``dA_c``, ``dT_c``, ``dR_c``, ``dth1_c``, ``dth2_c``). Pade approximations of order
+        ``pade_order``: on every command, the hold's ``hold_frames`` frames (the zero-order hold delays
+        by half a frame; the law's midpoint rule adds none, see :mod:`models.laws.frame`); on every
+        sensor output, the transport delay of ``fcc_delay_frames`` frames (not on the commands: a
+        reference would then be delayed too). Controller: the FCC law (continuous form) with the
+        references as extra inputs. Noise, bias, quantisation, backlash and limits do not enter (their
+        Jacobians are zero or undefined). The default first-order Pade keeps the loop's eigenvectors
+        well conditioned (higher orders repeat near-identical blocks in 19 channels); margins and the
+        step responses of the tests move by less than 0.15 dB and 1e-4 of the peak between orders 1
+        and 3. The plant is cached per case.
         """
         p_vec = self.parameter_vector(case, tunables)
+        tr = self.trim(case)
         key = (tuple(sorted(case.items())), pade_order, hold_frames)
         if key not in self._plants:  # the plant depends on the case only
-            self._plants[key] = self._linear_plant(case, p_vec, pade_order, hold_frames)
-        return self._plants[key], self._controller(self.trim(case), p_vec)
-
-    def _linear_plant(self, case: Mapping[str, float], p_vec: np.ndarray, pade_order: int,
-                      hold_frames: float) -> control.StateSpace:
-        tr = self.trim(case)
-        model = self.plant_model()
-        y0 = np.array(model.function(tr.point.x, tr.point.u, np.zeros(0), tr.p_aircraft)[1]).ravel()
-        point = TrimPoint(tr.point.x, tr.point.u, np.zeros(0), tr.p_aircraft, y0, tr.point.xdot, model)
-        hold = linearize(model, point, delay=hold_frames * self.dt, pade_order=pade_order, name="aircraft")
-        frames = dict(zip(self.parameters.names, p_vec))["fcc_delay_frames"]
-        return _delayed_outputs(_drop_states(hold, _DROPPED, outputs=MEASUREMENTS), frames * self.dt, pade_order)
-
-    @cached_property
-    def _law_jacobian(self) -> ca.Function:
-        """(s, [measurements; references], p) -> (A, B, C, D) of the FCC law (built once)."""
-        m, r = ca.SX.sym("m", len(MEASUREMENTS)), ca.SX.sym("ref", len(sca.REFERENCES))
-        s = ca.SX.sym("s", len(FCC_STATES))
-        p_sym, p = self.parameters.symbols()
-        s_dot, cmd, _ = fcc_law(dict(zip(MEASUREMENTS, ca.vertsplit(m))), dict(zip(sca.REFERENCES, ca.vertsplit(r))),
-                                s, p)
-        w = ca.vertcat(m, r)
-        return ca.Function("fcc_jacobian", [s, w, p_sym], [ca.jacobian(s_dot, s), ca.jacobian(s_dot, w),
-                                                            ca.jacobian(cmd, s), ca.jacobian(cmd, w)])
-
-    def _controller(self, trim: Trim, p_vec: np.ndarray) -> control.StateSpace:
-        v = trim.point.values()
-        meas0 = trim.readings
-        ref0 = np.array([0.0, v["theta"], 0.0])
+            self._plants[key] = self.linear_plant(tr.point.x, tr.point.u, p_vec, dropped=_DROPPED,
+                                                  pade_order=pade_order, hold_frames=hold_frames)
+        v = tr.point.values()
         s0 = np.concatenate([sca.initial_state(v["alpha"], v["theta"], v["gamma"]), [0.0]])
-        A, B, C, D = (np.array(x, dtype=float) for x in self._law_jacobian(s0, np.concatenate([meas0, ref0]), p_vec))
-        return control.ss(A, B, C, D, name="fcc", states=list(FCC_STATES), inputs=[*MEASUREMENTS, *sca.REFERENCES],
-                          outputs=list(COMMANDS))
+        return self._plants[key], self.linear_controller(SpeedHoldSCA.law, FCC_STATES, tr.readings, s0, p_vec)
 
 
 @lru_cache(maxsize=1)
@@ -317,36 +270,6 @@ def _sample_function() -> ca.Function:
     p_vec, p = sensors.SENSOR_PARAMETERS.symbols()
     return ca.Function("sample", [true, noise, p_vec],
                        [sensors.sample(dict(zip(MEASUREMENTS, ca.vertsplit(true))), noise, p, MEASUREMENTS)])
-
-
-def _delayed_outputs(sys: control.StateSpace, delay: float, order: int) -> control.StateSpace:
-    """``sys`` with a Pade approximation of ``order`` of the transport ``delay`` [s] on every output (same names)."""
-    if delay <= 0.0:
-        return sys
-    one = control.tf2ss(*control.pade(delay, order))
-    n_y = sys.noutputs
-    blocks = [np.kron(np.eye(n_y), np.asarray(m)) for m in (one.A, one.B, one.C, one.D)]
-    A, B, C, D = np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C), np.asarray(sys.D)
-    Ad, Bd, Cd, Dd = blocks
-    A_s = np.block([[A, np.zeros((A.shape[0], Ad.shape[0]))], [Bd @ C, Ad]])
-    B_s = np.vstack([B, Bd @ D])
-    C_s = np.hstack([Dd @ C, Cd])
-    states = [*sys.state_labels, *[f"{y}_pade{k + 1}" for y in sys.output_labels for k in range(one.nstates)]]
-    return control.ss(A_s, B_s, C_s, Dd @ D, name=sys.name, states=states, inputs=list(sys.input_labels),
-                      outputs=list(sys.output_labels))
-
-
-def _drop_states(sys: control.StateSpace, names: Sequence[str], outputs: Sequence[str]) -> control.StateSpace:
-    """``sys`` without the named states, which must not influence any other state or output, with its
-    outputs renamed ``outputs``."""
-    labels = list(sys.state_labels)
-    idx = [labels.index(n) for n in names]
-    keep = [i for i in range(len(labels)) if i not in idx]
-    A, B, C = np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C)
-    if np.any(A[np.ix_(keep, idx)]) or np.any(C[:, idx]):
-        raise ValueError(f"states {list(names)} influence the others; they cannot be dropped")
-    return control.ss(A[np.ix_(keep, keep)], B[keep], C[:, keep], sys.D, name=sys.name,
-                      states=[labels[i] for i in keep], inputs=list(sys.input_labels), outputs=list(outputs))
 
 
 @lru_cache(maxsize=4)

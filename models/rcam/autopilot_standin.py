@@ -15,7 +15,7 @@ Lateral: wings-level roll loop with a localiser track (bank command from the lat
 from the localiser deviation, and from the track angle), and a yaw damper.
 Modes: flare and retard are latched states (once set they stay), switched with ``if_else``.
 
-The module is a controller for :class:`models.landing.LandingModel`: ``PARAMETERS`` (tunables),
+The module is a controller for :class:`models.scenarios.landing.LandingModel`: ``PARAMETERS`` (tunables),
 ``STATE_NAMES``, ``MEASUREMENTS`` (the sensor channels it reads), ``step`` and ``initial_state``.
 """
 

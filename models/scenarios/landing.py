@@ -1,12 +1,10 @@
-"""The production landing model: RCAM + environment + sensors + a controller, one frame function.
+"""The approach and landing scenario: RCAM + landing environment + sensors + FCC + a controller.
 
-Per 50 Hz frame (:class:`models.simulation.FrameModel`), from the plant state at the frame start:
-mean wind (log profile and shear at the CG height above ground) plus Dryden gusts (exactly
-discretised filters, advanced one frame), the aircraft's outputs, the true measurements (air data,
-inertial data, ILS deviations at the ILS antenna, radio height at its antenna, barometric height as
-height above the threshold, thrust), the sensors (noise, bias, quantisation, transport delay), the
-controller, and the touchdown latches. The wind, the ground height below the CG and the commands are
-then held while RK4 integrates the aircraft over the frame's sub-steps.
+A composition (:mod:`models.scenarios.composition`) whose scenario definition is :class:`LandingModel`:
+ground height from the runway surface or the terrain (:mod:`models.environment.runway`), mean wind
+from the log profile, shear and ramp (:mod:`models.environment.wind`), no commands (the laws fly the
+ILS), the touchdown latches below, the logged signals of :meth:`LandingModel.signals`. All 22 true
+channels are computed every frame (logged as ``true_<channel>``); the controller's are sampled.
 
 Touchdown: when the main-gear contact point reaches the runway surface (clearance <= 0) the latch is
 set, the touchdown distance and time are interpolated linearly between the two frames around the
@@ -37,21 +35,20 @@ from types import ModuleType
 import casadi as ca
 import numpy as np
 
-from models import autopilot_standin, sensors
+from models import sensors
 from models.environment import ENVIRONMENT_PARAMETERS
-from models.environment.ils import glide_slope_deviation, glide_slope_error, localiser_deviation
-from models.environment.radio_altimeter import radio_height
+from models.environment.ils import glide_slope_error
 from models.environment.runway import surface_height
 from models.environment.turbulence import N_NOISE as N_TURB_NOISE
 from models.environment.turbulence import N_STATES as N_TURB
-from models.environment.turbulence import dryden_step, stationary_state
+from models.environment.turbulence import stationary_state
 from models.environment.units import DEG, FT, KT
 from models.environment.wind import mean_wind
 from models.montecarlo import Distribution, IntegerUniform, Normal, Uniform, sample_generator
 from models.parameters import Parameter, ParameterSet
-from models.rcam import aircraft
-from models.rcam.rigid_body import dcm_body_to_runway
-from models.simulation import FrameModel, SimulationResult, Simulator, simulate_reference
+from models.rcam import aircraft, autopilot_standin
+from models.scenarios.composition import Composition, Frame
+from models.simulation import SimulationResult, simulate_reference
 from models.trim import SymbolicModel, TrimFunction, trim_function
 
 __all__ = ["APPROACH_PARAMETERS", "AUTOLAND_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult",
@@ -142,20 +139,17 @@ class LandingBatch:
         return self.disturbances.shape[1]
 
 
-def _aircraft_p(p: Mapping[str, ca.SX]) -> ca.SX:
-    """The aircraft's parameter vector (:data:`models.rcam.aircraft.PARAMETERS` order) from symbols by name."""
-    return ca.vertcat(*[p[n] for n in aircraft.PARAMETERS.names])
-
-
 def approach_speed(p: Mapping[str, ca.SX | float]) -> ca.SX | float:
     """Calibrated approach speed [m/s]: approach_speed_ref sqrt(mass / approach_speed_mass) + error."""
     return p["approach_speed_ref"] * ca.sqrt(p["mass"] / p["approach_speed_mass"]) + p["approach_speed_error"]
 
 
-class LandingModel:
-    """Aircraft + environment + sensors + ``controller`` as one frame model (see the module doc).
+class LandingModel(Composition):
+    """The approach and landing scenario: the composition (:mod:`models.scenarios.composition`) of the
+    RCAM, the landing environment, the sensors, the FCC and ``controller``, with this class as the
+    scenario definition (module doc).
 
-    ``controller`` (a module or object, by default :mod:`models.autopilot_standin`) provides
+    ``controller`` (a module or object, by default :mod:`models.rcam.autopilot_standin`) provides
     ``PARAMETERS`` (its tunables), ``STATE_NAMES``, ``MEASUREMENTS`` (the channels of
     :data:`models.sensors.CHANNEL_NAMES` it reads; only these are sampled and buffered),
     ``step(measured, states, p, dt) -> (commands (5,), next states, signals)`` in CasADi expressions,
@@ -163,58 +157,54 @@ class LandingModel:
     ``V_ref``).
     """
 
+    PARAMETERS = APPROACH_PARAMETERS
+    LATCH_NAMES = TOUCHDOWN_NAMES
+    FROZEN_LATCH = "touched"  # touched: freeze = 0 from then on
+    TRUE_CHANNELS = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2",
+                     "p", "q", "r", "phi", "theta", "psi", "gs_dev", "loc_dev", "h_radio", "h_baro")
+
     def __init__(self, *, controller: ModuleType = autopilot_standin, dt: float = 0.02, n_sub: int = 2,
                  ground_effect: bool = True):
-        self.parameters = (aircraft.PARAMETERS + ENVIRONMENT_PARAMETERS + sensors.SENSOR_PARAMETERS
-                           + APPROACH_PARAMETERS + controller.PARAMETERS)
-        self.controller, self.n_ctrl, self.dt = controller, len(controller.STATE_NAMES), dt
-        self.measurements = tuple(controller.MEASUREMENTS)
-        self._functions: dict[object, ca.Function | Simulator | TrimFunction] = {}  # built once: trim, init, sims
-        self.nxc = len(aircraft.STATE_NAMES)
-        self.n_buf = sensors.MAX_DELAY_FRAMES * len(self.measurements)
-        self.n_noise = N_TURB_NOISE + len(sensors.NOISY_CHANNELS)
-        self.ground_effect = ground_effect
-        self._ac = aircraft.aircraft_function(ground_effect=ground_effect)
-        self._x = {n: i for i, n in enumerate(aircraft.STATE_NAMES)}
-        self.frame_model = self._build(n_sub)
+        self._functions: dict[object, ca.Function | TrimFunction] = {}  # built once: trim, init
+        super().__init__(aircraft, ENVIRONMENT_PARAMETERS, self, controller, dt=dt, n_sub=n_sub,
+                         ground_effect=ground_effect)
 
-    # ---- layout of the discrete state: turbulence, sensor buffer, controller, touchdown latches
     @property
     def xd_slices(self) -> dict[str, slice]:
-        """Where each block sits in the discrete state."""
-        a = N_TURB
-        b = a + self.n_buf
-        c = b + self.n_ctrl
-        return {"turbulence": slice(0, a), "buffer": slice(a, b), "controller": slice(b, c),
-                "time": slice(c, c + 1), "touchdown": slice(c + 1, c + 1 + len(TOUCHDOWN_NAMES))}
+        """Where each block sits in the discrete state (the latches are the ``touchdown`` block)."""
+        s = super().xd_slices
+        return {**s, "touchdown": s["latches"]}
 
-    def _environment(self, xc: ca.SX, z_turb: ca.SX, noise: ca.SX, p: Mapping[str, ca.SX], t: ca.SX | float):
-        """Wind (3, runway frame, z down) at the frame start (time t [s]), next turbulence state, ground
-        height, aircraft outputs."""
-        x, h = xc[self._x["x"]], xc[self._x["h"]]
-        h_ground = surface_height(x, p)
-        h_agl = h - h_ground
-        wx, wy = mean_wind(h_agl, p, t)
-        C_rb = dcm_body_to_runway(xc[self._x["phi"]], xc[self._x["theta"]], xc[self._x["psi"]])
-        v_r = C_rb @ xc[0:3]
-        v_air = ca.norm_2(v_r - ca.vertcat(wx, wy, 0.0))  # airspeed in the mean wind (Dryden scale)
-        z_next, (ug, vg, wg) = dryden_step(z_turb, noise, h_agl, v_air, p, self.dt)
-        wind = ca.vertcat(wx + ug, wy + vg, -wg)
-        _, y = self._ac(xc, ca.DM.zeros(5), wind, _aircraft_p(p), h_ground)
-        out = dict(zip(aircraft.OUTPUT_NAMES, ca.vertsplit(y)))
-        return wind, z_next, h_ground, out
+    # ---- the scenario definition
+    def ground_height(self, xc: Mapping[str, ca.SX], p: Mapping[str, ca.SX]) -> ca.SX:
+        """The runway or terrain below the CG [m] (:func:`~models.environment.runway.surface_height`)."""
+        return surface_height(xc["x"], p)
 
-    def _true_measurements(self, xc: ca.SX, out: Mapping[str, ca.SX], p: Mapping[str, ca.SX]) -> dict:
-        true = {n: out[n] for n in ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot",
-                                    "thrust1", "thrust2")}
-        true.update({n: xc[self._x[n]] for n in ("p", "q", "r", "phi", "theta", "psi")})
-        true["gs_dev"] = glide_slope_deviation(out["x_ils"], out["y_ils"], out["h_ils"], p)
-        true["loc_dev"] = localiser_deviation(out["x_ils"], out["y_ils"], p)
-        true["h_radio"] = radio_height(out["x_ra"], out["h_ra"], p)
-        true["h_baro"] = xc[self._x["h"]]
-        return true
+    def mean_wind(self, h_agl: ca.SX, p: Mapping[str, ca.SX], t: ca.SX | float) -> tuple:
+        """Log profile, shear and ramp of :func:`models.environment.wind.mean_wind`."""
+        return mean_wind(h_agl, p, t)
 
-    def _touchdown(self, xc: ca.SX, td: Mapping[str, ca.SX], out: Mapping[str, ca.SX], t: ca.SX,
+    def commands(self, t: ca.SX | float, p: Mapping[str, ca.SX], dt: float) -> dict[str, ca.SX]:
+        """None: the laws fly the ILS."""
+        return {}
+
+    def latches(self, xc: Mapping[str, ca.SX], latch: Mapping[str, ca.SX], out: Mapping[str, ca.SX], t: ca.SX,
+                p: Mapping[str, ca.SX], dt: float) -> tuple[ca.SX, dict[str, ca.SX]]:
+        """The touchdown latches and the gear clearance [m]."""
+        td_next, clearance = self._touchdown(xc, latch, out, t, p)
+        return td_next, {"gear_clearance": clearance}
+
+    def signals(self, f: Frame) -> dict[str, ca.SX]:
+        """True and measured channels, aircraft states, commands, wind, gear, the touchdown flag, the
+        controller's signals (``ctrl_<name>``)."""
+        return {"t": f.t, **{f"true_{n}": v for n, v in f.true.items()},
+                **{f"meas_{n}": v for n, v in f.measured.items()}, **f.xc,
+                **{f"cmd_{n}": v for n, v in f.cmd.items()},
+                "wind_x": f.wind[0], "wind_y": f.wind[1], "wind_z": f.wind[2],
+                "gear_clearance": f.extra["gear_clearance"], "x_gear": f.out["x_gear"],
+                "touched": f.latches[0], **{f"ctrl_{n}": v for n, v in f.law_signals.items()}}
+
+    def _touchdown(self, xc: Mapping[str, ca.SX], td: Mapping[str, ca.SX], out: Mapping[str, ca.SX], t: ca.SX,
                    p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
         """Next touchdown latches (:data:`TOUCHDOWN_NAMES`) and the gear clearance [m] at this frame (time t [s])."""
         clearance = out["h_gear"] - surface_height(out["x_gear"], p)
@@ -232,45 +222,10 @@ class LandingModel:
         keep = lambda name, new: ca.if_else(now, new, td[name])  # noqa: E731
         td_next = ca.vertcat(
             ca.fmax(td["touched"], now), keep("x_td", x_td), keep("y_td", out["y_gear"]), keep("vz_td", sink),
-            keep("t_td", t - self.dt + frac * self.dt), keep("phi_td", xc[self._x["phi"]]),
+            keep("t_td", t - self.dt + frac * self.dt), keep("phi_td", xc["phi"]),
             keep("vgnd_td", out["Vgnd"]), ca.if_else(set_htp, htp_now, td["htp60"]), ca.fmax(td["htp60_set"], set_htp),
             clearance, out["x_gear"])
         return td_next, clearance
-
-    def _build(self, n_sub: int) -> FrameModel:
-        nxd = N_TURB + self.n_buf + self.n_ctrl + 1 + len(TOUCHDOWN_NAMES)
-        xc, xd = ca.SX.sym("xc", self.nxc), ca.SX.sym("xd", nxd)
-        d = ca.SX.sym("d", self.n_noise)
-        p_vec, p = self.parameters.symbols()
-        s = self.xd_slices
-
-        t = xd[s["time"]][0]
-        wind, z_next, h_ground, out = self._environment(xc, xd[s["turbulence"]], d[:N_TURB_NOISE], p, t)
-        true = self._true_measurements(xc, out, p)
-        sampled = sensors.sample(true, d[N_TURB_NOISE:], p, self.measurements)
-        seen, buf_next = sensors.delay(sampled, xd[s["buffer"]], p["fcc_delay_frames"])
-        measured = dict(zip(self.measurements, ca.vertsplit(seen)))
-        cmd, xa_next, ctrl_signals = self.controller.step(measured, xd[s["controller"]], p, self.dt)
-        latches = dict(zip(TOUCHDOWN_NAMES, ca.vertsplit(xd[s["touchdown"]])))
-        td_next, clearance = self._touchdown(xc, latches, out, t, p)
-        freeze = 1.0 - td_next[0]
-
-        xd_next = ca.vertcat(z_next, buf_next, xa_next, t + self.dt, td_next)
-        u_plant = ca.vertcat(cmd, wind, h_ground, freeze)
-        signals = {"t": t, **{f"true_{n}": v for n, v in true.items()},
-                   **{f"meas_{n}": v for n, v in measured.items()},
-                   **{n: xc[i] for i, n in enumerate(aircraft.STATE_NAMES)},
-                   **{f"cmd_{n}": cmd[i] for i, n in enumerate(aircraft.INPUT_NAMES)},
-                   "wind_x": wind[0], "wind_y": wind[1], "wind_z": wind[2], "gear_clearance": clearance,
-                   "x_gear": out["x_gear"],
-                   "touched": td_next[0], **{f"ctrl_{n}": v for n, v in ctrl_signals.items()}}
-        discrete = ca.Function("landing_fcc", [xc, xd, d, p_vec], [xd_next, u_plant, ca.vertcat(*signals.values())])
-
-        u = ca.SX.sym("u", 10)
-        xdot, _ = self._ac(xc, u[0:5], u[5:8], _aircraft_p(p), u[8])
-        plant = ca.Function("landing_plant", [xc, u, p_vec], [u[9] * xdot])
-        return FrameModel(plant, discrete, tuple(signals), dt=self.dt, n_sub=n_sub,
-                          frozen_state=s["touchdown"].start)  # touched: freeze = 0 from then on
 
     # ---- numbers for a batch
     def parameter_matrix(self, samples: Sequence[Mapping[str, float]]) -> np.ndarray:
@@ -286,9 +241,9 @@ class LandingModel:
         ac = aircraft.aircraft_function(ground_effect=self.ground_effect, backlash=False, limits=False)
         xc, u, d = ca.SX.sym("xc", self.nxc), ca.SX.sym("u", len(aircraft.INPUT_NAMES)), ca.SX.sym("d", 0)
         p_vec, p = self.parameters.symbols()
-        h_ground = surface_height(xc[self._x["x"]], p)
-        wx, wy = mean_wind(xc[self._x["h"]] - h_ground, p)
-        xdot, y = ac(xc, u, ca.vertcat(wx, wy, 0.0), _aircraft_p(p), h_ground)
+        h_ground = self.ground_height(self.states(xc), p)
+        wx, wy = self.mean_wind(self.states(xc)["h"] - h_ground, p, 0.0)
+        xdot, y = ac(xc, u, ca.vertcat(wx, wy, 0.0), self.aircraft_p(p), h_ground)
         out = dict(zip(aircraft.OUTPUT_NAMES, ca.vertsplit(y)))
         beam = p["glide_path_angle"] * (1 + p["gs_beam_bias_ratio"])
         extra = ca.vertcat(out["Vcas"] - approach_speed(p), out["gamma"] + beam,
@@ -332,11 +287,11 @@ class LandingModel:
                                 for i in range(n)])
         init = self._mapped("init", self._init_function, n)
         sampled, clearance, x_gear, v_app = (np.asarray(v) for v in init(xc, turb, params))
-        ctrl = self.controller.initial_state({**dict(zip(aircraft.STATE_NAMES, xc)), "V_ref": v_app.ravel()})
+        ctrl = self.law.initial_state({**dict(zip(aircraft.STATE_NAMES, xc)), "V_ref": v_app.ravel()})
         td = np.zeros((len(TOUCHDOWN_NAMES), n))
         td[TOUCHDOWN_NAMES.index("gear_clearance_prev")] = clearance
         td[TOUCHDOWN_NAMES.index("x_gear_prev")] = x_gear
-        x0 = np.vstack([xc, turb, sensors.initial_buffer(sampled), ctrl, np.zeros((1, n)), td])
+        x0 = np.vstack([xc, self.initial_discrete(turb, sampled, ctrl, td)])
         return x0, bad
 
     def _mapped(self, kind: str, build, n: int) -> ca.Function:
@@ -349,8 +304,8 @@ class LandingModel:
         """(xc, turbulence state, p) -> (noise-free sampled channels, gear clearance, gear x, approach speed)."""
         xc, z_turb = ca.SX.sym("xc", self.nxc), ca.SX.sym("z", N_TURB)
         p_vec, p = self.parameters.symbols()
-        _, _, _, out = self._environment(xc, z_turb, ca.DM.zeros(N_TURB_NOISE), p, 0.0)
-        sampled = sensors.sample(self._true_measurements(xc, out, p), ca.DM.zeros(len(sensors.NOISY_CHANNELS)), p,
+        _, _, _, out = self.environment(xc, z_turb, ca.DM.zeros(N_TURB_NOISE), p, 0.0)
+        sampled = sensors.sample(self._true(xc, out, p), ca.DM.zeros(len(sensors.NOISY_CHANNELS)), p,
                                  self.measurements)
         clearance = out["h_gear"] - surface_height(out["x_gear"], p)
         return ca.Function("landing_init", [xc, z_turb, p_vec], [sampled, clearance, out["x_gear"], approach_speed(p)])
@@ -365,13 +320,6 @@ class LandingModel:
             out[i, :, N_TURB_NOISE:] = sample_generator(seed, first + i, SENSOR_NOISE_STREAM).standard_normal(
                 (n_frames, self.n_noise - N_TURB_NOISE))
         return out
-
-    def simulator(self, log: Sequence[str], n_frames: int, cache_dir: Path | None = None, **kw) -> Simulator:
-        """The compiled batch simulator of this model (built once per process per log/frames/cache)."""
-        key = (tuple(log), int(n_frames), str(cache_dir), tuple(sorted(kw.items())))
-        if key not in self._functions:
-            self._functions[key] = Simulator(self.frame_model, log, n_frames, cache_dir=cache_dir, **kw)
-        return self._functions[key]
 
     def prepare(self, samples: Sequence[Mapping[str, float]], duration: float, *, seed: int = 0, first: int = 0,
                 x_start: float = -3500.0) -> LandingBatch:

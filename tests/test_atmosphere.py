@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from ambiance import Atmosphere
 
-from models.rcam.atmosphere import RHO0, cas_from_tas, isa, tas_from_cas
+from models.environment.atmosphere import RHO0, cas_from_tas, isa, tas_from_cas
 
 
 @pytest.mark.parametrize("z", np.linspace(0.0, 3000.0, 13))
