@@ -26,13 +26,14 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from types import ModuleType
 
 import casadi as ca
+import control
 import numpy as np
 
 from models import sensors
@@ -49,7 +50,7 @@ from models.parameters import Parameter, ParameterSet
 from models.rcam import aircraft, autopilot_standin
 from models.scenarios.composition import Composition, Frame
 from models.simulation import SimulationResult, simulate_reference
-from models.trim import SymbolicModel, TrimFunction, trim_function
+from models.trim import SymbolicModel, TrimError, TrimFunction, trim_function
 
 __all__ = ["APPROACH_PARAMETERS", "AUTOLAND_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult",
            "TOUCHDOWN_NAMES", "approach_speed", "landing_model"]
@@ -95,6 +96,7 @@ _X60 = 60.0  # m past the threshold (docs/models/autoland.md sec. 1)
 # the runway, zero sideslip
 _APPROACH_CONDITION = {"y": 0.0, "Vcas_error": 0.0, "glide_path_error": 0.0, "gs_error": 0.0, "chi": 0.0,
                        "beta": 0.0}
+_TRIM_COMMANDS = ("dA", "dT", "dR", "thr1", "thr2")  # actuator positions = commands at a trim (lags, no backlash)
 _ENGINE = ("thr1", "thr2", "dth1", "dth2", "dth1_c", "dth2_c")  # throttle and engine states and commands [rad]
 # the controls a trimmed start must hold within their limits, and those limits' parameters
 _TRIM_LIMITS = (("dA", "min_dA", "max_dA"), ("dT", "min_dT", "max_dT"), ("dR", "min_dR", "max_dR"),
@@ -154,7 +156,8 @@ class LandingModel(Composition):
     :data:`models.sensors.CHANNEL_NAMES` it reads; only these are sampled and buffered),
     ``step(measured, states, p, dt) -> (commands (5,), next states, signals)`` in CasADi expressions,
     and ``initial_state(trim) -> (n_states, N)`` from the trim values by name (aircraft states and
-    ``V_ref``).
+    ``V_ref``). ``limits`` (actuator limits, throttle backlash) and ``ideal_sensors`` (no noise, bias or
+    quantisation) as in :class:`~models.scenarios.composition.Composition`.
     """
 
     PARAMETERS = APPROACH_PARAMETERS
@@ -164,10 +167,10 @@ class LandingModel(Composition):
                      "p", "q", "r", "phi", "theta", "psi", "gs_dev", "loc_dev", "h_radio", "h_baro")
 
     def __init__(self, *, controller: ModuleType = autopilot_standin, dt: float = 0.02, n_sub: int = 2,
-                 ground_effect: bool = True):
-        self._functions: dict[object, ca.Function | TrimFunction] = {}  # built once: trim, init
+                 ground_effect: bool = True, limits: bool = True, ideal_sensors: bool = False):
+        self._functions: dict[object, ca.Function | TrimFunction | control.StateSpace] = {}  # built once
         super().__init__(aircraft, ENVIRONMENT_PARAMETERS, self, controller, dt=dt, n_sub=n_sub,
-                         ground_effect=ground_effect)
+                         ground_effect=ground_effect, limits=limits, ideal_sensors=ideal_sensors)
 
     @property
     def xd_slices(self) -> dict[str, slice]:
@@ -344,6 +347,11 @@ class LandingModel(Composition):
             self._functions["start_parameters"] = frozenset(n for n, u in zip(self.parameters.names, used) if u)
         return self._functions["start_parameters"]
 
+    @property
+    def _start_rows(self) -> list[int]:
+        """Rows of :attr:`start_parameters` in a parameter matrix, ascending."""
+        return sorted(self.parameters.names.index(name) for name in self.start_parameters)
+
     def prepare_designs(self, samples: Sequence[Mapping[str, float]], designs: Sequence[Mapping[str, float]],
                         duration: float, *, seed: int = 0, first: int = 0, x_start: float = -3500.0) -> LandingBatch:
         """Inputs of every design (parameter values by name, e.g. controller gains, over the samples'
@@ -356,7 +364,7 @@ class LandingModel(Composition):
         base = self.parameter_matrix(samples)
         n, index = base.shape[1], {name: i for i, name in enumerate(self.parameters.names)}
         columns, starts, failed = [], [], []
-        rows = sorted(index[name] for name in self.start_parameters)
+        rows = self._start_rows
         for design in designs:
             self.parameters.vector(design)  # names and ranges checked
             params = base.copy()
@@ -389,6 +397,50 @@ class LandingModel(Composition):
             raw = simulate_reference(self.frame_model, log, b.n_frames, b.x0, b.params, b.disturbances,
                                      integrator=reference)
         return self.result(raw, b.trim_failed)
+
+    # ---- linearisation of the approach
+    def linear_loop(self, values: Mapping[str, float], law: Callable, states: Sequence[str], *,
+                    x_start: float = -3500.0, pade_order: int = 1,
+                    hold_frames: float = 0.5) -> tuple[control.StateSpace, control.StateSpace]:
+        """(plant, controller) of the approach linearised on the glide path at runway x ``x_start`` [m],
+        connected by signal names with a positive interconnection (``criteria.types.LinearLoop``).
+
+        ``values``: parameters by name (a case's and the tunables) over the nominal ones; the trim is
+        that of :meth:`initial_state` (no turbulence) and the controller is engaged on it by one frame
+        of its ``step`` at the true readings. ``law(inputs, xa, p) -> (s_dot, commands)`` is the
+        controller's continuous form at its states ``xa`` (:attr:`law` ``.STATE_NAMES``), of which the
+        first ``len(states)``, named ``states``, are continuous and the others held. Plant and delays
+        as :meth:`~models.scenarios.composition.Composition.linear_plant` (no state dropped: the ILS
+        deviations depend on x, y and h), the commands at the trim being the actuator positions. The
+        plant is cached per value set of :attr:`start_parameters` (it does not depend on the
+        controller's gains).
+        """
+        p_mat = self.parameter_matrix([values])
+        p_vec = p_mat[:, 0]
+        start = hashlib.sha256(p_mat[self._start_rows].tobytes()).hexdigest()  # as prepare_designs's key
+        x0, bad = _PREPARED.get(("start", float(x_start), 0, 0, start), lambda: self.initial_state(p_mat, x_start))
+        key = ("linear_plant", float(x_start), pade_order, hold_frames, start)
+        if bad[0]:
+            raise TrimError(f"the approach at x = {x_start:g} m does not trim within the control limits")
+        xc = x0[:self.nxc, 0]
+        if key not in self._functions:
+            u = xc[[aircraft.STATE_NAMES.index(n) for n in _TRIM_COMMANDS]]
+            self._functions[key] = self.linear_plant(xc, u, p_vec, pade_order=pade_order, hold_frames=hold_frames)
+        readings = self.readings(xc, p_vec)
+        xa = np.array(self._engage()(readings, x0[self.nxc:][self.xd_slices["controller"], 0], p_vec)).ravel()
+        held = ca.DM(xa[len(states):])
+        controller = self.linear_controller(lambda i, s, p: law(i, ca.vertcat(s, held), p), states, readings,
+                                            xa[:len(states)], p_vec)
+        return self._functions[key], controller
+
+    def _engage(self) -> ca.Function:
+        """(true readings, controller states, p) -> controller states after one frame (built once)."""
+        if "engage" not in self._functions:
+            m, xa = ca.SX.sym("m", len(self.measurements)), ca.SX.sym("xa", self.n_law)
+            p_vec, p = self.parameters.symbols()
+            _, xa_next, _ = self.law.step(dict(zip(self.measurements, ca.vertsplit(m))), xa, p, self.dt)
+            self._functions["engage"] = ca.Function("engage", [m, xa, p_vec], [xa_next])
+        return self._functions["engage"]
 
     def result(self, raw: SimulationResult, trim_failed: np.ndarray) -> LandingResult:
         """Touchdown quantities, failure mask and logs from a raw simulation result."""
