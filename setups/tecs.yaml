@@ -3,8 +3,8 @@
 # the SCA inner loops (models/laws/sca.py at their documented start values: no SCA run's *.result.json
 # is committed yet). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
 # mode off, calm air); sim 3: the glide slope approach in turbulence and sensor noise. The margins
-# gmSV/pmSV, gmAD/pmAD and DAMP of Table 6.3 need a linearisation of the landing model and are not
-# here yet. Good/bad values are project choices (assumptions) with the reason as comment.
+# gmSV/pmSV, gmAD/pmAD and DAMP of Table 6.3 come from the approach linearised on the glide path
+# (setups/autoland_linear.py). Good/bad values are project choices (assumptions) with the reason as comment.
 run: tecs
 description: TECS speed and path tracking on the approach, thesis Table 6.3 (reconstructed)
 modules: [setups.autoland_landing]
@@ -23,6 +23,7 @@ analyses:
   speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0}}
   turbulence: {function: "setups.autoland_landing:approach", batched: true,
                args: {sim: turbulence, duration: 35.0, seed: 1}}
+  lin: {function: "setups.autoland_linear:approach_loop", batched: true}
 setups:
   tecs:
     tunables: [tecs_K_TP, tecs_K_TI, tecs_K_EP, tecs_K_EI, tecs_K_F, tecs_K_V, tecs_tau_V]
@@ -54,5 +55,19 @@ setups:
                 unit: rad/s, role: passive, description: mean absolute throttle command rate in turbulence}
       THCturb: {analysis: turbulence, function: "criteria.landing:activity", args: {signal: ctrl_theta_ref, after: 5.0},
                 unit: rad/s, role: passive, description: mean absolute pitch command rate in turbulence}
+      # stability margins and damping of the approach as the SCA's (issue 13 / thesis Fig. 5.8): 6 dB good,
+      # 4 dB bad; 60 deg good, 45 deg bad; damping 0.5 good, 0.4 bad. At the speed sensor (the loop TECS closes)
+      gmSV: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: Vcas}, unit: "dB",
+             good_low: 6.0, bad_low: 4.0, description: gain margin at the speed sensor (Vcas)}
+      pmSV: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: Vcas}, unit: "deg",
+             good_low: 60.0, bad_low: 45.0, description: phase margin at the speed sensor (Vcas)}
+      # at the throttle actuator (engine 1; engine 2's loop closed)
+      gmAD: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: dth1_c}, unit: "dB",
+             good_low: 6.0, bad_low: 4.0, description: gain margin at the throttle actuator (dth1_c)}
+      pmAD: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: dth1_c}, unit: "deg",
+             good_low: 60.0, bad_low: 45.0, description: phase margin at the throttle actuator (dth1_c)}
+      # every closed-loop mode of the approach (integrators excluded)
+      DAMP: {analysis: lin, function: "criteria.linear:min_damping", unit: "-", good_low: 0.5, bad_low: 0.4,
+             description: minimum closed-loop damping on the approach}
 steps:
   - {name: sqp, setups: [tecs], solver: {method: sqp, max_evals: 60, options: {fd_step: 0.01}}}

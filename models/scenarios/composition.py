@@ -47,10 +47,46 @@ from models.rigid_body import dcm_body_to_runway
 from models.simulation import FrameModel, Simulator
 from models.trim import SymbolicModel, TrimPoint
 
-__all__ = ["Composition", "Frame", "Scenario", "true_measurements"]
+__all__ = ["AIRCRAFT_STATES", "AIRCRAFT_OUTPUTS", "Composition", "Frame", "Scenario", "check_aircraft",
+           "true_measurements"]
+
+AIRCRAFT_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "h")
+"""States every aircraft model has (docs/architecture.md "The aircraft model"), ``u, v, w`` first."""
+AIRCRAFT_OUTPUTS = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2",
+                    "x_ils", "y_ils", "h_ils", "x_ra", "h_ra")
+"""Outputs the sensors read (:func:`true_measurements`); a landing also reads the main gear's
+``x_gear``, ``y_gear``, ``h_gear``, ``h_dot_gear``."""
 
 _FROM_OUTPUTS = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2")
 _FROM_STATES = ("p", "q", "r", "phi", "theta", "psi")
+
+
+def check_aircraft(aircraft: ModuleType) -> None:
+    """Raise ``TypeError`` naming what ``aircraft`` lacks of the aircraft model contract
+    (docs/architecture.md "The aircraft model"): names, parameter table, model functions and their sizes."""
+    missing = [n for n in ("STATE_NAMES", "INPUT_NAMES", "OUTPUT_NAMES", "PARAMETERS", "aircraft_function",
+                           "symbolic_model") if not hasattr(aircraft, n)]
+    if missing:
+        raise TypeError(f"aircraft model {aircraft.__name__} lacks {missing}")
+    states, outputs = tuple(aircraft.STATE_NAMES), tuple(aircraft.OUTPUT_NAMES)
+    problems = [f"states {sorted(set(AIRCRAFT_STATES) - set(states))} missing" if set(AIRCRAFT_STATES) - set(states) else "",
+                "u, v, w must be the first three states" if states[:3] != ("u", "v", "w") else "",
+                f"outputs {sorted(set(AIRCRAFT_OUTPUTS) - set(outputs))} missing" if set(AIRCRAFT_OUTPUTS) - set(outputs) else "",
+                "state, input and output names must be unique" if len({*states, *aircraft.INPUT_NAMES, *outputs})
+                != len(states) + len(aircraft.INPUT_NAMES) + len(outputs) else "",
+                "PARAMETERS must be a models.parameters.ParameterSet" if not isinstance(aircraft.PARAMETERS, ParameterSet)
+                else ""]
+    f = aircraft.aircraft_function()
+    sizes = [f.size1_in(i) for i in range(5)], [f.size1_out(i) for i in range(2)]
+    want = ([len(states), len(aircraft.INPUT_NAMES), 3, len(aircraft.PARAMETERS), 1], [len(states), len(outputs)])
+    if sizes != want:
+        problems.append(f"aircraft_function(x, u, wind, p, h_ground) -> (xdot, y) has sizes {sizes}, expected {want}")
+    model = aircraft.symbolic_model()
+    if (tuple(model.states), tuple(model.inputs), tuple(model.outputs)) != (states, tuple(aircraft.INPUT_NAMES), outputs):
+        problems.append("symbolic_model() must have the module's states, inputs and outputs")
+    problems = [p for p in problems if p]
+    if problems:
+        raise TypeError(f"aircraft model {aircraft.__name__}: " + "; ".join(problems))
 
 
 def true_measurements(xc: Mapping[str, ca.SX], out: Mapping[str, ca.SX], p: Mapping[str, ca.SX],
@@ -126,6 +162,7 @@ class Composition:
     def __init__(self, aircraft: ModuleType, environment: ParameterSet, scenario: Scenario, law, *,
                  dt: float = 0.02, n_sub: int = 2, ground_effect: bool = True, limits: bool = True,
                  ideal_sensors: bool = False):
+        check_aircraft(aircraft)
         self.aircraft, self.scenario, self.law, self.dt = aircraft, scenario, law, dt
         self.parameters = (aircraft.PARAMETERS + environment + sensors.SENSOR_PARAMETERS + scenario.PARAMETERS
                            + law.PARAMETERS)
