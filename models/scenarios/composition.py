@@ -20,8 +20,8 @@ frame start:
   freeze, the logged signals by name. Trim and duration belong to the scenario's own class.
 
 Discrete state: turbulence filters, sensor buffer, law states, time [s], the scenario's latches.
-:meth:`Composition.linear_loop` linearises the same composition into plant and controller with
-named signals, the parts of a ``criteria.types.LinearLoop``.
+:meth:`Composition.linear_plant` and :meth:`Composition.linear_controller` linearise the same
+composition into plant and controller with named signals, the parts of a ``criteria.types.LinearLoop``.
 """
 
 from __future__ import annotations
@@ -153,8 +153,8 @@ class Composition:
     """Aircraft + environment + sensors + FCC + ``law`` + ``scenario`` as one frame model (module doc).
 
     ``aircraft``: an aircraft model module; ``law``: a module or object with ``PARAMETERS``,
-    ``STATE_NAMES``, ``MEASUREMENTS`` (the channels it reads; only these are sampled and buffered),
-    ``step`` (module doc) and, for :meth:`linear_loop`, a continuous form (see there);
+    ``STATE_NAMES``, ``MEASUREMENTS`` (the channels it reads; only these are sampled and buffered) and
+    ``step`` (module doc; its continuous form is given to :meth:`linear_controller`);
     ``environment``: the environment's parameters; ``ground_effect``, ``limits`` (actuator limits and
     throttle backlash) select the aircraft's options; ``ideal_sensors`` bypasses noise, bias and
     quantisation (the delay stays)."""
@@ -173,6 +173,7 @@ class Composition:
         self.ground_effect, self.limits, self.ideal_sensors = ground_effect, limits, ideal_sensors
         self._ac = aircraft.aircraft_function(ground_effect=ground_effect, backlash=limits, limits=limits)
         self._simulators: dict[tuple, Simulator] = {}
+        self._linear_forms: dict[object, object] = {}  # built once: the law's Jacobians, the sensed model
         self.frame_model = self._build(n_sub)
 
     # ---- layout of the discrete state
@@ -271,7 +272,9 @@ class Composition:
     def sensed_model(self) -> SymbolicModel:
         """The aircraft in the scenario's mean wind over its ground (time 0; p: all parameters), actuator
         limits and backlash off, with the true values of the law's channels as outputs named
-        ``sensed_<channel>`` (a symbolic model's outputs may not share names with its states)."""
+        ``sensed_<channel>`` (a symbolic model's outputs may not share names with its states; built once)."""
+        if "sensed" in self._linear_forms:
+            return self._linear_forms["sensed"]
         ac = self.aircraft
         x, u, d = ca.SX.sym("x", self.nxc), ca.SX.sym("u", len(ac.INPUT_NAMES)), ca.SX.sym("d", 0)
         p_vec, p = self.parameters.symbols()
@@ -282,7 +285,9 @@ class Composition:
         xdot, y = rhs(x, u, ca.vertcat(wx, wy, 0.0), self.aircraft_p(p), h_ground)
         true = true_measurements(s, dict(zip(ac.OUTPUT_NAMES, ca.vertsplit(y))), p, self.measurements)
         f = ca.Function("sensed", [x, u, d, p_vec], [xdot, ca.vertcat(*true.values())])
-        return SymbolicModel(f, ac.STATE_NAMES, ac.INPUT_NAMES, tuple(f"sensed_{n}" for n in self.measurements))
+        model = SymbolicModel(f, ac.STATE_NAMES, ac.INPUT_NAMES, tuple(f"sensed_{n}" for n in self.measurements))
+        self._linear_forms["sensed"] = model
+        return model
 
     def linear_plant(self, xc: np.ndarray, u: np.ndarray, p_vec: np.ndarray, *, dropped: Sequence[str] = (),
                      pade_order: int = 1, hold_frames: float = 0.5) -> control.StateSpace:
@@ -298,26 +303,30 @@ class Composition:
         frames = dict(zip(self.parameters.names, p_vec))["fcc_delay_frames"]
         return _delayed_outputs(_drop_states(hold, dropped, outputs=self.measurements), frames * self.dt, pade_order)
 
-    def linear_controller(self, law: Callable, states: Sequence[str], readings: np.ndarray, s0: np.ndarray,
+    def linear_controller(self, law: Callable, states: Sequence[str], readings: np.ndarray, xa: np.ndarray,
                           p_vec: np.ndarray) -> control.StateSpace:
-        """The continuous-time law ``law(inputs, s, p) -> (s_dot, commands)`` (``s`` its continuous
-        ``states``, the discrete ones held inside it) linearised at ``s0`` with the channels at
+        """The continuous-time law ``law(inputs, xa, p) -> (xa_dot, commands)`` linearised at the law's
+        states ``xa`` (``law.STATE_NAMES``; the first ``len(states)``, named ``states``, are its
+        continuous states and ``xa_dot`` their derivative, the others are held) with the channels at
         ``readings`` (true values, :attr:`measurements` order) and the scenario's commands at time 0,
-        which are its extra inputs."""
-        p_sym, p = self.parameters.symbols()
-        at_start = self.scenario.commands(0.0, p, self.dt)
-        values = ca.Function("commands", [p_sym], [ca.vertcat(*at_start.values(), 0.0)])(p_vec)
-        commands = dict(zip(at_start, np.array(values, dtype=float).ravel()))
-        m, r = ca.SX.sym("m", len(self.measurements)), ca.SX.sym("ref", len(commands))
-        s = ca.SX.sym("s", len(states))
-        s_dot, cmd = law({**dict(zip(self.measurements, ca.vertsplit(m))), **dict(zip(commands, ca.vertsplit(r)))},
-                         s, p)
-        w = ca.vertcat(m, r)
-        jac = ca.Function("law_jacobian", [s, w, p_sym], [ca.jacobian(s_dot, s), ca.jacobian(s_dot, w),
-                                                          ca.jacobian(cmd, s), ca.jacobian(cmd, w)])
-        w0 = np.concatenate([readings, list(commands.values())])
-        A, B, C, D = (np.array(x, dtype=float) for x in jac(s0, w0, p_vec))
-        return control.ss(A, B, C, D, name="fcc", states=list(states), inputs=[*self.measurements, *commands],
+        which are its extra inputs. The Jacobians are built once per law and states."""
+        key = (law, tuple(states))
+        if key not in self._linear_forms:
+            p_sym, p = self.parameters.symbols()
+            at_start = self.scenario.commands(0.0, p, self.dt)
+            m, r = ca.SX.sym("m", len(self.measurements)), ca.SX.sym("ref", len(at_start))
+            x, n = ca.SX.sym("xa", self.n_law), len(states)
+            s_dot, cmd = law({**dict(zip(self.measurements, ca.vertsplit(m))), **dict(zip(at_start, ca.vertsplit(r)))},
+                             x, p)
+            w, s = ca.vertcat(m, r), x[:n]
+            jac = ca.Function("law_jacobian", [x, w, p_sym], [ca.jacobian(s_dot, s), ca.jacobian(s_dot, w),
+                                                              ca.jacobian(cmd, s), ca.jacobian(cmd, w)])
+            refs = ca.Function("commands", [p_sym], [ca.vertcat(*at_start.values(), 0.0)])
+            self._linear_forms[key] = jac, refs, tuple(at_start)
+        jac, refs, names = self._linear_forms[key]
+        w0 = np.concatenate([readings, np.array(refs(p_vec), dtype=float).ravel()[:len(names)]])
+        A, B, C, D = (np.array(v, dtype=float) for v in jac(xa, w0, p_vec))
+        return control.ss(A, B, C, D, name="fcc", states=list(states), inputs=[*self.measurements, *names],
                           outputs=list(self.aircraft.INPUT_NAMES))
 
     def readings(self, xc: np.ndarray, p_vec: np.ndarray) -> np.ndarray:

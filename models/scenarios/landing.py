@@ -428,10 +428,7 @@ class LandingModel(Composition):
             self._functions[key] = self.linear_plant(xc, u, p_vec, pade_order=pade_order, hold_frames=hold_frames)
         readings = self.readings(xc, p_vec)
         xa = np.array(self._engage()(readings, x0[self.nxc:][self.xd_slices["controller"], 0], p_vec)).ravel()
-        held = ca.DM(xa[len(states):])
-        controller = self.linear_controller(lambda i, s, p: law(i, ca.vertcat(s, held), p), states, readings,
-                                            xa[:len(states)], p_vec)
-        return self._functions[key], controller
+        return self._functions[key], self.linear_controller(law, states, readings, xa, p_vec)
 
     def _engage(self) -> ca.Function:
         """(true readings, controller states, p) -> controller states after one frame (built once)."""
