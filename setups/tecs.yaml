@@ -66,8 +66,11 @@ setups:
              good_low: 6.0, bad_low: 4.0, description: gain margin at the throttle actuator (dth1_c)}
       pmAD: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: dth1_c}, unit: "deg",
              good_low: 60.0, bad_low: 45.0, description: phase margin at the throttle actuator (dth1_c)}
-      # every closed-loop mode of the approach (integrators excluded)
-      DAMP: {analysis: lin, function: "criteria.linear:min_damping", unit: "-", good_low: 0.5, bad_low: 0.4,
-             description: minimum closed-loop damping on the approach}
+      # the longitudinal closed-loop modes of the approach (integrators excluded); the lateral ones are the
+      # SCA's and the localiser's, which TECS's tunables do not move
+      DAMP: {analysis: lin, function: "criteria.linear:min_damping",
+             args: {states: [u, w, q, theta, h, dT, thr1, thr2, dth1, dth2, int_q, alpha_filter, tecs_int_E, tecs_int_D,
+                             tecs_V_hat, gs_dh_hat]},
+             unit: "-", good_low: 0.5, bad_low: 0.4, description: minimum damping of the longitudinal closed-loop modes}
 steps:
   - {name: sqp, setups: [tecs], solver: {method: sqp, max_evals: 60, options: {fd_step: 0.01}}}
