@@ -109,7 +109,8 @@ def test_tecs_and_glideslope_run_end_to_end(tmp_path, name):
     assert done.returncode == 0, done.stderr
     result = json.loads((out / "result.json").read_text())
     crit = {c["name"]: c for c in result["steps"][-1]["criteria"]}
-    expected = {"tecs": {"GArt", "GAos", "GAst", "VArt", "VAos", "VAst", "GAVA", "VAGA", "dTHR", "THRturb", "THCturb"},
+    expected = {"tecs": {"GArt", "GAos", "GAst", "VArt", "VAos", "VAst", "GAVA", "VAGA", "dTHR", "THRturb", "THCturb",
+                         "gmSV", "pmSV", "gmAD", "pmAD", "DAMP"},
                 "glideslope": {"maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd", "FAILmc"}}
     assert set(crit) == expected[name]
     assert all(np.isfinite(c["value"]) for c in crit.values())
