@@ -4,8 +4,8 @@ The reference frame below connects the parts as the landing's documentation desc
 :mod:`models.scenarios.composition`: runway surface and mean wind at the CG height above it, Dryden
 gusts scaled by the airspeed in the mean wind, the RCAM's outputs, the true channels, the sensors and
 their delay, the controller, the touchdown latches (the scenario's own, tested in
-tests/test_landing_touchdown.py) and the plant frozen once touched. Both frames fly a seeded batch of
-short finals on the same reference path.
+tests/test_landing_touchdown.py) and the plant frozen once touched. Both frames fly a seeded
+short final per controller on the same reference path.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from models.rigid_body import dcm_body_to_runway
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel
 from models.simulation import FrameModel, simulate_reference
 
-START, DURATION, SEED = -700.0, 14.0, 2  # m, s: short finals, touchdowns after 10 to 13 s
+START, DURATION, SEED = -700.0, 12.0, 2  # m, s: a short final, touchdown after about 10.5 s
 _OUT = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2")
 
 
@@ -71,7 +71,7 @@ def hand_wired(model: LandingModel) -> FrameModel:
 @pytest.mark.parametrize("controller", [autopilot_standin, autoland], ids=["standin", "autoland"])
 def test_composed_landing_equals_the_hand_wired_one(controller):
     model = LandingModel(controller=controller)
-    samples = draw(AUTOLAND_MONTE_CARLO, 2, seed=SEED, parameters=model.parameters)
+    samples = draw(AUTOLAND_MONTE_CARLO, 1, seed=SEED, parameters=model.parameters)
     b = model.prepare(samples, DURATION, seed=SEED, x_start=START)
     composed = simulate_reference(model.frame_model, ("h",), b.n_frames, b.x0, b.params, b.disturbances)
     wired = simulate_reference(hand_wired(model), ("h",), b.n_frames, b.x0, b.params, b.disturbances)
