@@ -247,6 +247,24 @@ class ReportConfig(_Strict):
     figures: list[str] = Field(default_factory=list)
 
 
+class TunableOverride(_Strict):
+    """An including file's change to an included tunable: only the fields given change."""
+
+    start: float | None = None
+    lower: float | None = None
+    upper: float | None = None
+
+
+class IncludeConfig(_Strict):
+    """``include:`` entry: another run file (path relative to the including file) whose ``tunables``,
+    ``analyses`` and ``setups`` (and ``modules``) join this run; ``rename`` gives its analyses other
+    names here (the criteria follow), ``tunables`` changes start values or bounds of its tunables."""
+
+    file: str
+    rename: dict[str, str] = Field(default_factory=dict)
+    tunables: dict[str, TunableOverride] = Field(default_factory=dict)
+
+
 DEFAULT_MAX_CASES = 10_000
 
 
@@ -255,10 +273,12 @@ class RunConfig(_Strict):
 
     ``modules`` are imported first, with the run file's folder on the import path; ``max_cases``
     bounds the number of model cases (grids expanded), checked before the grids are expanded.
+    ``include`` is resolved before validation (:func:`load_run`): the fields hold the merged content.
     """
 
     run: str
     description: str = ""
+    include: list[str | IncludeConfig] = Field(default_factory=list)
     modules: list[str] = Field(default_factory=list)
     max_cases: int = Field(default=DEFAULT_MAX_CASES, gt=0)
     tunables: dict[str, TunableConfig]
@@ -345,10 +365,45 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def _located(path: Path, lines: _Lines, found: Sequence[tuple[Sequence[str | int], str]]) -> list[str]:
-    """``file:line: key: message`` for each (key path, message), sorted by line, duplicates dropped."""
-    rows = sorted({(lines.line(loc), _key(loc), msg) for loc, msg in found})
-    return [f"{path}:{line}: {key}: {msg}" for line, key, msg in rows]
+def _located(path: Path, lines: _Lines, found: Sequence[tuple[Sequence[str | int], str]],
+             origins: _Origins | None = None) -> list[str]:
+    """``file:line: key: message`` for each (key path, message), sorted by file and line, duplicates
+    dropped; ``origins`` sends the entries that came from included files to the file and line they
+    were written on (under their key path there)."""
+    origins = origins or _Origins(path, lines)
+    rows = sorted({(*origins.locate(loc), msg) for loc, msg in found},
+                  key=lambda r: (r[0] != str(path), r[0], r[1], r[2], r[3]))
+    return [f"{file}:{line}: {key}: {msg}" for file, line, key, msg in rows]
+
+
+@dataclass(frozen=True)
+class _Source:
+    """Where an entry of the merged run file was written: the file, its lines and the key path there."""
+
+    path: Path
+    lines: _Lines
+    prefix: tuple[str | int, ...]
+
+
+class _Origins:
+    """Key paths of the merged run file -> (file, line, key path) where they were written."""
+
+    def __init__(self, path: Path, lines: _Lines):
+        self.main = _Source(path, lines, ())
+        self.entries: dict[tuple[str, str], _Source] = {}  # (section, name) -> where the entry came from
+
+    def source(self, section: str, name: str) -> _Source:
+        """Where entry ``name`` of ``section`` was written (this file unless it was included)."""
+        return self.entries.get((section, name), _Source(self.main.path, self.main.lines, (section, name)))
+
+    def locate(self, loc: Sequence[str | int]) -> tuple[str, int, str]:
+        """(file, line, key path in that file) of the key path ``loc`` of the merged run file."""
+        if len(loc) >= 2 and (loc[0], loc[1]) in self.entries:
+            src = self.entries[(str(loc[0]), str(loc[1]))]
+            where = [*src.prefix, *loc[2:]]
+        else:
+            src, where = self.main, list(loc)
+        return str(src.path), src.lines.line(where), _key(where)
 
 
 def _key(path: Sequence[str | int]) -> str:
@@ -395,7 +450,8 @@ def resolve_function(spec: str) -> Callable[..., Any]:
 
 @dataclass
 class LoadedRun:
-    """A validated run file: the config, its source path and text hash, and the expanded cases."""
+    """A validated run file: the config, its source path and text hash, the expanded cases and the
+    ``resolved`` text (the text itself, or with its ``include:`` files merged in: a run folder's ``run.yaml``)."""
 
     config: RunConfig
     path: Path
@@ -403,6 +459,7 @@ class LoadedRun:
     sha256: str
     cases: dict[str, Case]
     families: dict[str, list[str]]
+    resolved: str = ""
 
     def with_cases(self, cases: Mapping[str, Mapping[str, float]], family: str | None = None) -> LoadedRun:
         """This run with more cases (name -> parameters), each its own family and all in ``family``."""
@@ -634,20 +691,8 @@ def _matches(pattern: str, name: str) -> bool:
     return fnmatch.fnmatchcase(name, pattern)
 
 
-def load_run(path: str | Path) -> LoadedRun:
-    """Read, validate and cross-check a run file; raise :class:`ConfigError` naming file, line and key.
-
-    Parameters
-    ----------
-    path : str or Path
-        The run file (YAML, docs/run-file.md).
-
-    Returns
-    -------
-    LoadedRun
-        The validated run: its config, path, text, SHA-256 of the text and the expanded cases.
-    """
-    path = Path(path)
+def _read_yaml(path: Path) -> tuple[str, Any, _Lines]:
+    """The text, parsed data and line index of a run file (ConfigError naming file and line)."""
     try:
         raw = path.read_bytes()
     except OSError as exc:
@@ -669,6 +714,104 @@ def load_run(path: str | Path) -> LoadedRun:
         raise ConfigError([f"{path}:{line}: YAML syntax error: {exc}"]) from None
     if not isinstance(data, dict):
         raise ConfigError([f"{path}:1: the run file must be a mapping with keys run, tunables, ..."])
+    return text, data, lines
+
+
+INCLUDED = ("tunables", "analyses", "setups")
+"""The sections an ``include:`` takes from another run file (with its ``modules``)."""
+_SINGULAR = {"tunables": "tunable", "analyses": "analysis", "setups": "set-up"}
+
+
+def _renamed(setup: Any, rename: Mapping[str, str]) -> Any:
+    """A set-up's raw mapping with its criteria's ``analysis`` names renamed."""
+    criteria = setup.get("criteria") if isinstance(setup, dict) else None
+    if not rename or not isinstance(criteria, dict):
+        return setup
+    return {**setup, "criteria": {n: {**c, "analysis": rename.get(c.get("analysis"), c.get("analysis"))}
+                                  if isinstance(c, dict) else c for n, c in criteria.items()}}
+
+
+def _include(path: Path, data: dict, lines: _Lines, chain: tuple[Path, ...] = ()) -> tuple[dict, _Origins]:
+    """``data`` with the ``tunables``, ``analyses``, ``setups`` and ``modules`` of its ``include:`` files
+    merged in (recursively, paths relative to the including file) and where each entry came from.
+
+    A name defined twice is an error naming both places, unless the definitions are identical (then
+    they are one: two set-ups sharing an analysis). ConfigError on every problem found."""
+    origins = _Origins(path, lines)
+    entries = data.get("include")
+    if not entries or not isinstance(entries, list):
+        return data, origins  # absent, or wrong: the schema says so
+    merged = dict(data)
+    for section in INCLUDED:
+        merged[section] = dict(data[section]) if isinstance(data.get(section), dict) else {}
+    modules = list(data.get("modules") or []) if isinstance(data.get("modules"), list) else []
+    problems: list[str] = []
+    for i, entry in enumerate(entries):
+        try:
+            inc = IncludeConfig(file=entry) if isinstance(entry, str) else IncludeConfig.model_validate(entry)
+        except ValidationError as exc:
+            problems += _located(path, lines, [(["include", i, *_pydantic_path(e["loc"])], e["msg"]) for e in exc.errors()])
+            continue
+        inc_path = path.parent / inc.file
+        if inc_path.resolve() in (*chain, path.resolve()):
+            problems += _located(path, lines, [(["include", i], f"{inc.file} includes itself (through "
+                                                f"{' -> '.join(p.name for p in (*chain, path))})")])
+            continue
+        try:
+            _, inc_data, inc_lines = _read_yaml(inc_path)
+            inc_data, inc_origins = _include(inc_path, inc_data, inc_lines, (*chain, path.resolve()))
+        except ConfigError as exc:
+            problems += exc.problems
+            continue
+        sections = {s: inc_data.get(s) if isinstance(inc_data.get(s), dict) else {} for s in INCLUDED}
+        for key, section, given in (("rename", "analyses", inc.rename), ("tunables", "tunables", inc.tunables)):
+            problems += _located(path, lines, [(["include", i, key, name], f"{inc.file} has no {_SINGULAR[section]} {name!r}")
+                                               for name in given if name not in sections[section]])
+        for section in INCLUDED:
+            for name, value in sections[section].items():
+                new = inc.rename.get(name, name) if section == "analyses" else name
+                src = inc_origins.source(section, name)
+                if section == "setups":
+                    value = _renamed(value, inc.rename)
+                if section == "tunables" and name in inc.tunables and isinstance(value, dict):
+                    value = {**value, **inc.tunables[name].model_dump(exclude_none=True)}
+                    src = _Source(path, lines, ("include", i, "tunables", name))
+                if new in merged[section]:
+                    if merged[section][new] != value:
+                        f_file, f_line, _ = origins.locate([section, new])
+                        problems += _located(src.path, src.lines, [(list(src.prefix), (
+                            f"{_SINGULAR[section]} {new!r} is defined also in {f_file}:{f_line} (names must not collide "
+                            f"across included run files; identical definitions are one)"))])
+                    continue
+                merged[section][new] = value
+                origins.entries[(section, new)] = src
+        modules += [m for m in inc_data.get("modules") or [] if isinstance(m, str) and m not in modules]
+    if problems:
+        raise ConfigError(problems)
+    if modules:
+        merged["modules"] = modules
+    return merged, origins
+
+
+def load_run(path: str | Path) -> LoadedRun:
+    """Read, validate and cross-check a run file; raise :class:`ConfigError` naming file, line and key.
+
+    ``include:`` files are merged first (:func:`_include`); errors in what they contribute name the
+    included file and its line.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file (YAML, docs/run-file.md).
+
+    Returns
+    -------
+    LoadedRun
+        The validated run: its config, path, text, SHA-256 of the text and the expanded cases.
+    """
+    path = Path(path)
+    text, data, lines = _read_yaml(path)
+    data, origins = _include(path, data, lines)
     try:
         cfg = RunConfig.model_validate(data)
     except ValidationError as exc:
@@ -676,7 +819,7 @@ def load_run(path: str | Path) -> LoadedRun:
         for err in exc.errors():
             msg = err["msg"].removeprefix("Value error, ")
             found.append((_pydantic_path(err["loc"]), "unknown key" if err["type"] == "extra_forbidden" else msg))
-        raise ConfigError(_located(path, lines, found)) from None
+        raise ConfigError(_located(path, lines, found, origins)) from None
     n_cases = sum(c.count() for c in cfg.cases.values())
     if n_cases > cfg.max_cases:
         raise ConfigError(_located(path, lines, [(["cases"], (
@@ -690,14 +833,22 @@ def load_run(path: str | Path) -> LoadedRun:
         expanded = c.expand(name)
         families[name] = [e.name for e in expanded]
         cases.update({e.name: e for e in expanded})
-    run = LoadedRun(cfg, path, text, hashlib.sha256(text.encode()).hexdigest(), cases, families)
+    resolved = text if not cfg.include else _resolved_text(path, data)
+    run = LoadedRun(cfg, path, text, hashlib.sha256(text.encode()).hexdigest(), cases, families, resolved)
     known = set(families) | set(cases)
     found = [*_check_modules(cfg), *_check_analyses(cfg), *_check_setups(cfg, known), *_check_steps(cfg, known)]
     if not found:  # the case check resolves the functions and names the checks above validated
         found = list(_check_case_parameters(cfg, run))
     if found:
-        raise ConfigError(_located(path, lines, found))
+        raise ConfigError(_located(path, lines, found, origins))
     return run
+
+
+def _resolved_text(path: Path, data: Mapping[str, Any]) -> str:
+    """The run file with its includes merged in, as YAML (what a run folder records as ``run.yaml``)."""
+    body = yaml.safe_dump({k: v for k, v in data.items() if k != "include"}, sort_keys=False, width=120,
+                          allow_unicode=True)
+    return f"# {path.name} with its include: files merged in (mops run records this)\n{body}"
 
 
 def overrides_for(name: str, table: Mapping[str, Any]) -> list[Any]:

@@ -161,6 +161,7 @@ class Evaluator:
     """Evaluates a :class:`StepProblem`; counts analysis calls in ``calls`` by analysis name (one per
     (design, case) pair, batched or not).
 
+    ``seconds`` sums the wall time of each analysis's calls [s] (a batch counted once).
     ``on_evaluation`` is called with each newly computed evaluation (the recorder commits it);
     ``cache_mb`` bounds the analysis cache (the numpy arrays its results hold, :func:`result_nbytes`);
     ``stream`` gets a progress line per finished parallel chunk.
@@ -181,6 +182,7 @@ class Evaluator:
         self._client: Any = None
         self.on_evaluation = on_evaluation
         self.calls: dict[str, int] = {a: 0 for a in problem.analyses}
+        self.seconds: dict[str, float] = {a: 0.0 for a in problem.analyses}  # wall time of each analysis's calls [s]
         self.nfev = 0  # newly computed evaluations (recorded ones taken on resume not counted)
         self._objective = problem.role_index("objective")
         self._inequality = problem.role_index("inequality")
@@ -265,13 +267,17 @@ class Evaluator:
                     pending.setdefault(analysis, []).append((i, case))
                 else:
                     self.calls[analysis] += 1
+                    t0 = time.perf_counter()
                     out[i][(analysis, case)] = res = _run_analysis(spec.call, p, prob.cases[case], spec.args)
+                    self.seconds[analysis] += time.perf_counter() - t0
                     self._store(key, res)
         for analysis, pairs in pending.items():
             spec = prob.analyses[analysis]
             points = [todo[i][1] for i, _ in pairs]
             cases = [prob.cases[c] for _, c in pairs]
+            t0 = time.perf_counter()
             results = self._parallel(spec, points, cases) if self._parallel_for(spec) else _run_chunk(spec, points, cases)
+            self.seconds[analysis] += time.perf_counter() - t0
             for (i, case), res in zip(pairs, results, strict=True):
                 self.calls[analysis] += 1
                 out[i][(analysis, case)] = res

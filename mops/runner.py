@@ -31,7 +31,7 @@ from mops.scaling import Scaling
 from mops.solvers import COMMON_OPTIONS
 from mops.solvers.step import solve_step
 
-__all__ = ["run", "Progress", "step_result", "unmet", "RunFolderExists", "SchedulerUnavailable",
+__all__ = ["run", "Progress", "step_result", "unmet", "timings", "machine", "RunFolderExists", "SchedulerUnavailable",
            "SCHEDULER_TIMEOUT_S"]
 
 
@@ -230,13 +230,15 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         stream.write(note + "\n")
     from mops.report import LiveReport, write_report  # imported here: mops.report reads through mops.record
 
+    load_start = os.getloadavg()
     with LockedRunFolder(out) as folder, interruptible() as guard:
         try:
             state = folder.prepare(loaded.config.run, content_hash(loaded), SCHEMA_VERSION, resume=resume, force=force)
             live = LiveReport(out, live_report_every if report else None)
             started = time.perf_counter()
             result = _run_steps(loaded, folder, state, guard, stream, live,
-                                dict(jobs=jobs, backend=backend, scheduler=scheduler, cache_mb=cache_mb, stream=stream))
+                                dict(jobs=jobs, backend=backend, scheduler=scheduler, cache_mb=cache_mb, stream=stream),
+                                load_start)
             if report:
                 write_report(out)
                 if stream is not None and (live.refreshes or live.error):
@@ -257,13 +259,15 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
 
 
 def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Guard, stream: TextIO | None,
-               live: Callable[[Evaluation], None], evaluator_options: dict[str, Any]) -> dict[str, Any]:
+               live: Callable[[Evaluation], None], evaluator_options: dict[str, Any],
+               load_start: tuple[float, float, float]) -> dict[str, Any]:
     """The steps of ``loaded`` into ``folder`` (prepared: ``state`` as :meth:`LockedRunFolder.prepare` says);
-    ``live`` sees every recorded evaluation, ``evaluator_options`` go to each step's :class:`Evaluator`."""
+    ``live`` sees every recorded evaluation, ``evaluator_options`` go to each step's :class:`Evaluator`;
+    ``load_start``: the load averages when the run started (:func:`machine`)."""
     out = folder.out
     recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256, content=content_hash(loaded))
     try:
-        (out / "run.yaml").write_text(loaded.text)
+        (out / "run.yaml").write_text(loaded.resolved or loaded.text)
         (out / "run.sha256").write_text(loaded.sha256 + "\n")
         current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
         steps: list[dict[str, Any]] = []
@@ -301,7 +305,7 @@ def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Gu
             current.update(result["tunables"])
     finally:
         recorder.close()
-    result = {"run": loaded.config.run, "sha256": loaded.sha256, "steps": steps}
+    result = {"run": loaded.config.run, "sha256": loaded.sha256, "machine": machine(load_start), "steps": steps}
     _write_json(out / "result.json", result)
     return result
 
@@ -326,6 +330,7 @@ def _tune(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO
         live(ev)
 
     evaluator = Evaluator(problem, on_evaluation=on_evaluation, **evaluator_options)
+    started = time.perf_counter()
     try:
         n = evaluator.preload(recorder.recorded(problem))
         if stream is not None:
@@ -334,13 +339,38 @@ def _tune(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO
             if n:
                 stream.write(f"[{name}] resuming: {n} recorded evaluations taken from the record\n")
         with guard.reraise():
-            _check_start(problem, evaluator.at(problem.space.z0(current)))
+            first = evaluator.at(problem.space.z0(current))
+            _check_start(problem, first)
             ev, info = solve_step(problem, evaluator, current)
     finally:
         evaluator.close()
     guard.check(info["message"] if problem.config.solver.method == "pattern" else "")
     shown.show(end="\n")
-    return ev, info
+    start = {"minmax": _finite(first.minmax), "max_violation": _finite(first.maxcv)}
+    return ev, info | {"start": start, "timings": timings(evaluator, time.perf_counter() - started, n)}
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def timings(evaluator: Evaluator, wall_s: float, resumed: int = 0) -> dict[str, Any]:
+    """Where a step's time went (``steps[i].timings`` of ``result.json``): its wall time [s], the
+    evaluations computed (``nfev``; ``resumed``: taken from the record instead), and per analysis the
+    wall time of its calls [s] and the (design, case) pairs computed; ``other_s`` is the rest (solver,
+    criteria, record)."""
+    analyses = {a: {"seconds": round(evaluator.seconds[a], 3), "pairs": evaluator.calls[a]} for a in evaluator.seconds}
+    spent = sum(evaluator.seconds.values())
+    return {"wall_s": round(wall_s, 3), "nfev": evaluator.nfev, "resumed": resumed, "analyses": analyses,
+            "other_s": round(max(0.0, wall_s - spent), 3)}
+
+
+def machine(load_avg_start: tuple[float, float, float]) -> dict[str, Any]:
+    """``result.json``'s ``machine``: usable cores and the 1, 5 and 15 min load averages at the start of
+    ``mops run`` and now (``os.getloadavg``)."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return {"cores": cores, "load_avg_start": [round(x, 2) for x in load_avg_start],
+            "load_avg_end": [round(x, 2) for x in os.getloadavg()]}
 
 
 def _step_entry(problem: StepProblem, ev: Evaluation, info: dict[str, Any], stream: TextIO | None) -> dict[str, Any]:

@@ -27,6 +27,7 @@ from criteria.linear import gain_margin_db, min_damping, phase_margin_deg
 from criteria.types import LinearLoop, TimeResponse
 from models.environment.turbulence import stationary_state
 from models.environment.units import DEG
+from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import sample_generator
 from models.rcam import aircraft
 from models.rcam.airframe import G
@@ -44,6 +45,7 @@ LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "to
 LATERAL_STATES = ("v", "p", "r", "phi", "psi", "dA", "dR", "int_p", "int_r", "beta_hat", "beta_int")
 """States whose modes count as lateral for the damping criterion (participation >= 0.1)."""
 
+_AUTOLAND_PARAMETERS = frozenset(AUTOLAND_LAW.names)
 TURBULENCE_START_STREAM = 3  # stream of the turbulence start state (as the landing's)
 _BREAKS = {"ada": "dA_c", "adr": "dR_c", "asp": "p", "asr": "r"}  # thesis names -> loop breaks
 SIMULATIONS: dict[str, dict] = {
@@ -71,9 +73,16 @@ def _scenario(case: Case) -> LevelFlight:
     return level_flight()
 
 
+def _law_tunables(tunables: Mapping[str, float]) -> dict[str, float]:
+    """The tunables without the other autoland functions' parameters (TECS, glide slope, flare, ...), which
+    the level flight has no use for: a run tuning the whole autoland (setups/autoland.yaml) passes all."""
+    own = set(level_flight().parameters.names)
+    return {k: v for k, v in tunables.items() if k in own or k not in _AUTOLAND_PARAMETERS}
+
+
 def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1) -> LinearLoop:
     """Analysis: the closed loop of the level-flight scenario linearised at the case's trim."""
-    return LinearLoop(*_scenario(case).linear_loop(dict(case.params), dict(tunables), pade_order=pade_order))
+    return LinearLoop(*_scenario(case).linear_loop(dict(case.params), _law_tunables(tunables), pade_order=pade_order))
 
 
 def simulation(tunables: Mapping[str, float], case: Case, sim: str) -> TimeResponse:
@@ -85,7 +94,7 @@ def simulation(tunables: Mapping[str, float], case: Case, sim: str) -> TimeRespo
     lf = _scenario(case)
     params = dict(case.params)
     trim = lf.trim(params)
-    p = lf.parameter_vector(params, dict(tunables), spec["scenario"])
+    p = lf.parameter_vector(params, _law_tunables(tunables), spec["scenario"])
     n = int(round(spec["duration"] / lf.dt))
     seed = spec.get("seed")
     turbulence = None if seed is None else stationary_state(sample_generator(seed, 0, TURBULENCE_START_STREAM))

@@ -1,0 +1,73 @@
+# The autoland tuned end to end: the sequential strategy of thesis Sec. 6.5 (Fig. 6.12;
+# docs/autoland-setups.md): 1. the SCA (lateral and longitudinal) on the nominal model, SQP; 2. + TECS,
+# SQP, the SCA's objectives demoted to inequality constraints at their demands; 3. + glide slope on
+# Monte Carlo landings, pattern search; 4. + flare with every Monte Carlo criterion, pattern search,
+# every tunable of every function free. The criteria, analyses and tunables are those of the five
+# set-ups' run files (include:), the tunables at their documented start values: the law defaults of
+# models/laws/*.py, which the SCA, TECS and glide slope run files start from; the flare's run file
+# starts from a tuned design, so its tunables are set back to the defaults of models/laws/flare.py,
+# and tau_h' to the thesis's 15 s (its bound raised to the law's 15 s).
+# One tunable is one law parameter: sca_K_phi ... are read by the level-flight scenarios of the SCA
+# analyses and by the landing model's SCA inner loops alike (models/laws/autoland.py takes
+# models/laws/sca.py PARAMETERS), so the SCA steps move the landings.
+# Monte Carlo: 100 landings while the glide slope and the flare are shaped (common random numbers:
+# the first 100 of the 400 draws), the full 400 in the last step.
+run: autoland
+description: the autoland (SCA, TECS, glide slope, flare) tuned in one sequential run, thesis Sec. 6.5
+include:
+  - sca_lateral.yaml
+  - sca_longitudinal.yaml
+  # both tecs.yaml and sca_longitudinal.yaml name a simulation "turbulence"
+  - {file: tecs.yaml, rename: {turbulence: approach_turbulence}}
+  - glideslope.yaml
+  - file: flare.yaml
+    tunables:
+      fl_H_flare: {start: 12.1}
+      fl_H_retard: {start: 6.0}
+      fl_H_bias: {start: 1.4}
+      fl_tau_h: {start: 15.0, upper: 15.0}
+      fl_theta_ramp: {start: 0.18}
+      fl_K_FL: {start: -0.03}
+      fl_K_FW: {start: 1.0}
+      fl_K_RW: {start: 0.05}
+      fl_K_H1: {start: 1.0}
+      fl_K_H2: {start: 0.25}
+cases:
+  # one aircraft for every function: nominal loading, 120 t (the SCA's and the landing's nominal mass)
+  nominal: {params: {mass: 120000.0}}
+steps:
+  - name: sca
+    setups: [sca, sca_inverse, pitch]
+    solver: {method: sqp, max_evals: 300, options: {fd_step: 0.01}}
+  - name: sca_tecs
+    setups: [sca, sca_inverse, pitch, tecs]
+    roles: &sca_constraints
+      "sca.*": inequality
+      "pitch.DEdot": inequality
+      "pitch.THcontr": inequality
+      "pitch.NZturb": inequality
+      "pitch.DAMP*": inequality
+      "pitch.gm*": inequality
+      "pitch.pm*": inequality
+    solver: {method: sqp, max_evals: 200, options: {fd_step: 0.01}}
+  # SLSQP stops where it starts: the SCA's step 1 leaves the TECS's flight-path step with a rise time
+  # GArt of 29.98 s (the 90 % crossing at the simulation's end), flat in every direction (a zero
+  # finite-difference gradient); the same problem by pattern search (cheap: no landings yet)
+  - name: sca_tecs_pattern
+    setups: [sca, sca_inverse, pitch, tecs]
+    roles: *sca_constraints
+    solver: {method: pattern, max_evals: 300}
+  - name: sca_tecs_gs
+    setups: [sca, sca_inverse, pitch, tecs, glideslope]
+    roles: *sca_constraints
+    analyses: {mc: {args: {n: 100}}}
+    solver: {method: pattern, max_evals: 40}
+  - name: autoland_100
+    setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
+    roles: *sca_constraints
+    analyses: {mc: {args: {n: 100}}}
+    solver: {method: pattern, max_evals: 74}
+  - name: autoland
+    setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
+    roles: *sca_constraints
+    solver: {method: pattern, max_evals: 20, options: {block_size: 10}}
