@@ -161,7 +161,8 @@ class Evaluator:
     """Evaluates a :class:`StepProblem`; counts analysis calls in ``calls`` by analysis name (one per
     (design, case) pair, batched or not).
 
-    ``seconds`` sums the wall time of each analysis's calls [s] (a batch counted once).
+    ``seconds`` sums the wall time of each analysis's calls [s] (a batch counted once),
+    ``criteria_seconds`` that of the criterion functions.
     ``on_evaluation`` is called with each newly computed evaluation (the recorder commits it);
     ``cache_mb`` bounds the analysis cache (the numpy arrays its results hold, :func:`result_nbytes`);
     ``stream`` gets a progress line per finished parallel chunk.
@@ -183,6 +184,7 @@ class Evaluator:
         self.on_evaluation = on_evaluation
         self.calls: dict[str, int] = {a: 0 for a in problem.analyses}
         self.seconds: dict[str, float] = {a: 0.0 for a in problem.analyses}  # wall time of each analysis's calls [s]
+        self.criteria_seconds = 0.0  # wall time of the criterion functions and scalings [s]
         self.nfev = 0  # newly computed evaluations (recorded ones taken on resume not counted)
         self._objective = problem.role_index("objective")
         self._inequality = problem.role_index("inequality")
@@ -349,6 +351,13 @@ class Evaluator:
             self._client = None
 
     def _criteria(self, p: dict[str, float], results: Mapping[tuple[str, str], Any], seconds: float) -> Evaluation:
+        t0 = time.perf_counter()
+        try:
+            return self._criteria_values(p, results, seconds)
+        finally:
+            self.criteria_seconds += time.perf_counter() - t0
+
+    def _criteria_values(self, p: dict[str, float], results: Mapping[tuple[str, str], Any], seconds: float) -> Evaluation:
         crit = self.problem.criteria
         values = np.full(len(crit), np.nan)
         errors: list[str | None] = [None] * len(crit)

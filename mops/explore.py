@@ -15,12 +15,14 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import fnmatch
+
 import numpy as np
 
 from mops import registry
 from mops.record import Criterion, RecordedEvaluation, Reevaluation, RunFolder, Step
 
-__all__ = ["worst_case", "scaled_names", "axes", "axis_table", "select", "replay", "view_for", "draw",
+__all__ = ["worst_case", "scaled_names", "axes", "axis_groups", "axis_table", "select", "replay", "view_for", "draw",
            "side_by_side"]
 
 
@@ -91,6 +93,33 @@ def axes(run: RunFolder | str | Path) -> list[str]:
     recorded = [c.key for e in layouts.values() for c in e.criteria
                 if c.scaling or c.role in ("objective", "inequality")]
     return tunables + list(dict.fromkeys([*names, *recorded]))
+
+
+def axis_groups(run: RunFolder | str | Path, groups: Mapping[str, Sequence[str]]) -> list[tuple[str, list[str]]]:
+    """The scaled-criterion axes of a run grouped and ordered as thesis Fig. 6.12 (by set-up: SCA, TECS, ...).
+
+    Parameters
+    ----------
+    run
+        The run folder (or its path).
+    groups
+        Label -> shell patterns over ``setup.criterion`` (``"tecs.*"``, ``"flare.XTDnom"``), in display
+        order; a criterion joins the first group with a matching pattern.
+
+    Returns
+    -------
+    list of (label, names)
+        The groups in the given order with their criteria (in the run's order), empty groups left out,
+        and the criteria no pattern matches last under ``"other"``.
+    """
+    tunables = set(_folder(run).config.tunables)
+    names = [n for n in axes(run) if n not in tunables]
+    placed: dict[str, list[str]] = {label: [] for label in groups}
+    placed["other"] = []
+    for name in names:
+        label = next((g for g, pats in groups.items() if any(fnmatch.fnmatchcase(name, p) for p in pats)), "other")
+        placed[label].append(name)
+    return [(label, members) for label, members in placed.items() if members]
 
 
 def _row(names: Sequence[str], tunables: Mapping[str, float], criteria: Iterable[Criterion]) -> list[float]:

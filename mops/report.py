@@ -3,8 +3,9 @@
 ``write_report(run_dir)`` reads the run folder through :class:`mops.record.RunFolder` and writes
 ``report/``:
 
-* ``criteria.md``: a table per step (set-up, criterion, case, role, unit, raw value, scaled value,
-  demand, status);
+* ``criteria.md``: the steps (evaluations, wall time, min-max at start and result, time per
+  analysis: :func:`steps_table`), then a table per step (set-up, criterion, case, role, unit, raw
+  value, scaled value, demand, status);
 * ``parallel_coordinates.html``: plotly parallel coordinates over the tunables and the worst-case
   scaled value of each criterion (max over cases), one line per step result drawn over the recorded
   history, and the reference line at 1 (every criterion exactly satisfied); it loads
@@ -26,19 +27,20 @@ from __future__ import annotations
 import importlib
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from mops import registry
-from mops.explore import axes, axis_table, scaled_names, worst_case
+from mops.explore import axes, axis_groups, axis_table, scaled_names, worst_case
 from mops.record import RecordedEvaluation, RunFolder, Step
 from mops.worst import rounds_table
 
-__all__ = ["write_report", "worst_case", "criteria_table", "parallel_coordinates", "convergence_figure",
-           "brushed_ranges", "evaluations_table", "LiveReport"]
+__all__ = ["write_report", "worst_case", "criteria_table", "steps_table", "parallel_coordinates",
+           "grouped_parallel_coordinates", "grouped_parallel_png", "convergence_figure", "brushed_ranges",
+           "evaluations_table", "LiveReport"]
 
 _ROLE_MARK = {"objective": "obj", "inequality": "ineq", "equality": "eq", "passive": "pass"}
 
@@ -74,6 +76,24 @@ def criteria_table(step: Step) -> str:
     return (f"## Step {step.name} ({step.solver}, {step.nfev} evaluations)\n\n"
             f"min-max value: {_fmt(step.minmax)}; max constraint violation: {_fmt(step.max_violation)}; "
             f"{step.message}\n\nTunables: {tun}\n\n" + head + "\n".join(rows) + "\n")
+
+
+def steps_table(steps: Sequence[Step]) -> str:
+    """A markdown table of the steps: solver, evaluations, wall time, min-max value (and largest
+    constraint violation) at the step's start and at its result, and where the time went (the
+    analyses' wall times, from ``timings``; "-" where the run did not record them)."""
+    head = ("| step | solver | evaluations | wall time [s] | min-max start -> result | max violation start -> result "
+            "| time per analysis [s] |\n|---|---|---|---|---|---|---|\n")
+    rows = []
+    for s in steps:
+        t, start = s.timings or {}, s.data.get("start") or {}
+        spent = sorted(((a["seconds"], n) for n, a in (t.get("analyses") or {}).items() if a["pairs"]), reverse=True)
+        where = ", ".join(f"{n} {sec:.1f}" for sec, n in spent) + (
+            f", criteria {t.get('criteria_s', 0.0):.1f}, other {t['other_s']:.1f}" if t else "")
+        rows.append(f"| {s.name} | {s.solver} | {s.nfev} | {_fmt(t.get('wall_s'))} | "
+                    f"{_fmt(start.get('minmax'))} -> {_fmt(s.minmax)} | {_fmt(start.get('max_violation'))} -> "
+                    f"{_fmt(s.max_violation)} | {where or '-'} |")
+    return head + "\n".join(rows) + "\n"
 
 
 def _atomic_write(path: Path, data: str | bytes) -> Path:
@@ -159,6 +179,82 @@ def parallel_coordinates(folder: RunFolder) -> Any:
     fig.update_layout(title=f"Run {folder.name}: tunables and worst-case scaled criteria c^ (c^ <= 1: met)"
                       + (f"<br><sub>{note}</sub>" if note else ""), margin={"t": 110})
     return fig
+
+
+_GROUPED_TOP = 3.0  # scaled values above are drawn at the top of the grouped axes (thesis Fig. 6.12 style)
+
+
+def _grouped_values(folder: RunFolder, groups: Mapping[str, Sequence[str]]) -> tuple[list[tuple[str, list[str]]], list[str], np.ndarray]:
+    """(groups with their criteria, the criteria in axis order, worst-case scaled values: one row per step)."""
+    grouped = axis_groups(folder, groups)
+    names = [n for _, members in grouped for n in members]
+    values = np.array([[worst_case(s.criteria).get(n, np.nan) for n in names] for s in folder.steps],
+                      dtype=float).reshape(-1, len(names))
+    return grouped, names, values
+
+
+def grouped_parallel_coordinates(folder: RunFolder, groups: Mapping[str, Sequence[str]]) -> Any:
+    """Plotly parallel coordinates of each step's result over the worst-case scaled criteria, the axes
+    grouped and ordered by :func:`mops.explore.axis_groups` (labels ``GROUP: criterion``), as thesis
+    Fig. 6.12: one line per step, the reference line at c^ = 1; values above 3 drawn at 3, a step
+    without the criterion just below 0 ("not in step")."""
+    import plotly.graph_objects as go
+
+    grouped, names, values = _grouped_values(folder, groups)
+    group_of = {n: label for label, members in grouped for n in members}
+    rows = np.vstack([values, np.ones((1, len(names)))])
+    absent = -0.15
+    dims = [{"label": f"{group_of[n]}: {n.split('.', 1)[1]}", "range": [absent, _GROUPED_TOP],
+             "values": np.where(np.isfinite(rows[:, j]), np.minimum(rows[:, j], _GROUPED_TOP), absent),
+             "tickvals": [absent, 0.0, 1.0, 2.0, _GROUPED_TOP], "ticktext": ["not in step", "0", "1", "2", ">= 3"]}
+            for j, n in enumerate(names)]
+    steps = folder.steps
+    palette = [*[_STEP_COLOURS[i % len(_STEP_COLOURS)] for i in range(len(steps))], "#d62728"]
+    k = len(palette)
+    fig = go.Figure(go.Parcoords(
+        line={"color": np.arange(k, dtype=float), "colorscale": [[(i + e) / k, c] for i, c in enumerate(palette) for e in (0, 1)],
+              "cmin": -0.5, "cmax": k - 0.5, "showscale": True,
+              "colorbar": {"tickvals": list(range(k)), "ticktext": [*(f"step {s.name}" for s in steps), "c^ = 1"]}},
+        dimensions=dims, labelangle=-45, labelside="bottom"))
+    fig.update_layout(title=f"Run {folder.name}: worst-case scaled criteria at each step's result, grouped by set-up "
+                      f"({', '.join(label for label, _ in grouped)})", margin={"b": 160, "t": 80},
+                      width=max(900, 28 * len(names) + 300))
+    return fig
+
+
+def grouped_parallel_png(folder: RunFolder, groups: Mapping[str, Sequence[str]], path: Path) -> Path:
+    """The grouped parallel coordinates of :func:`grouped_parallel_coordinates` as a PNG (matplotlib):
+    group labels above their axes, a line per step with a marker, c^ = 1 in red."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    grouped, names, values = _grouped_values(folder, groups)
+    fig, ax = plt.subplots(figsize=(max(8.0, 0.22 * len(names) + 2.0), 4.6), layout="constrained")
+    x = np.arange(len(names))
+    for i, (s, row) in enumerate(zip(folder.steps, values, strict=True)):
+        ax.plot(x, np.minimum(row, _GROUPED_TOP), "-", marker="os^vD*"[i % 6], ms=3.5, lw=1.1,
+                color=_STEP_COLOURS[i % len(_STEP_COLOURS)], label=f"step {s.name}")
+    ax.axhline(1.0, color="#d62728", lw=1.0, label="c^ = 1")
+    start = 0
+    for label, members in grouped:
+        ax.axvline(start - 0.5, color="k", lw=0.8)
+        ax.text(start + (len(members) - 1) / 2, _GROUPED_TOP * 1.04, label, ha="center", va="bottom", fontsize=9,
+                fontweight="bold")
+        start += len(members)
+    ax.set_xticks(x, [n.split(".", 1)[1] for n in names], rotation=90, fontsize=6.5)
+    ax.set_xlim(-0.7, len(names) - 0.3)
+    ax.set_ylim(0.0, _GROUPED_TOP * 1.12)
+    ax.set_ylabel(f"worst-case scaled value c^ [-] (>= {_GROUPED_TOP:g} drawn at {_GROUPED_TOP:g})")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=7, loc="upper left", ncol=3)
+    note = _state(folder)
+    ax.set_title(f"run {folder.name}: each step's result (thesis Fig. 6.12 layout)" + (f"; {note}" if note else ""),
+                 fontsize=9, pad=18)
+    _save_png(fig, path)
+    plt.close(fig)
+    return path
 
 
 def brushed_ranges(folder: RunFolder, dimensions: Sequence[Any]) -> dict[str, tuple[float, float]]:
@@ -347,12 +443,14 @@ def _live_page(folder: RunFolder, refresh_s: float | None, parcoords: Any) -> st
 
     steps = folder.steps
     table = go.Figure(go.Table(
-        header={"values": ["step", "solver", "status", "min-max", "max violation", "evaluations", "tunables"]},
+        header={"values": ["step", "solver", "status", "min-max at start", "min-max", "max violation", "evaluations",
+                           "wall time [s]", "tunables"]},
         cells={"values": [[s.name for s in steps], [s.solver for s in steps], [s.status for s in steps],
+                          [_fmt((s.data.get("start") or {}).get("minmax")) for s in steps],
                           [_fmt(s.minmax) for s in steps], [_fmt(s.max_violation) for s in steps],
-                          [s.nfev for s in steps],
+                          [s.nfev for s in steps], [_fmt((s.timings or {}).get("wall_s")) for s in steps],
                           [", ".join(f"{k} = {v:.4g}" for k, v in s.values.items()) for s in steps]]},
-        columnwidth=[1, 1, 1, 1, 1, 1, 4]))
+        columnwidth=[1, 1, 1, 1, 1, 1, 1, 1, 4]))
     table.update_layout(title="Completed steps (criteria per case: criteria.md)", height=120 + 30 * len(steps))
     divs = "\n".join(f.to_html(full_html=False, include_plotlyjs=False)
                      for f in (table, parcoords, convergence_figure(folder)))
@@ -378,6 +476,7 @@ def _write_live(folder: RunFolder, out: Path, refresh_s: float | None) -> list[P
     """criteria.md, parallel_coordinates.html and index.html (plotly.js written once beside them), atomically."""
     note = _state(folder)
     files = [_atomic_write(out / "criteria.md", f"# Run {folder.name}\n\n" + (f"**{note}**\n\n" if note else "")
+                           + (f"## Steps\n\n{steps_table(folder.steps)}\n" if folder.steps else "")
                            + "\n".join(criteria_table(s) for s in folder.steps))]
     bundle = out / "plotly.min.js"
     if not bundle.exists():

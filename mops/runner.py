@@ -357,12 +357,12 @@ def _finite(x: float) -> float | None:
 def timings(evaluator: Evaluator, wall_s: float, resumed: int = 0) -> dict[str, Any]:
     """Where a step's time went (``steps[i].timings`` of ``result.json``): its wall time [s], the
     evaluations computed (``nfev``; ``resumed``: taken from the record instead), and per analysis the
-    wall time of its calls [s] and the (design, case) pairs computed; ``other_s`` is the rest (solver,
-    criteria, record)."""
+    wall time of its calls [s] and the (design, case) pairs computed, ``criteria_s`` the criterion
+    functions' time [s]; ``other_s`` is the rest (solver, record, live report)."""
     analyses = {a: {"seconds": round(evaluator.seconds[a], 3), "pairs": evaluator.calls[a]} for a in evaluator.seconds}
-    spent = sum(evaluator.seconds.values())
+    spent = sum(evaluator.seconds.values()) + evaluator.criteria_seconds
     return {"wall_s": round(wall_s, 3), "nfev": evaluator.nfev, "resumed": resumed, "analyses": analyses,
-            "other_s": round(max(0.0, wall_s - spent), 3)}
+            "criteria_s": round(evaluator.criteria_seconds, 3), "other_s": round(max(0.0, wall_s - spent), 3)}
 
 
 def machine(load_avg_start: tuple[float, float, float]) -> dict[str, Any]:

@@ -32,6 +32,7 @@ include:
       fl_K_RW: {start: 0.05}
       fl_K_H1: {start: 1.0}
       fl_K_H2: {start: 0.25}
+modules: [setups.autoland_figures]
 cases:
   # one aircraft for every function: nominal loading, 120 t (the SCA's and the landing's nominal mass)
   nominal: {params: {mass: 120000.0}}
@@ -57,17 +58,35 @@ steps:
     setups: [sca, sca_inverse, pitch, tecs]
     roles: *sca_constraints
     solver: {method: pattern, max_evals: 300}
+  # from here the TECS's criteria are constraints too, at the level its steps reached (min-max 2.02:
+  # GArt, VArt and VAGA stay above 1, see README "Autoland end to end"), so that the landings' criteria
+  # are the objectives and the TECS may degrade only to that level
   - name: sca_tecs_gs
     setups: [sca, sca_inverse, pitch, tecs, glideslope]
-    roles: *sca_constraints
+    roles: &constraints
+      "sca.*": inequality
+      "pitch.DEdot": inequality
+      "pitch.THcontr": inequality
+      "pitch.NZturb": inequality
+      "pitch.DAMP*": inequality
+      "pitch.gm*": inequality
+      "pitch.pm*": inequality
+      "tecs.GA*": inequality
+      "tecs.VA*": inequality
+      "tecs.dTHR": inequality
+    demands: &tecs_demand {"tecs.GA*": 2.1, "tecs.VA*": 2.1, "tecs.dTHR": 2.1}
     analyses: {mc: {args: {n: 100}}}
     solver: {method: pattern, max_evals: 40}
   - name: autoland_100
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
-    roles: *sca_constraints
+    roles: *constraints
+    demands: *tecs_demand
     analyses: {mc: {args: {n: 100}}}
     solver: {method: pattern, max_evals: 74}
   - name: autoland
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
-    roles: *sca_constraints
+    roles: *constraints
+    demands: *tecs_demand
     solver: {method: pattern, max_evals: 20, options: {block_size: 10}}
+report:
+  figures: [autoland_parallel]

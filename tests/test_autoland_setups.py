@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -128,3 +129,60 @@ def test_landing_views_draw_the_nominal_landing_and_the_touchdowns():
             assert ax.get_xlabel() and ax.get_ylabel() and ax.get_legend() is not None
     labels = [t.get_text() for ax in views.touchdown_view(mc).axes for t in ax.get_legend().get_texts()]
     assert "beyond 900 m" in labels and "below 60 m" in labels and "beyond 3.05 m/s" in labels
+
+
+def small_autoland(tmp_path: Path, n: int = 8) -> Path:
+    """``setups/autoland.yaml`` with its five included run files beside it, on the short final with ``n``
+    landings (the flare's passive GPD tail fits left out: they need about 80) and one or two
+    evaluations per step (pattern search one design at a time)."""
+    for name in ("sca_lateral", "sca_longitudinal", "tecs", "glideslope", "flare"):
+        small(name, tmp_path, n=n).rename(tmp_path / f"{name}.yaml")
+    tecs, flare = tmp_path / "tecs.yaml", tmp_path / "flare.yaml"
+    tecs.write_text(tecs.read_text().replace("duration: 35.0", "duration: 12.0"))
+    flare.write_text(re.sub(r"\n      gpd\w+:.*\n {12,}.*", "", flare.read_text()))  # two-line entries
+    text = (ROOT / "setups" / "autoland.yaml").read_text().replace("args: {n: 100}", f"args: {{n: {n}}}")
+    text = re.sub(r"method: sqp, max_evals: \d+", "method: sqp, max_evals: 1", text)
+    text = re.sub(r"method: pattern, max_evals: \d+(, options: \{block_size: \d+\})?",
+                  "method: pattern, max_evals: 2, options: {block_size: 1}", text)
+    path = tmp_path / "autoland.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.slow
+def test_autoland_runs_end_to_end_with_machine_and_timings(tmp_path):
+    out = tmp_path / "autoland"
+    done = _mops("run", str(small_autoland(tmp_path)), "--out", str(out), "--json", "--no-live-report")
+    assert done.returncode in (0, 1), done.stderr  # 1: a step infeasible after so few evaluations ("not met")
+    result = json.loads((out / "result.json").read_text())
+    assert "gpdVZTD" not in (tmp_path / "flare.yaml").read_text()
+    assert set(result["machine"]) == {"cores", "load_avg_start", "load_avg_end"} and result["machine"]["cores"] >= 1
+    steps = result["steps"]
+    assert [s["name"] for s in steps] == [s.name for s in load_run(ROOT / "setups" / "autoland.yaml").config.steps]
+    for s in steps:
+        t = s["timings"]
+        assert t["nfev"] >= 1 and t["wall_s"] > 0.0
+        ran = {a for a, v in t["analyses"].items() if v["pairs"]}
+        assert all(t["analyses"][a]["seconds"] > 0.0 for a in ran)
+    # the include: every set-up's criteria are in the last step, and one tunable moves both the SCA's
+    # level flight and the landings (the SCA's gains are the landing model's inner-loop parameters)
+    last = {f"{c['setup']}.{c['name']}" for c in steps[-1]["criteria"]}
+    assert {"sca.damp", "pitch.THrt", "tecs.GArt", "glideslope.maxGLDdev", "flare.limVZTD", "flare.XTDnom"} <= last
+    assert set(steps[-1]["free"]) == set(result["steps"][-1]["tunables"])  # every tunable free
+    assert {"mc", "nom", "lin", "gamma"} <= {a for a, v in steps[-1]["timings"]["analyses"].items() if v["pairs"]}
+    assert (out / "report" / "autoland_parallel.png").exists() and (out / "report" / "autoland_parallel.html").exists()
+    assert "| sca_tecs_gs | pattern |" in (out / "report" / "criteria.md").read_text()
+
+
+def test_the_sca_gains_move_the_landing_and_the_level_flight():
+    from setups.sca_lateral import simulation
+
+    case = Case("nominal", {"mass": 120000.0})
+    soft = {"sca_K_phi": 0.6, "sca_K_theta": 0.7}
+    a, b = nominal([{}, soft], [case, case], **SHORT)
+    assert a.meta["XTDnom"] != b.meta["XTDnom"]
+    roll = [simulation(t, case, "roll").signals["phi"] for t in ({}, soft)]
+    pitch = [simulation(t, case, "pitch").signals["theta"] for t in ({}, soft)]
+    assert not np.array_equal(*roll) and not np.array_equal(*pitch)
+    # the other functions' tunables of a whole-autoland run reach the level flight and change nothing there
+    np.testing.assert_array_equal(simulation({"tecs_K_TP": 2.0, "fl_tau_h": 15.0}, case, "roll").signals["phi"], roll[0])

@@ -130,10 +130,12 @@ def test_rename_and_tunable_overrides_and_their_errors(parts, tmp_path):
     bad = main.replace("start: -0.5", "start: 1.5").replace("rename: {other: other_b}", "rename: {othr: x}")
     with pytest.raises(ConfigError) as exc:
         load_run(parts(main=bad))
-    assert exc.value.problems == [f"{tmp_path}/main.yaml:5: include[1].rename.othr: parts/b.yaml has no analysis 'othr'"]
+    line = _line_of(main, "parts/b.yaml")
+    assert exc.value.problems == [f"{tmp_path}/main.yaml:{line}: include[1].rename.othr: parts/b.yaml has no analysis 'othr'"]
     with pytest.raises(ConfigError) as exc:
         load_run(parts(main=main.replace("start: -0.5", "start: 1.5")))
-    assert str(exc.value).startswith(f"{tmp_path}/main.yaml:4: include[0].tunables.a: ") and "outside" in str(exc.value)
+    line = _line_of(main, "parts/a.yaml")
+    assert str(exc.value).startswith(f"{tmp_path}/main.yaml:{line}: include[0].tunables.a: ") and "outside" in str(exc.value)
 
 
 def test_an_include_cycle_is_refused(parts, tmp_path):
@@ -156,7 +158,7 @@ def test_run_records_the_included_criteria_and_sees_a_change_in_an_included_file
         pt = t["analyses"]["pt"]
         assert t["nfev"] >= 1 and t["resumed"] == 0 and pt["pairs"] >= t["nfev"]
         assert pt["seconds"] >= 0.002 * pt["pairs"]  # the toy analysis sleeps 2 ms per pair
-        assert t["wall_s"] >= sum(a["seconds"] for a in t["analyses"].values()) + t["other_s"] - 1e-3
+        assert t["wall_s"] >= sum(a["seconds"] for a in t["analyses"].values()) + t["criteria_s"] + t["other_s"] - 1e-3
         assert step["start"]["minmax"] >= step["minmax"]
     # a change inside an included file is a change of the run: refused without --force, then only the
     # step whose criteria changed is re-run
