@@ -77,16 +77,23 @@ steps:
     demands: &tecs_demand {"tecs.GA*": 2.1, "tecs.VA*": 2.1, "tecs.dTHR": 2.1}
     analyses: {mc: {args: {n: 100}}}
     solver: {method: pattern, max_evals: 40}
+  # the flare joins: first with the glide slope alone (their 12 tunables free, the SCA and TECS held, so
+  # that the pattern search's polls go where the landings' criteria are: from tau_h' = 15 s the flare
+  # is far off), then every tunable of every function free with every criterion
+  - name: flare_gs
+    setups: [glideslope, flare]
+    analyses: {mc: {args: {n: 100}}}
+    solver: {method: pattern, max_evals: 250}
   - name: autoland_100
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     demands: *tecs_demand
     analyses: {mc: {args: {n: 100}}}
-    solver: {method: pattern, max_evals: 74}
+    solver: {method: pattern, max_evals: 38}
   - name: autoland
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     demands: *tecs_demand
-    solver: {method: pattern, max_evals: 20, options: {block_size: 10}}
+    solver: {method: pattern, max_evals: 10, options: {block_size: 10}}
 report:
   figures: [autoland_parallel]

@@ -40,6 +40,12 @@ steps:
 """
 
 
+def reproducible(result: dict) -> list[dict]:
+    """The steps of a ``result.json`` content without their ``timings`` (wall times: measured, never
+    reproducible), for comparing runs."""
+    return [{k: v for k, v in s.items() if k != "timings"} for s in result["steps"]]
+
+
 @pytest.fixture
 def toy_run(tmp_path: Path):
     """Write the toy run file (optionally edited) and return its path."""

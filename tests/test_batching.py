@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import toy_setup
-from conftest import TOY_RUN
+from conftest import TOY_RUN, reproducible
 from mops.batching import analysis_threads, per_pair, worker_threads
 from mops.cases import Case
 from mops.config import ConfigError, load_run
@@ -31,7 +31,7 @@ def test_batched_analysis_gives_the_unbatched_numbers_in_fewer_calls(toy_run, tm
     toy_setup.CALLS.clear()
     batched = run(toy_run(_with('pt: {function: "toy_setup:points", batched: true}')), tmp_path / "b",
                   report=False, progress=None)
-    assert batched["steps"] == plain["steps"]  # bit for bit
+    assert reproducible(batched) == reproducible(plain)  # bit for bit
     sizes = toy_setup.BATCH_SIZES
     assert sum(sizes) == toy_setup.CALLS["point"] and len(sizes) < sum(sizes)
     # step two: 3 free tunables x 3 cases: every perturbed point of a forward Jacobian in one call
@@ -42,7 +42,7 @@ def test_per_pair_wraps_a_one_pair_analysis(toy_run, tmp_path):
     plain = run(toy_run(), tmp_path / "plain", report=False, progress=None)
     wrapped = run(toy_run(_with('pt: {function: "toy_setup:point_pairs", batched: true}')), tmp_path / "w",
                   report=False, progress=None)
-    assert wrapped["steps"] == plain["steps"]
+    assert reproducible(wrapped) == reproducible(plain)
     out = per_pair(toy_setup.point)([{"a": 1.0, "b": 0.0}, {"a": 3.0, "b": 0.0}], [Case("n")] * 2,
                                       fail_above=2.0)
     assert out[0]["a"] == 1.0 and isinstance(out[1], RuntimeError)
@@ -148,14 +148,14 @@ def test_parallel_batches_go_out_in_chunks_with_progress(toy_run, tmp_path):
     stream = io.StringIO()
     toy_setup.BATCH_SIZES.clear()
     parallel = run(toy_run(text), tmp_path / "p", report=False, progress=stream, jobs=2)
-    assert parallel["steps"] == serial["steps"]
+    assert reproducible(parallel) == reproducible(serial)
     assert toy_setup.BATCH_SIZES == []  # every call ran in a worker
     lines = [line for line in stream.getvalue().splitlines() if " pt: chunk " in line]
     assert any("chunk 2/2 done" in line for line in lines) and "cannot help" not in stream.getvalue()
     # a Jacobian of step two (3 points x 3 cases) went out as two chunks of 4 and 5 pairs
     assert any("chunk 1/2 done, 4 pairs" in line for line in lines)
     assert any("chunk 2/2 done, 5 pairs" in line for line in lines)
-    assert json.loads((tmp_path / "p" / "result.json").read_text())["steps"] == serial["steps"]
+    assert reproducible(json.loads((tmp_path / "p" / "result.json").read_text())) == reproducible(serial)
 
 
 def test_workers_run_single_threaded():

@@ -7,7 +7,7 @@ import textwrap
 
 import pytest
 
-from conftest import TOY_RUN
+from conftest import TOY_RUN, reproducible
 from mops.config import ConfigError, load_run
 from mops.record import RunFolder
 from mops.runfolder import RecordMismatch
@@ -48,7 +48,7 @@ steps:
 """
 MAIN = """\
 run: toy
-include: [parts/a.yaml, parts/b.yaml]
+include: [parts/a.yml, parts/b.yml]
 cases:
   nominal: {params: {k: 1.0}}
   heavy: {grid: {k: [2.0, 3.0]}}
@@ -65,10 +65,10 @@ def parts(tmp_path):
 
     def make(main: str = MAIN, a: str = PART_A, b: str = PART_B):
         (tmp_path / "parts").mkdir(exist_ok=True)
-        (tmp_path / "parts" / "a.yaml").write_text(a)
-        (tmp_path / "parts" / "b.yaml").write_text(b)
-        (tmp_path / "main.yaml").write_text(textwrap.dedent(main))
-        return tmp_path / "main.yaml"
+        (tmp_path / "parts" / "a.yml").write_text(a)
+        (tmp_path / "parts" / "b.yml").write_text(b)
+        (tmp_path / "main.yml").write_text(textwrap.dedent(main))
+        return tmp_path / "main.yml"
 
     return make
 
@@ -93,8 +93,8 @@ def test_a_name_defined_differently_twice_names_both_files_and_lines(parts, tmp_
     with pytest.raises(ConfigError) as exc:
         load_run(parts(b=b))
     line_b, line_a = _line_of(b, 'pt: {function: "toy_setup:point"}'), _line_of(PART_A, "pt: {")
-    assert str(exc.value) == (f"{tmp_path}/parts/b.yaml:{line_b}: analyses.pt: analysis 'pt' is defined also in "
-                              f"{tmp_path}/parts/a.yaml:{line_a} (names must not collide across included run "
+    assert str(exc.value) == (f"{tmp_path}/parts/b.yml:{line_b}: analyses.pt: analysis 'pt' is defined also in "
+                              f"{tmp_path}/parts/a.yml:{line_a} (names must not collide across included run "
                               f"files; identical definitions are one)")
 
 
@@ -104,25 +104,25 @@ def test_errors_in_included_content_name_the_included_file_and_its_line(parts, t
     with pytest.raises(ConfigError) as exc:
         load_run(parts(b=b))
     assert exc.value.problems == [
-        f"{tmp_path}/parts/b.yaml:{_line_of(b, 'bpos:')}: setups.second.criteria.bpos: bad_low (0.2) must be below "
+        f"{tmp_path}/parts/b.yml:{_line_of(b, 'bpos:')}: setups.second.criteria.bpos: bad_low (0.2) must be below "
         f"good_low (0.1)",
     ]  # the schema's errors come first; once fixed, the cross-checks point into the part as well
     b = PART_B.replace('"toy_setup:coord", args: {name: s}', '"toy_setup:nope", args: {name: s}')
     with pytest.raises(ConfigError) as exc:
         load_run(parts(b=b))
-    assert exc.value.problems == [f"{tmp_path}/parts/b.yaml:{_line_of(b, 'sum:')}: setups.second.criteria.sum.function: "
+    assert exc.value.problems == [f"{tmp_path}/parts/b.yml:{_line_of(b, 'sum:')}: setups.second.criteria.sum.function: "
                                   f"module 'toy_setup' has no function 'nope'"]
     # and a key of the including file's own still names that file
     with pytest.raises(ConfigError) as exc:
         load_run(parts(main=MAIN.replace("setups: [first], cases", "setups: [frist], cases")))
-    assert str(exc.value).startswith(f"{tmp_path}/main.yaml:{_line_of(MAIN, 'name: one')}: steps[0].setups[0]: "
+    assert str(exc.value).startswith(f"{tmp_path}/main.yml:{_line_of(MAIN, 'name: one')}: steps[0].setups[0]: "
                                      f"unknown set-up 'frist'")
 
 
 def test_rename_and_tunable_overrides_and_their_errors(parts, tmp_path):
-    main = MAIN.replace("include: [parts/a.yaml, parts/b.yaml]",
-                        "include:\n  - {file: parts/a.yaml, tunables: {a: {start: -0.5, upper: 1.0}}}\n"
-                        "  - {file: parts/b.yaml, rename: {other: other_b}}")
+    main = MAIN.replace("include: [parts/a.yml, parts/b.yml]",
+                        "include:\n  - {file: parts/a.yml, tunables: {a: {start: -0.5, upper: 1.0}}}\n"
+                        "  - {file: parts/b.yml, rename: {other: other_b}}")
     cfg = load_run(parts(main=main)).config
     assert (cfg.tunables["a"].start, cfg.tunables["a"].upper, cfg.tunables["a"].lower) == (-0.5, 1.0, -2.0)
     assert "other_b" in cfg.analyses and "other" not in cfg.analyses
@@ -130,17 +130,17 @@ def test_rename_and_tunable_overrides_and_their_errors(parts, tmp_path):
     bad = main.replace("start: -0.5", "start: 1.5").replace("rename: {other: other_b}", "rename: {othr: x}")
     with pytest.raises(ConfigError) as exc:
         load_run(parts(main=bad))
-    line = _line_of(main, "parts/b.yaml")
-    assert exc.value.problems == [f"{tmp_path}/main.yaml:{line}: include[1].rename.othr: parts/b.yaml has no analysis 'othr'"]
+    line = _line_of(main, "parts/b.yml")
+    assert exc.value.problems == [f"{tmp_path}/main.yml:{line}: include[1].rename.othr: parts/b.yml has no analysis 'othr'"]
     with pytest.raises(ConfigError) as exc:
         load_run(parts(main=main.replace("start: -0.5", "start: 1.5")))
-    line = _line_of(main, "parts/a.yaml")
-    assert str(exc.value).startswith(f"{tmp_path}/main.yaml:{line}: include[0].tunables.a: ") and "outside" in str(exc.value)
+    line = _line_of(main, "parts/a.yml")
+    assert str(exc.value).startswith(f"{tmp_path}/main.yml:{line}: include[0].tunables.a: ") and "outside" in str(exc.value)
 
 
 def test_an_include_cycle_is_refused(parts, tmp_path):
-    with pytest.raises(ConfigError, match=r"parts/a.yaml:1: include\[0\]: ../main.yaml includes itself"):
-        load_run(parts(a="include: [../main.yaml]\n" + PART_A))
+    with pytest.raises(ConfigError, match=r"parts/a.yml:1: include\[0\]: ../main.yml includes itself"):
+        load_run(parts(a="include: [../main.yml]\n" + PART_A))
 
 
 def test_run_records_the_included_criteria_and_sees_a_change_in_an_included_file(parts, tmp_path):
@@ -162,12 +162,12 @@ def test_run_records_the_included_criteria_and_sees_a_change_in_an_included_file
         assert step["start"]["minmax"] >= step["minmax"]
     # a change inside an included file is a change of the run: refused without --force, then only the
     # step whose criteria changed is re-run
-    (tmp_path / "parts" / "b.yaml").write_text(PART_B.replace("good_low: 0.2, bad_low: 0.1", "good_low: 0.3, bad_low: 0.1"))
+    (tmp_path / "parts" / "b.yml").write_text(PART_B.replace("good_low: 0.2, bad_low: 0.1", "good_low: 0.3, bad_low: 0.1"))
     with pytest.raises(RecordMismatch):
         run(path, out, resume=True, progress=None, report=False)
     lines = io.StringIO()
     again = run(path, out, resume=True, force=True, progress=lines, report=False)
-    assert again["steps"][0] == result["steps"][0]
+    assert reproducible(again)[0] == reproducible(result)[0]
     assert "[one]" not in lines.getvalue() and "[two]" in lines.getvalue()
     assert again["steps"][1]["criteria"] != result["steps"][1]["criteria"]
 

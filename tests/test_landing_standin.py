@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import reproducible
 from models.landing import landing_model
 from models.parameters import ParameterError
 from mops.cases import Case
@@ -123,7 +124,7 @@ def test_landing_run_end_to_end_resumes_after_a_kill_and_reports(tmp_path):
     assert _count(out) == n_full  # nothing recomputed twice
     a = json.loads((tmp_path / "full" / "result.json").read_text())
     b = json.loads((out / "result.json").read_text())
-    assert a["steps"] == b["steps"]  # in-process and resumed = two parallel chunks, uninterrupted
+    assert reproducible(a) == reproducible(b)  # in-process and resumed = two parallel chunks, uninterrupted
     assert [s["name"] for s in b["steps"]] == ["sqp_100", "pattern_400"]
     names = {c["name"] for c in b["steps"][1]["criteria"]}
     assert names == {"meanXTD", "stdevXTD", "limXTD", "limXTDlow", "meanVZTD", "stdevVZTD", "limVZTD", "FAIL"}

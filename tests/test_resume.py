@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import TOY_RUN
+from conftest import TOY_RUN, reproducible
 from mops.record import RunFolder
 
 from mops.errors import Interrupted, RunFolderError
@@ -119,7 +119,7 @@ def test_signal_at_random_moments_then_resume_gives_the_uninterrupted_result(toy
         half = RunFolder(out)              # the half-finished run reads as its steps and evaluations so far
         assert not half.finished and len(half.evaluations) == kept
         resumed = _run(path, out, resume=True)
-        assert resumed["steps"] == ref["steps"], f"trial {trial}: interrupted after {k} evaluations"
+        assert reproducible(resumed) == reproducible(ref), f"trial {trial}: interrupted after {k} evaluations"
         assert _count(out) == n_ref        # every evaluation recorded once
     if setup == "failing":                 # issue 17: resumed with failed evaluations in the record
         assert any(c["error"] for h in read_history(out / "history.sqlite") for c in h["criteria"])
@@ -139,7 +139,7 @@ def test_failing_disk_stops_the_run_naming_out_and_resume_completes(toy_run, tmp
                                                  r"database or disk is full \(what was committed is kept"):
             _run(path, out)
     assert not (out / "result.json").exists()
-    assert _run(path, out, resume=True)["steps"] == ref["steps"]
+    assert reproducible(_run(path, out, resume=True)) == reproducible(ref)
     assert _count(out) == n_ref
 
 
@@ -158,7 +158,7 @@ def test_failing_result_write_leaves_no_partial_result(toy_run, tmp_path, monkey
         with pytest.raises(RunFolderError, match="No space left on device"):
             _run(path, out)
     assert not (out / "result.json").exists()
-    assert _run(path, out, resume=True)["steps"] == ref["steps"]
+    assert reproducible(_run(path, out, resume=True)) == reproducible(ref)
 
 
 def _wait_for(out: Path, n: int, proc: subprocess.Popen, timeout: float = 60.0) -> None:
@@ -193,7 +193,7 @@ def test_command_line_run_stopped_at_a_random_moment_resumes_bit_for_bit(toy_run
     stdout, stderr = resumed.communicate(timeout=120)
     assert resumed.returncode == 0, stderr
     assert len(stdout.strip().splitlines()) == 1 and json.loads(stdout)["run"] == "toy"
-    assert json.loads((out / "result.json").read_text())["steps"] == ref["steps"]
+    assert reproducible(json.loads((out / "result.json").read_text())) == reproducible(ref)
     assert _count(out) == n_ref
 
 
@@ -212,7 +212,7 @@ def test_second_run_on_a_folder_in_use_is_refused_at_once_naming_the_holder(toy_
                 f"mops: {out} is in use by process {os.getpid()} on {os.uname().nodename}; wait for it to end or "
                 f"use another --out"), err
     assert (out / "result.json").read_bytes() == before and not (out / "generations").exists()
-    assert _run(path, out, resume=True)["steps"] == reference["sqp"][0]["steps"]   # free again
+    assert reproducible(_run(path, out, resume=True)) == reproducible(reference["sqp"][0])   # free again
 
 
 @pytest.mark.slow
@@ -226,7 +226,7 @@ def test_two_concurrent_runs_on_one_folder(toy_run, tmp_path, cli_reference):
     assert first.poll() is None, "the first run ended before the second was refused: make it slower"
     assert second.returncode == 2 and f"is in use by process {first.pid}" in err
     assert first.wait(timeout=120) == 0, first.stderr.read()
-    assert json.loads((out / "result.json").read_text())["steps"] == ref["steps"]
+    assert reproducible(json.loads((out / "result.json").read_text())) == reproducible(ref)
     assert _count(out) == n_ref     # nothing computed twice
 
 
@@ -240,7 +240,7 @@ def test_lock_of_a_dead_process_is_taken_over(toy_run, tmp_path, cli_reference):
     assert str(dead.pid) in (out / "run.lock").read_text()     # the lock file stays behind
     resumed = _mops("run", str(path), "--out", str(out), "--resume", "--no-report")
     assert resumed.wait(timeout=120) == 0, resumed.stderr.read()
-    assert json.loads((out / "result.json").read_text())["steps"] == ref["steps"]
+    assert reproducible(json.loads((out / "result.json").read_text())) == reproducible(ref)
     assert _count(out) == n_ref
 
 
@@ -251,7 +251,7 @@ def test_run_started_with_sigint_ignored_keeps_ignoring_it(toy_run, tmp_path, mo
     try:
         with monkeypatch.context() as m:
             _interrupt_after(m, 5, lambda: os.kill(os.getpid(), signal.SIGINT))
-            assert _run(toy_run(), tmp_path / "out")["steps"] == ref["steps"]
+            assert reproducible(_run(toy_run(), tmp_path / "out")) == reproducible(ref)
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN    # and left as found
     finally:
         signal.signal(signal.SIGINT, previous)

@@ -7,7 +7,7 @@ import json
 import sqlite3
 
 import pytest
-from conftest import TOY_RUN
+from conftest import TOY_RUN, reproducible
 
 from mops.errors import RunFolderError
 from mops.recorder import RecordMismatch, read_history
@@ -65,7 +65,7 @@ def test_comments_and_layout_are_no_change(toy_run, tmp_path):
     n = _evaluations(out)
     path.write_text("# a comment\n" + TOY_RUN.replace("tunables:\n", "tunables:   # the free parameters\n\n"))
     again = _run(path, out, resume=True)           # no --force needed
-    assert again["steps"] == first["steps"] and _evaluations(out) == n
+    assert reproducible(again) == reproducible(first) and _evaluations(out) == n
     assert (out / "run.yaml").read_text() == path.read_text()
 
 
@@ -84,7 +84,7 @@ def test_forced_resume_reruns_the_changed_step_and_every_later_one(toy_run, tmp_
     assert {f: (out / f).read_bytes() for f in before} == before    # the refused resume changed nothing
     resumed = _run(path, out, resume=True, force=True)
     fresh = _run(toy_run(changed, name="fresh.yaml"), tmp_path / "fresh")
-    assert resumed["steps"] == fresh["steps"]
+    assert reproducible(resumed) == reproducible(fresh)
     assert resumed["steps"][0] == first["steps"][0] and _evaluations(out, "one") == n_one  # step one kept
     assert json.loads((out / "generations" / "1" / "result.json").read_text()) == first
     assert (out / "run.yaml").read_text() == changed
@@ -101,14 +101,14 @@ def test_forced_resume_after_a_changed_criterion_reruns_with_the_new_values(toy_
     path.write_text(changed)
     resumed = _run(path, out, resume=True, force=True)
     fresh = _run(toy_run(changed, name="fresh.yaml"), tmp_path / "fresh")
-    assert resumed["steps"] == fresh["steps"]                     # both steps re-run, exactly as fresh
+    assert reproducible(resumed) == reproducible(fresh)                     # both steps re-run, exactly as fresh
     assert resumed["steps"][0]["tunables"] != first["steps"][0]["tunables"]
     left = next(c for c in resumed["steps"][0]["criteria"] if c["name"] == "left")
     assert left["scaling"] == {"good_high": 0.5, "bad_high": 2.5, "eps": 0.05}
     t = resumed["steps"][0]["tunables"]
     assert left["value"] == pytest.approx((t["a"] - 0.5) ** 2 + t["b"] ** 2 + (t["c"]) ** 2, rel=1e-12)
     on_disk = json.loads((out / "result.json").read_text())
-    assert on_disk["steps"] == resumed["steps"] and on_disk["sha256"] == fresh["sha256"]
+    assert reproducible(on_disk) == reproducible(resumed) and on_disk["sha256"] == fresh["sha256"]
 
 
 def test_changed_analysis_args_are_not_taken_from_the_record(toy_run, tmp_path):
@@ -120,11 +120,11 @@ def test_changed_analysis_args_are_not_taken_from_the_record(toy_run, tmp_path):
     path.write_text(changed)
     resumed = _run(path, out, resume=True, force=True)
     assert _evaluations(out) == 2 * n        # every evaluation computed again
-    assert resumed["steps"] == _run(toy_run(changed, name="fresh.yaml"), tmp_path / "fresh")["steps"]
+    assert reproducible(resumed) == reproducible(_run(toy_run(changed, name="fresh.yaml"), tmp_path / "fresh"))
 
 
 def test_resume_without_changes_recomputes_nothing(toy_run, tmp_path):
     path, out = toy_run(), tmp_path / "out"
     first = _run(path, out)
     n = _evaluations(out)
-    assert _run(path, out, resume=True)["steps"] == first["steps"] and _evaluations(out) == n
+    assert reproducible(_run(path, out, resume=True)) == reproducible(first) and _evaluations(out) == n
