@@ -324,7 +324,7 @@ def _tunable_axis(folder: RunFolder, name: str, col: np.ndarray) -> dict[str, An
             "ticktext": [f"{v:g}" for v in ticks]}
 
 
-_STEP_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b"]
+_STEP_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2", "#7f7f7f"]
 _FLOOR = 1e-3  # scaled values below are drawn at this value on the log axes
 
 
