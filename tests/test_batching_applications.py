@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import reproducible
 from mops.runner import run
 
 SETUPS = Path(__file__).parents[1] / "setups"
@@ -43,5 +44,6 @@ def test_result_json_is_the_same_batched_and_not(name, tmp_path):
         results[batched] = json.loads((tmp_path / f"out{batched}" / "result.json").read_text())
     off, on = results[False], results[True]
     assert off.pop("sha256") != on.pop("sha256")  # the run files differ in the analyses' form only
-    assert on == off  # bit for bit: every number of every step
+    assert on.pop("machine").keys() == off.pop("machine").keys()  # measured: load averages differ
+    assert reproducible(on) == reproducible(off) and on.keys() == off.keys()  # bit for bit: every number of every step
     assert any(s["solver"] == "pattern" for s in on["steps"])

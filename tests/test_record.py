@@ -22,7 +22,7 @@ def toy_folder(toy_run, tmp_path):
 def test_steps_tunables_criteria_as_objects(toy_folder):
     out, result = toy_folder
     folder = RunFolder(out)
-    assert folder.name == "toy" and folder.finished and folder.machine is None
+    assert folder.name == "toy" and folder.finished and folder.machine == result["machine"]
     assert [s.name for s in folder.steps] == ["one", "two"]
     two = folder.step()
     assert two is folder.step("two") is folder.step(1)
@@ -36,7 +36,7 @@ def test_steps_tunables_criteria_as_objects(toy_folder):
     assert [(c.key, c.case, c.value, c.scaled) for c in two.criteria] == \
         [(f"{c['setup']}.{c['name']}", c["case"], c["value"], c["scaled"]) for c in raw["criteria"]]
     assert [s["minmax"] for s in two.starts] == [raw["minmax"]] and two.starts == raw["starts"]  # one start
-    assert two.added_cases is None and two.timings is None
+    assert two.added_cases is None and two.timings == raw["timings"] and two.timings["nfev"] >= 1
 
 
 def test_optional_keys_of_other_issues_are_read(toy_folder):

@@ -200,7 +200,7 @@ def test_resume_refinds_the_added_cases(tmp_path):
     path = _write(tmp_path)
     first = run(path, tmp_path / "out", progress=None, report=False)
     again = run(path, tmp_path / "out", resume=True, progress=None, report=False)
-    assert again == first
+    assert again["steps"] == first["steps"]  # every step taken from the record, its timings too
     # a run killed inside the loop: drop the finished step so that resume redoes its loop from the record
     import sqlite3
 
