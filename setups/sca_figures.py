@@ -1,14 +1,14 @@
-"""Report figures of the lateral SCA run (issue 13, set-up item 5): simulations over the cases, loop
-frequency responses at the breaks, closed-loop poles with the damping line, and each controller's worst
-damping on a fresh grid of tolerance corners.
+"""Report figures of the lateral SCA run (issue 13, set-up item 5): parallel coordinates of the
+controllers (thesis Fig. 5.9), simulations over the cases, loop frequency responses at the breaks,
+closed-loop poles with the damping line, and each controller's worst damping on a fresh grid of
+tolerance corners.
 
-Each ``draw(run_dir, out_dir) -> list[Path]`` reads ``run.yaml`` and ``result.json`` of the run folder
+Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder through :class:`mops.record.RunFolder`
 and recomputes the analyses at every step's result (one controller per step) for every case.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib
@@ -20,20 +20,20 @@ import numpy as np  # noqa: E402
 from criteria.linear import eigenvalues  # noqa: E402
 from criteria.loops import loop_gain_matrices  # noqa: E402
 from mops.config import load_run  # noqa: E402
-from mops.registry import register_figure  # noqa: E402
+from mops.record import RunFolder  # noqa: E402
+from mops.registry import register_figure, register_view  # noqa: E402
 from setups.sca_lateral import _BREAKS, fresh_corner_damping, linear, simulation  # noqa: E402
 
-__all__ = ["draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
+__all__ = ["case_criteria", "parallel_coordinates_view", "draw_parallel", "draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
 
 DAMPING_LINE = 0.4  # the damp criterion's bad value (setups/sca_lateral.yaml)
 _PANELS = {"roll": ("phi", "psi_dot"), "heading": ("psi", "phi"), "crosswind": ("phi", "dR")}
 
 
 def _controllers(run_dir: Path) -> tuple[list[tuple[str, dict]], dict]:
-    """(step name, tunables) of every step and the run's cases by name."""
-    result = json.loads((run_dir / "result.json").read_text())
-    run = load_run(run_dir / "run.yaml")
-    return [(s["name"], s["tunables"]) for s in result["steps"]], run.cases
+    """(step name, tunables) of every completed step and the run's cases by name."""
+    folder = RunFolder(run_dir)
+    return [(s.name, s.values) for s in folder.steps], load_run(folder.path / "run.yaml").cases
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -42,6 +42,67 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def case_criteria(folder: RunFolder) -> tuple[list[str], list[str], dict[str, np.ndarray]]:
+    """(criterion names, case names, step name -> scaled values c^ [-] (criteria x cases)) of every
+    completed step's design re-evaluated with the last step's criteria on every case of the run (so a
+    step tuned on fewer cases, controller 1, is shown on all of them)."""
+    cases = list(folder.config.cases)
+    last = len(folder.config.steps) - 1
+    table: dict[str, np.ndarray] = {}
+    names: list[str] = []
+    for step in folder.steps:
+        crit = folder.evaluate(step.values, step=last, cases=cases).criteria
+        names = list(dict.fromkeys(c.key for c in crit))
+        scaled = {(c.key, c.case): c.scaled for c in crit}
+        table[step.name] = np.array([[scaled[(n, k)] for k in cases] for n in names])
+    return names, cases, table
+
+
+@register_view(RunFolder)
+def parallel_coordinates_view(folder: RunFolder, *, ax=None, clip: float = 3.0):
+    """Parallel coordinates of the steps' designs (thesis Fig. 5.9): one panel per case and one of the
+    max over cases, one axis per criterion, the scaled value c^ [-] (clipped at ``clip``, marked where
+    clipped), the line c^ = 1 (satisfactory below). ``ax``: a sequence of len(cases) + 1 axes."""
+    names, cases, table = case_criteria(folder)
+    panels = [*cases, "max over cases"]
+    if ax is None:
+        fig, ax = plt.subplots(len(panels), 1, figsize=(max(8.0, 0.45 * len(names)), 2.4 * len(panels)),
+                               sharex=True, layout="constrained")
+    fig = ax[0].figure
+    x = np.arange(len(names))
+    for k, (step, values) in enumerate(table.items()):
+        for a, j in zip(ax, range(len(panels))):
+            y = values[:, j] if j < len(cases) else values.max(axis=1)
+            a.plot(x, np.minimum(y, clip), "-o", color=f"C{k}", lw=1.2, ms=3, label=step)
+            over = y > clip
+            a.plot(x[over], np.full(over.sum(), clip), "^", color=f"C{k}", ms=6)
+    for a, panel in zip(ax, panels):
+        a.axhline(1.0, color="k", lw=0.8)
+        a.set(ylabel="c^ [-]", ylim=(0.0, clip * 1.05), title=panel)
+        a.grid(alpha=0.3)
+    ax[-1].set_xticks(x, [n.split(".")[-1] for n in names], rotation=90)
+    ax[0].legend(fontsize=7, ncol=len(table))
+    return fig
+
+
+@register_figure("sca_parallel")
+def draw_parallel(run_dir: Path, out_dir: Path) -> list[Path]:
+    """Parallel coordinates of the three controllers over every (criterion, case) and the max over cases
+    (thesis Fig. 5.9), with a markdown table of the worst case per criterion and controller."""
+    folder = RunFolder(run_dir)
+    names, cases, table = case_criteria(folder)
+    fig = parallel_coordinates_view(folder)
+    rows = ["| criterion | " + " | ".join(table) + " |", "|---|" + "---|" * len(table)]
+    rows += [f"| {n.split('.')[-1]} | " + " | ".join(f"{v[i].max():.2f} ({cases[int(np.argmax(v[i]))]})"
+                                                    for v in table.values()) + " |" for i, n in enumerate(names)]
+    table_path = Path(out_dir) / "sca_parallel.md"
+    table_path.write_text("Worst scaled value c^ over the cases (and its case) per controller.\n\n"
+                          + "\n".join(rows) + "\n")
+    fig.savefig(Path(out_dir) / "sca_parallel.png", dpi=110)
+    plt.close(fig)
+    return [Path(out_dir) / "sca_parallel.png", table_path]
 
 
 @register_figure("sca_simulations")

@@ -129,4 +129,4 @@ steps:
   - {name: controller2, setups: [sca], solver: {method: pattern, max_evals: 400}}
   - {name: controller3, setups: [sca, sca_inverse], solver: {method: pattern, max_evals: 800}}
 report:
-  figures: [sca_simulations, sca_loops, sca_poles, sca_fresh_damping]
+  figures: [sca_parallel, sca_simulations, sca_loops, sca_poles, sca_fresh_damping]

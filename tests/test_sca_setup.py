@@ -17,6 +17,7 @@ from setups import sca_lateral
 TABLE_5_1 = ("gmada", "pmada", "gmadr", "pmadr", "gmasp", "pmasp", "gmasr", "pmasr", "damp", "phrt", "phos",
              "phst", "psdd", "phds", "dda", "psrt", "psos", "psst", "pher", "ddr", "phwe", "drpeak")
 RUN_FILE = sca_lateral.Path(sca_lateral.__file__).with_name("sca_lateral.yaml")
+RESULT = RUN_FILE.with_name("results") / "sca_lateral.result.json"
 
 
 def test_run_file_has_the_thesis_study():
@@ -62,13 +63,23 @@ def test_benchmark_reports_the_issue_keys(capsys):
 def test_report_figures_from_a_run_folder(tmp_path):
     from setups import sca_figures
 
+    # the committed record of a real run (setups/results/README.md), its last step only (fast)
+    result = json.loads(RESULT.read_text())
+    result["steps"] = result["steps"][-1:]
     run = tmp_path / "run"
     (run / "report").mkdir(parents=True)
     (run / "run.yaml").write_text(RUN_FILE.read_text())
-    start = {n: t.start for n, t in load_run(RUN_FILE).config.tunables.items()}
-    (run / "result.json").write_text(json.dumps({"steps": [{"name": "start", "tunables": start}]}))
-    files = [*sca_figures.draw_simulations(run, run / "report"), *sca_figures.draw_loops(run, run / "report"),
-             *sca_figures.draw_poles(run, run / "report"), *sca_figures.draw_fresh_damping(run, run / "report")]
-    assert len(files) == 6 and all(f.stat().st_size > 0 for f in files)
+    (run / "result.json").write_text(json.dumps(result))
+    files = [*sca_figures.draw_parallel(run, run / "report"), *sca_figures.draw_simulations(run, run / "report"),
+             *sca_figures.draw_loops(run, run / "report"), *sca_figures.draw_poles(run, run / "report"),
+             *sca_figures.draw_fresh_damping(run, run / "report")]
+    assert len(files) == 8 and all(f.stat().st_size > 0 for f in files)
     damping = float(files[-1].read_text().splitlines()[-1].split("|")[2])
     assert 0.0 < damping < 1.0
+    # the parallel coordinates re-evaluate the step on every case: its own cases give its recorded values
+    names, cases, table = sca_figures.case_criteria(sca_figures.RunFolder(run))
+    recorded = {(c["name"], c["case"]): c["scaled"] for c in result["steps"][0]["criteria"]}
+    values = table[result["steps"][0]["name"]]
+    assert cases == ["nominal", "worst1", "worst2", "worst3"] and len(names) == len(TABLE_5_1)
+    assert all(values[i, j] == pytest.approx(recorded[(n.split(".")[-1], k)], rel=1e-6, abs=1e-9)
+               for i, n in enumerate(names) for j, k in enumerate(cases))
