@@ -172,8 +172,8 @@ def fresh_corner_damping(tunables: Mapping[str, float], n: int = 64, seed: int =
 def bench(argv: Sequence[str]) -> dict:
     """``mops bench sca [--repeat N]``: median seconds [s] over N runs (default 5) of one evaluation of the
     lateral set-up's last step (4 cases x (linear set + 3 simulations) and their criteria: ``eval_s``),
-    of one SQP gradient batch (14 perturbed designs: ``grad_s``), of one linear set (``linear_s``) and of
-    one simulation (``sim_s``); building and compiling once per process is not timed."""
+    of one SQP gradient batch (one perturbed design per free tunable, 15: ``grad_s``), of one linear set
+    (``linear_s``) and of one simulation (``sim_s``); building and compiling once per process is not timed."""
     from mops.config import load_run  # noqa: PLC0415 - benchmark-only imports
     from mops.evaluation import Evaluator  # noqa: PLC0415
     from mops.problem import build_step, tunable_objects  # noqa: PLC0415

@@ -1,6 +1,7 @@
 # Lateral SCA of the thesis (Ch. 5, Table 5.1; issue 13): incremental NDI attitude control of the RCAM
 # in symmetric level flight at 1000 ft, 70 m/s CAS, 120 t. Tunables are the law's parameter names
-# (models/laws/sca.py): 6 gains and the 8 inverse-model tolerances p*_u (bounded by the model's 30 %).
+# (models/laws/sca.py): 6 gains, the bank command model's frequency and the 8 inverse-model tolerances
+# p*_u (bounded by the model's 30 %).
 # Steps reproduce the thesis's study: controller 1 (gains, nominal case), controller 2 (gains, 4 cases),
 # controller 3 (gains and p*_u, 4 cases). Signals and criteria in SI units and rad (deg in comments).
 run: sca_lateral
@@ -14,6 +15,11 @@ tunables:
   sca_Kip: {start: 0.3, lower: 0.0, upper: 3.0, unit: 1/s^2, description: "roll-rate integral gain"}
   sca_Kpr: {start: 1.5, lower: 0.5, upper: 6.0, unit: 1/s, description: "yaw-rate proportional gain"}
   sca_Kir: {start: 0.3, lower: 0.0, upper: 3.0, unit: 1/s^2, description: "yaw-rate integral gain"}
+  # the bank command model (thesis Sec. 5.1 / Fig. 5.2; damping 0.8 in models/laws/sca.py), a 15th tunable
+  # beyond the thesis's 14: without it the bank response's speed is K_phi's, and the rise-time demand
+  # then puts the attitude and PI zeros near the crossover (pmada 39 deg in the worst cases; README.md,
+  # "The SCA runs"); bounds: model rise times of about 5 s down to 1.3 s
+  sca_w_phi: {start: 1.1, lower: 0.5, upper: 2.0, unit: rad/s, description: "bank command model frequency"}
   # inverse-model parameters p*_u (thesis Sec. 5.4), within the model tolerances of 30 %
   ndi_tol_CY_beta: {start: 1.0, lower: 0.7, upper: 1.3, unit: "-", description: "inverse model's CY_beta factor"}
   ndi_tol_Cl_beta: {start: 1.0, lower: 0.7, upper: 1.3, unit: "-", description: "inverse model's Cl_beta factor"}
@@ -29,8 +35,9 @@ cases:
   # worst cases as the thesis found them (Sec. 5.4): for controller 1, the 14 lateral tolerances ranked by
   # how far one at a bound raises the worst scaled linear criterion; the corners of the 9 most influential
   # (Cl_p, Ixx, Cn_p, Cl_dA, Cn_dR, CY_beta, Cl_beta, Cn_r, Cl_dR; the others nominal) gridded, 512 corners;
-  # the 3 worst kept (all by damping: 0.30, 0.32, 0.33 for controller 1). Reproduce with
-  # setups.sca_lateral.worst_corners(controller-1 tunables, base={mass: 120000}).
+  # the 3 worst kept (all by damping: 0.30, 0.32, 0.33). Found with controller 1 of the law before the bank
+  # command model (sca_w_phi 0; K_phi 0.45, K_psi 0.40, Kpp 1.84, Kip 0.63, Kpr 1.04, Kir 0): reproduce
+  # with setups.sca_lateral.worst_corners(those tunables, base={mass: 120000}).
   worst1: {params: {mass: 120000.0, tol_Cl_p: 0.7, tol_Ixx: 1.1, tol_Cn_p: 1.3, tol_Cl_dA: 0.7, tol_Cn_dR: 0.7,
                     tol_CY_beta: 0.7, tol_Cl_beta: 1.3, tol_Cn_r: 0.7, tol_Cl_dR: 1.3}}
   worst2: {params: {mass: 120000.0, tol_Cl_p: 0.7, tol_Ixx: 1.1, tol_Cn_p: 1.3, tol_Cl_dA: 0.7, tol_Cn_dR: 0.7,
@@ -45,7 +52,7 @@ analyses:
 setups:
   sca:
     description: "lateral SCA, the 22 criteria of thesis Table 5.1"
-    tunables: [sca_K_phi, sca_K_psi, sca_Kpp, sca_Kip, sca_Kpr, sca_Kir]
+    tunables: [sca_K_phi, sca_K_psi, sca_Kpp, sca_Kip, sca_Kpr, sca_Kir, sca_w_phi]
     criteria:
       # issue 13 / thesis Fig. 5.8: 6 dB good, 4 dB bad
       gmada: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: dA_c}, unit: "dB",

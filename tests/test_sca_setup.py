@@ -24,7 +24,9 @@ def test_run_file_has_the_thesis_study():
     run = load_run(RUN_FILE)
     cfg = run.config
     assert tuple(cfg.setups["sca"].criteria) == TABLE_5_1
-    assert len(cfg.tunables) == 14 and len(run.cases) == 4
+    # the thesis's 14 (6 gains, 8 p*_u) and the bank command model's frequency
+    assert len(cfg.tunables) == 15 and len(run.cases) == 4
+    assert "sca_w_phi" in cfg.setups["sca"].tunables
     assert [s.name for s in cfg.steps] == ["controller1", "controller2", "controller3"]
     assert cfg.steps[0].cases == ["nominal"] and cfg.steps[0].setups == ["sca"]
     assert cfg.steps[1].setups == ["sca"] and cfg.steps[2].setups == ["sca", "sca_inverse"]
@@ -57,7 +59,7 @@ def test_benchmark_reports_the_issue_keys(capsys):
     out = json.loads(lines[0])
     assert {"eval_s", "grad_s", "linear_s", "sim_s"} <= set(out)
     assert all(out[k] > 0 for k in ("eval_s", "grad_s", "linear_s", "sim_s"))
-    assert out["designs_per_gradient"] == 14 and out["cases"] == 4
+    assert out["designs_per_gradient"] == 15 and out["cases"] == 4
 
 
 def test_report_figures_from_a_run_folder(tmp_path):

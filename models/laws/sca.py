@@ -13,14 +13,19 @@ control computer integrates its states over the frame (:func:`models.laws.frame.
    inertial rate (eq. 5.34) beta_i' = (ny g + g sin(phi) cos(theta)) / Vtas - r cos(alpha) + p sin(alpha).
    The thesis prints -ny g; with this model's ny (specific force along body y over g) the kinematic
    relation needs +ny g (in steady sideslip the specific force balances gravity, ny = -sin(phi) cos(theta)).
-2. **Attitude loops through the kinematics** (eq. 5.27): Theta'_cmd = (K_phi (phi_ref - phi),
+2. **Bank command model** (thesis Sec. 5.1: the reference from a command filter; Fig. 5.2: Theta'_ref
+   fed forward), with ``sca_w_phi`` > 0: phi_m'' = w^2 (phi_ref - phi_m) - 2 zeta w phi_m'; phi_m replaces
+   phi_ref below, phi_m' is fed forward into the bank channel of eq. 5.27 and phi_m'' into the roll
+   channel of nu, so the feedback only regulates the deviation from the model (K_phi, Kip need not make
+   the command response fast). ``sca_w_phi`` = 0 (the default) is the law without it.
+3. **Attitude loops through the kinematics** (eq. 5.27): Theta'_cmd = (K_phi (phi_ref - phi),
    K_theta (theta_ref - theta), psi'_ref + K_psi (psi_ref - psi)) with the coordinated-turn yaw-rate
-   reference psi'_ref = g tan(phi_ref) / Vtas, and Omega_ref = T_Phi(phi, theta)^-1 Theta'_cmd (the
-   derivative of T_Phi neglected, as in the thesis).
-3. **PI rate loops** (eq. 5.30): Omega'_cmd = Kp (Omega_ref - Omega) + Ki int (Omega_ref - Omega).
+   reference psi'_ref = g tan(phi_ref) / Vtas (of phi_m with the command model), and
+   Omega_ref = T_Phi(phi, theta)^-1 Theta'_cmd (the derivative of T_Phi neglected, as in the thesis).
+4. **PI rate loops** (eq. 5.30): Omega'_cmd = Kp (Omega_ref - Omega) + Ki int (Omega_ref - Omega).
    In pitch this is the law of Sec. 6.3, q'_cmd = K_q (q_ref - q) + K_iq int(...), with
    q_ref = cos(phi) K_theta (theta_ref - theta) + ... (so K_q K_theta (theta_ref - theta) - K_q q in level flight).
-4. **NDI** (eq. 5.29, :mod:`models.ndi`): surfaces from Omega'_cmd with the on-board model of
+5. **NDI** (eq. 5.29, :mod:`models.ndi`): surfaces from Omega'_cmd with the on-board model of
    parameters p* (the case's known parameters; the uncertain ones nominal, or the law's ``ndi_tol_*``
    tunables for :data:`INVERSE_MODEL_TOLERANCES`), engaged incrementally: the stored offsets ``ndi_offset_*`` (set at engagement by
    :func:`engagement_parameters`) make the command equal the surfaces at engagement.
@@ -47,6 +52,8 @@ __all__ = ["PARAMETERS", "STATE_NAMES", "MEASUREMENTS", "REFERENCES", "INVERSE_M
 
 _GAIN = "assumption: start value of the tuning (project choice), thesis Table 5.3 gives no usable numbers"
 _P = "thesis Sec. 5.4: inverse-model parameter p*_u, bounded by the model tolerance (30 %)"
+_FILTER = ("thesis Sec. 5.1 (y_ref from a command filter) and Fig. 5.2 (Theta'_ref fed forward); "
+           "off by default (the autopilots' outer loops shape their own commands), the value a set-up's choice")
 _ENGAGE = "computed at engagement (thesis Sec. 5.3 initialisation), not a user setting"
 
 INVERSE_MODEL_TOLERANCES = ("tol_CY_beta", "tol_Cl_beta", "tol_Cn_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cn_p",
@@ -64,6 +71,9 @@ PARAMETERS = ParameterSet([
     Parameter("sca_Kiq", 0.5, "1/s^2", "known", _GAIN, 0.0, 20.0, "pitch-rate integral gain (eq. 5.30)"),
     Parameter("sca_Kpr", 1.5, "1/s", "known", _GAIN, 0.1, 20.0, "yaw-rate proportional gain (eq. 5.30)"),
     Parameter("sca_Kir", 0.3, "1/s^2", "known", _GAIN, 0.0, 20.0, "yaw-rate integral gain (eq. 5.30)"),
+    Parameter("sca_w_phi", 0.0, "rad/s", "known", _FILTER, 0.0, 10.0,
+              "natural frequency of the bank command model (0: none, phi_ref enters eq. 5.27 directly)"),
+    Parameter("sca_zeta_phi", 0.8, "1", "known", _FILTER, 0.1, 2.0, "damping of the bank command model"),
     Parameter("sca_tau_alpha", 1.0, "s", "known", "thesis Sec. 5.3 (eq. 5.31: 1 s)", 0.05, 10.0,
               "time constant of the complementary alpha filter"),
     Parameter("sca_K1_beta", 0.2, "1/s^2", "known", "thesis Sec. 5.3 (Fig. 5.6: K1 = 0.2)", 0.0, 10.0,
@@ -76,8 +86,9 @@ PARAMETERS = ParameterSet([
       for s in ("dA", "dT", "dR")],
 ])
 
-STATE_NAMES = ("int_p", "int_q", "int_r", "alpha_filter", "beta_hat", "beta_int")
-"""Integrals of the rate errors [rad], alpha^ - alpha_i [rad], beta^ [rad], estimator integral [rad/s]."""
+STATE_NAMES = ("int_p", "int_q", "int_r", "alpha_filter", "beta_hat", "beta_int", "phi_cmd", "phi_cmd_dot")
+"""Integrals of the rate errors [rad], alpha^ - alpha_i [rad], beta^ [rad], estimator integral [rad/s],
+the bank command model's phi_m [rad] and phi_m' [rad/s] (at rest without the model)."""
 MEASUREMENTS = ("p", "q", "r", "phi", "theta", "psi", "Vtas", "alpha", "ny", "h_dot", "h_baro", "thrust1",
                 "thrust2")
 """Sensor channels the law reads (names of :data:`models.sensors.CHANNEL_NAMES`)."""
@@ -142,26 +153,30 @@ def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX,
     The sideslip estimate uses the rudder command of the same frame (the surfaces depend on the
     states only, so there is no algebraic loop).
     """
-    int_p, int_q, int_r, a_filt, beta_hat, beta_int = ca.vertsplit(s)
+    int_p, int_q, int_r, a_filt, beta_hat, beta_int, phi_m, phi_m_dot = ca.vertsplit(s)
     p_star = onboard_parameters(p)
     # 1. estimation: complementary alpha filter (eq. 5.31, 5.32), sideslip estimator (Fig. 5.6, eq. 5.34)
     alpha_i = m["theta"] - ca.asin(m["h_dot"] / m["Vtas"])
     alpha_hat = a_filt + alpha_i
     beta_dot_i = ((m["ny"] * G + G * ca.sin(m["phi"]) * ca.cos(m["theta"])) / m["Vtas"]
                   - m["r"] * ca.cos(alpha_hat) + m["p"] * ca.sin(alpha_hat))
-    # 2. attitude loops through the kinematics (eq. 5.27), coordinated-turn yaw-rate reference
-    psi_dot_ref = G * ca.tan(ref["phi_ref"]) / m["Vtas"]
-    phi_d = p["sca_K_phi"] * (ref["phi_ref"] - m["phi"])
+    # 2. bank command model (second order, sca_w_phi > 0): its rate and acceleration fed forward (doc item 2)
+    w_m, on = p["sca_w_phi"], p["sca_w_phi"] > 0.0
+    phi_m_ddot = ca.if_else(on, w_m**2 * (ref["phi_ref"] - phi_m) - 2 * p["sca_zeta_phi"] * w_m * phi_m_dot, 0.0)
+    phi_c = ca.if_else(on, phi_m, ref["phi_ref"])
+    # 3. attitude loops through the kinematics (eq. 5.27), coordinated-turn yaw-rate reference
+    psi_dot_ref = G * ca.tan(phi_c) / m["Vtas"]
+    phi_d = ca.if_else(on, phi_m_dot, 0.0) + p["sca_K_phi"] * (phi_c - m["phi"])
     theta_d = p["sca_K_theta"] * (ref["theta_ref"] - m["theta"])
     psi_d = psi_dot_ref + p["sca_K_psi"] * (ref["psi_ref"] - m["psi"])
     sf, cf, st, ct = ca.sin(m["phi"]), ca.cos(m["phi"]), ca.sin(m["theta"]), ca.cos(m["theta"])
     omega_ref = ca.vertcat(phi_d - st * psi_d, cf * theta_d + sf * ct * psi_d, -sf * theta_d + cf * ct * psi_d)
-    # 3. PI rate loops (eq. 5.30)
+    # 4. PI rate loops (eq. 5.30), the model's acceleration fed forward in roll
     err = omega_ref - ca.vertcat(m["p"], m["q"], m["r"])
     kp = ca.vertcat(p["sca_Kpp"], p["sca_K_q"], p["sca_Kpr"])
     ki = ca.vertcat(p["sca_Kip"], p["sca_Kiq"], p["sca_Kir"])
-    nu = kp * err + ki * ca.vertcat(int_p, int_q, int_r)
-    # 4. incremental NDI (eq. 5.29)
+    nu = kp * err + ki * ca.vertcat(int_p, int_q, int_r) + ca.vertcat(phi_m_ddot, 0.0, 0.0)
+    # 5. incremental NDI (eq. 5.29)
     x_hat = _onboard_state(m, alpha_hat, beta_hat, (0, 0, 0))
     offset = ca.vertcat(p["ndi_offset_dA"], p["ndi_offset_dT"], p["ndi_offset_dR"])
     surfaces = _inversion().inverse(nu, x_hat, ca.DM.zeros(3), p_star, 0.0) + offset
@@ -170,8 +185,9 @@ def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX,
     beta_est = (m["ny"] - ny0) / ny_beta
     s_dot = ca.vertcat(err, (m["alpha"] - alpha_hat) / p["sca_tau_alpha"],
                        beta_dot_i + p["sca_K2_beta"] * (beta_est - beta_hat) + beta_int,
-                       p["sca_K1_beta"] * (beta_est - beta_hat))
-    signals = {"alpha_hat": alpha_hat, "beta_hat": beta_hat, "beta_est": beta_est, "psi_dot_ref": psi_dot_ref,
+                       p["sca_K1_beta"] * (beta_est - beta_hat), ca.if_else(on, phi_m_dot, 0.0), phi_m_ddot)
+    signals = {"phi_cmd": phi_c, "alpha_hat": alpha_hat, "beta_hat": beta_hat, "beta_est": beta_est,
+               "psi_dot_ref": psi_dot_ref,
                "p_ref": omega_ref[0], "q_ref": omega_ref[1], "r_ref": omega_ref[2],
                "p_dot_cmd": nu[0], "q_dot_cmd": nu[1], "r_dot_cmd": nu[2]}
     return s_dot, surfaces, signals
@@ -190,5 +206,6 @@ def engagement_parameters(x_trim: np.ndarray, p_vec: np.ndarray, tunables: Mappi
 
 def initial_state(alpha: float, theta: float, gamma: float) -> np.ndarray:
     """Law states at engagement in steady flight at angle of attack ``alpha``, pitch ``theta`` and air-path
-    angle ``gamma`` [rad]: zero integrals and sideslip estimate, alpha^ = alpha (filter state alpha - alpha_i)."""
-    return np.array([0.0, 0.0, 0.0, alpha - (theta - gamma), 0.0, 0.0])
+    angle ``gamma`` [rad]: zero integrals and sideslip estimate, alpha^ = alpha (filter state alpha - alpha_i),
+    the bank command model at rest at wings level (the level-flight scenario's bank reference at engagement)."""
+    return np.array([0.0, 0.0, 0.0, alpha - (theta - gamma), 0.0, 0.0, 0.0, 0.0])
