@@ -22,3 +22,21 @@ entries:
       "*": {abs: 1.0e-9, rel: 1.0e-6}
       # the gust response is a fixed-step simulation: rounding differs slightly between machines
       "flutter.DZmax": {abs: 1.0e-6, rel: 1.0e-5}
+  # the SCA set-ups (issue 13): their tuned results live in setups/results/ (README there); one
+  # re-evaluation takes about 9 s (lateral: 4 cases x (linear set + 3 simulations)) and 7 s (longitudinal)
+  # of CPU with a cold compile cache
+  sca_lateral:
+    run: sca_lateral.yaml
+    designs:
+      tuned: {result: results/sca_lateral.result.json}
+    baseline: regress/sca_lateral.baseline.json
+    tolerances:
+      "*": {abs: 1.0e-9, rel: 1.0e-6}
+      "sca.*": {abs: 1.0e-6, rel: 1.0e-5}  # fixed-step simulations, as flutter.DZmax
+  sca_longitudinal:
+    run: sca_longitudinal.yaml
+    designs:
+      tuned: {result: results/sca_longitudinal.result.json}
+    baseline: regress/sca_longitudinal.baseline.json
+    tolerances:
+      "*": {abs: 1.0e-9, rel: 1.0e-6}
