@@ -85,3 +85,17 @@ def test_report_figures_from_a_run_folder(tmp_path):
     assert cases == ["nominal", "worst1", "worst2", "worst3"] and len(names) == len(TABLE_5_1)
     assert all(values[i, j] == pytest.approx(recorded[(n.split(".")[-1], k)], rel=1e-6, abs=1e-9)
                for i, n in enumerate(names) for j, k in enumerate(cases))
+
+
+def test_bank_command_model_is_outside_the_loop():
+    # the command model (models/laws/sca.py item 2) shapes the reference only: the margins at every break
+    # stay as without it, while the bank response's speed follows the model's frequency
+    from criteria.linear import phase_margin_deg
+
+    case = Case("nominal", {"mass": 120000.0})
+    without, slow, fast = ({"sca_w_phi": w} for w in (0.0, 0.6, 1.2))
+    for brk in ("dA_c", "dR_c", "p", "r"):
+        assert phase_margin_deg(sca_lateral.linear(slow, case), break_at=brk) == pytest.approx(
+            phase_margin_deg(sca_lateral.linear(without, case), break_at=brk), abs=1e-9)
+    rise = {w: tc.rise_time(sca_lateral.simulation(t, case, "roll"), "phi") for w, t in ((0.6, slow), (1.2, fast))}
+    assert rise[0.6] > 1.5 * rise[1.2]
