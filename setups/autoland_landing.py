@@ -69,7 +69,8 @@ APPROACH_SIMS = {
     "turbulence": {"calm": False, "params": {}, "commands": {}},
 }
 """The TECS set-up's approach simulations: design-independent parameters, calm air or not, commands."""
-APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_theta_ref", "theta", "true_gs_dev")
+APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_thr_demand", "ctrl_theta_ref", "theta",
+                    "true_gs_dev")
 
 
 def _by_case(cases: Sequence[Case]) -> list[list[int]]:

@@ -17,9 +17,12 @@ def _compiled_cache(compiled_cache, monkeypatch):
 def _tecs(gamma_e, vcas, limits=(-1.0, 1.0), **over):
     p = {q.name: q.nominal for q in tecs.PARAMETERS} | over
     m = {"Vcas": vcas, "nx": 0.0, "nz": 1.0, "gamma": 0.0}
-    s = ca.DM([0.0, 0.0, vcas])  # filter settled on the measured speed
-    s_dot, thrust, theta, sig = tecs.law(gamma_e, 70.0, m, 0.0, s, p, limits)
-    return np.array(s_dot).ravel(), float(thrust), float(theta), {k: float(v) for k, v in sig.items()}
+    s = ca.DM([0.0, 0.0, vcas, 0.0])  # filter settled on the measured speed
+    s_dot, thrust_f, theta, sig = tecs.law(gamma_e, 70.0, m, 0.0, s, p, limits)
+    s_dot = np.array(s_dot).ravel()
+    thrust = float(sig["thrust_cmd"])  # the thrust command before its filter (whose state is zero here)
+    assert float(thrust_f) == 0.0 and s_dot[3] == pytest.approx(thrust / p["tecs_tau_T"])
+    return s_dot, thrust, float(theta), {k: float(v) for k, v in sig.items()}
 
 
 def test_tecs_splits_energy_rate_and_distribution():
@@ -58,14 +61,18 @@ def test_throttle_command_inverts_the_thrust_map_and_compensates_backlash():
     p = {q.name: q.nominal for q in tecs.PARAMETERS} | {"mass": 120_000.0}
     from models.rcam.airframe import M_REF
     tw = tecs.thrust_per_weight(0.05, 120_000.0)
-    steady = {"thrust1": 0.05 * M_REF * G, "thrust2": 0.05 * M_REF * G}
-    cmd, demand = (float(v) for v in tecs.throttle_command(tw, steady, p))
-    assert demand == pytest.approx(0.05) and cmd == pytest.approx(0.05)  # engine there: no push
-    behind = {"thrust1": 0.04 * M_REF * G, "thrust2": 0.04 * M_REF * G}
-    cmd, _ = (float(v) for v in tecs.throttle_command(tw, behind, p))
-    assert cmd == pytest.approx(0.05 + 0.5 * p["tecs_bl_width"])  # pushed through half the dead band
-    cmd, _ = (float(v) for v in tecs.throttle_command(tw, behind, p | {"tecs_bl_comp": 0.0}))
-    assert cmd == pytest.approx(0.05)
+    at = lambda thr: {"thrust1": thr * M_REF * G, "thrust2": thr * M_REF * G}  # noqa: E731
+    cmd, _, sig = tecs.throttle_command(tw, at(0.05), 0.05, p)
+    assert float(sig["thr_demand"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)  # engine there
+    # engine settled short of the demand: the lever sits in the dead band, push through half of it
+    cmd, rate, _ = tecs.throttle_command(tw, at(0.04), 0.04, p)
+    assert float(cmd) == pytest.approx(0.05 + 0.5 * p["tecs_bl_width"]) and float(rate) == 0.0
+    # engine short of the demand but on its way (its input, thr^ = dth + tau_e dth', at the demand): no push
+    lag = 0.04 - p["tecs_bl_tau_d"] * 0.01 / p["tecs_bl_tau_e"]
+    cmd, _, sig = tecs.throttle_command(tw, at(0.04), lag, p)
+    assert float(sig["thr_hat"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)
+    cmd, _, _ = tecs.throttle_command(tw, at(0.04), 0.04, p | {"tecs_bl_comp": 0.0})
+    assert float(cmd) == pytest.approx(0.05)
 
 
 def test_nominal_autoland_tracks_the_beam_flares_and_touches_down():
@@ -86,3 +93,15 @@ def test_nominal_autoland_tracks_the_beam_flares_and_touches_down():
     assert np.max(np.abs(L["ctrl_gs_dh"][approach])) < 3.0  # within 3 m of the beam (calm air, sensor noise)
     # no nose drop in the flare
     assert np.min(L["theta"][i_flare:][before[i_flare:]]) > L["theta"][i_flare] - 0.02
+
+
+def test_backlash_compensation_puts_the_throttle_at_the_demand_in_turbulence():
+    """Nominal approach in turbulence and sensor noise, same seed, compensation on vs off: with it the
+    throttle behind the dead band follows the demanded throttle (RMS mismatch at least 30 % smaller)."""
+    from mops.cases import Case
+    from setups.autoland_landing import approach
+    on, off = approach([{"tecs_bl_comp": 1.0}, {"tecs_bl_comp": 0.0}], [Case("nominal")] * 2, sim="turbulence",
+                       duration=35.0, seed=5)
+    keep = on.t >= 5.0
+    mismatch = [np.sqrt(np.mean((r["thr1"] - r["ctrl_thr_demand"])[keep] ** 2)) for r in (on, off)]
+    assert mismatch[0] < 0.7 * mismatch[1]

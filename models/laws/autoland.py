@@ -61,6 +61,7 @@ MEASUREMENTS = tuple(dict.fromkeys((*sca.MEASUREMENTS, "Vcas", "Vgnd", "nx", "nz
                                     "loc_dev", "h_radio")))
 """Sensor channels the controller reads (:data:`models.sensors.CHANNEL_NAMES`)."""
 _N_SCA, _N_TECS, _N_GS = len(sca.STATE_NAMES), len(tecs.STATE_NAMES), len(glideslope.STATE_NAMES)
+_N_LAW = len(tecs.LAW_STATES)
 
 
 def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[str, ca.SX], dt: float):
@@ -82,7 +83,7 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     gamma_e_path = ca.if_else(p["ap_gs_engaged"] > 0.5, gamma_e_gs, gamma_hold)
     gamma_e = ca.if_else(in_flare > 0.5, (h_dot_cmd - h_dot_rwy) / v_gnd, gamma_e_path)
     V_c = d["V_ref"] + stepped * p["ap_step_V"]
-    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, V_c, m, alpha_hat, s_tecs, p, limits)
+    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, V_c, m, alpha_hat, s_tecs[:_N_LAW], p, limits)
     theta_c_approach = d["trim_theta"] + d_theta
     fl_dot, theta_c_flare, _, fl_signals = flare.law(m, s_fl, theta_c_approach, in_flare, p)
     step_max = p["fl_theta_ramp"] * dt
@@ -92,10 +93,11 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     lateral = localiser.references(m, p)
     ref = {"phi_ref": lateral["phi_ref"], "theta_ref": theta_ref, "psi_ref": lateral["psi_ref"]}
     sca_dot, surfaces, sca_signals = sca.law(m, ref, s_sca, {**p, **{n: d[n] for n in _OFFSETS}})
-    thr_c, thr_demand = tecs.throttle_command(tw_trim + d_tw, m, p)
+    thr_c, lag_dot, thr_signals = tecs.throttle_command(tw_trim + d_tw, m, s_tecs[_N_LAW], p)
+    tecs_dot = ca.vertcat(tecs_dot, lag_dot)
     thr_c = ca.if_else(d["retard"] > 0.5, p["min_throttle"], thr_c)
     signals = {**tecs_signals, **gs_signals, **fl_signals, **sca_signals, "gamma_e": gamma_e, "theta_ref": theta_ref,
-               "theta_c_approach": theta_c_approach, "thr_demand": thr_demand, "loc_y": lateral["loc_y"],
+               "theta_c_approach": theta_c_approach, **thr_signals, "loc_y": lateral["loc_y"],
                "phi_ref": lateral["phi_ref"]}
     return ca.vertcat(sca_dot, tecs_dot, gs_dot, fl_dot), ca.vertcat(surfaces, thr_c, thr_c), signals
 
@@ -127,11 +129,12 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
 
 def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
     """States (n, N) at engagement from the trim values by name (aircraft states, ``V_ref`` [m/s]): law
-    states zero except the filtered speed (V_ref) and the mean pitch (trim pitch); modes off, not engaged."""
+    states zero except the filtered speed (V_ref), the thrust washout (trim throttle) and the mean pitch
+    (trim pitch); modes off, not engaged."""
     v_ref = np.asarray(trim["V_ref"], dtype=float)
     z = np.zeros_like(v_ref)
     theta = np.asarray(trim["theta"], dtype=float)
-    cont = {n: z for n in _CONTINUOUS} | {"tecs_V_hat": v_ref, "fl_theta0": theta}
+    cont = {n: z for n in _CONTINUOUS} | {"tecs_V_hat": v_ref, "tecs_dth_lag": trim["thr1"], "fl_theta0": theta}
     disc = {n: z for n in _DISCRETE} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
                                          "trim_thr": trim["thr1"], "V_ref": v_ref, "trim_theta": theta,
                                          "theta_ref_prev": theta}

@@ -16,11 +16,18 @@ Lambregts' original feeds back the measured gamma and V'/g there) is a project a
 
 When the thrust command saturates it stays at its limit, its integrator holds, and the speed loop is
 opened (V'_e leaves the distribution error): the elevator then tracks the path alone, the speed floats.
-The thrust command becomes a throttle command through the inverse thrust map
-of the RCAM (thrust = dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation
-from the measured thrust (the RCAM models no N1): while the measured throttle-equivalent thrust
-thrust / (m_ref g) trails the demanded throttle the command is pushed through half the assumed dead
-band, relaxing to the demand as the engine arrives (Fig. 6.3, "BL comp").
+The thrust command passes a first-order filter (``tecs_tau_T``): in turbulence the inertial
+acceleration in V'_e is broadband, and what the engines (lag ``tau_engine``, 1.5 s) cannot follow only
+moves the lever. It becomes a throttle command through the inverse thrust map of the RCAM (thrust =
+dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation from the measured
+thrust (Fig. 6.3, "BL comp"; the thesis uses N1, the RCAM models no N1 but measures thrust): the
+throttle position behind the dead band is estimated by inverting the engine lag on the measured
+throttle-equivalent thrust dth_m = thrust / (m_ref g), thr^ = dth_m + tau_e dth_m' (dth_m' from a
+washout of time constant ``tecs_bl_tau_d``, state ``tecs_dth_lag``); while thr^ trails the demanded
+throttle the command is pushed through half the assumed dead band toward the demand,
+cmd = demand + w / 2 sat((demand - thr^) / band), and relaxes to the demand as the lever arrives.
+(The engine output itself trails any moving demand by the engine lag, so comparing the demand with
+dth_m directly would push on every command change: a relay, not a compensation.)
 """
 
 from __future__ import annotations
@@ -33,7 +40,7 @@ from models.environment.units import DEG
 from models.parameters import Parameter, ParameterSet
 from models.rcam.airframe import G, M_REF
 
-__all__ = ["PARAMETERS", "STATE_NAMES", "acceleration", "law", "thrust_per_weight", "throttle_command"]
+__all__ = ["LAW_STATES", "PARAMETERS", "STATE_NAMES", "acceleration", "law", "thrust_per_weight", "throttle_command"]
 
 _GAIN = "assumption: start value of the tuning (project choice; thesis Table 6.3 gives no numbers)"
 PARAMETERS = ParameterSet([
@@ -47,6 +54,9 @@ PARAMETERS = ParameterSet([
               "priority gain shifting control priority to the flight path"),
     Parameter("tecs_K_V", 0.1, "1/s", "known", _GAIN, 0.0, 2.0, "commanded acceleration per speed error"),
     Parameter("tecs_tau_V", 5.0, "s", "known", _GAIN, 0.2, 30.0, "time constant of the V'/g complementary filter"),
+    Parameter("tecs_tau_T", 1.0, "s", "known",
+              "assumption: project choice, below the engine lag tau_engine 1.5 s (docs/models/rcam.md sec. 6)",
+              0.02, 10.0, "time constant of the thrust command filter"),
     Parameter("tecs_bl_comp", 1.0, "1", "known", "project switch (1: backlash compensation on, 0: off)", 0.0, 1.0,
               "backlash compensation on (1) or off (0)"),
     Parameter("tecs_bl_width", 0.35 * DEG, "rad", "known",
@@ -54,10 +64,19 @@ PARAMETERS = ParameterSet([
               0.0, 2 * DEG, "throttle backlash width assumed by the compensation"),
     Parameter("tecs_bl_band", 0.05 * DEG, "rad", "known", "assumption: project choice", 1e-4 * DEG, 1 * DEG,
               "throttle mismatch over which the compensation goes from none to full"),
+    Parameter("tecs_bl_tau_e", 1.5, "s", "known",
+              "assumption: nominal engine lag of docs/models/rcam.md sec. 6 (the Monte Carlo draws 1.2 to 1.8 s)",
+              0.2, 5.0, "engine lag inverted by the compensation's throttle estimate"),
+    Parameter("tecs_bl_tau_d", 0.2, "s", "known", "assumption: project choice (a few frames, far below tau_e)",
+              0.02, 2.0, "time constant of the washout differentiating the measured thrust"),
 ])
 
-STATE_NAMES = ("tecs_int_E", "tecs_int_D", "tecs_V_hat")
-"""Integrated energy-rate error [rad s], integrated distribution error [rad s], filtered speed [m/s]."""
+LAW_STATES = ("tecs_int_E", "tecs_int_D", "tecs_V_hat", "tecs_thrust")
+"""States of :func:`law`: integrated energy-rate error [rad s], integrated distribution error [rad s],
+filtered speed [m/s], filtered thrust command increment per weight [1]."""
+STATE_NAMES = (*LAW_STATES, "tecs_dth_lag")
+""":data:`LAW_STATES`, then the washout state of the measured throttle-equivalent thrust [rad] of
+:func:`throttle_command`."""
 
 
 def acceleration(m: Mapping[str, ca.SX], alpha: ca.SX) -> ca.SX:
@@ -69,11 +88,12 @@ def acceleration(m: Mapping[str, ca.SX], alpha: ca.SX) -> ca.SX:
 
 def law(gamma_e: ca.SX, V_c: ca.SX, m: Mapping[str, ca.SX], alpha: ca.SX, s: ca.SX, p: Mapping[str, ca.SX],
         thrust_limits: tuple[ca.SX, ca.SX]) -> tuple[ca.SX, ca.SX, ca.SX, dict[str, ca.SX]]:
-    """(state derivative, dT_c / W [1], dtheta_ref [rad], signals) of TECS (module doc).
+    """(state derivative, filtered dT_c / W [1], dtheta_ref [rad], signals) of TECS (module doc).
 
-    ``gamma_e`` [rad], ``V_c`` commanded calibrated airspeed [m/s], ``alpha`` [rad]; ``thrust_limits``
-    the least and greatest dT_c / W the engines can give (the speed loop opens beyond them)."""
-    int_E, int_D, V_hat = ca.vertsplit(s)
+    ``gamma_e`` [rad], ``V_c`` commanded calibrated airspeed [m/s], ``alpha`` [rad], ``s`` the
+    :data:`LAW_STATES`; ``thrust_limits`` the least and greatest dT_c / W the engines can give (the speed
+    loop opens beyond them)."""
+    int_E, int_D, V_hat, thrust_f = ca.vertsplit(s)
     V_hat_dot = G * acceleration(m, alpha) + (m["Vcas"] - V_hat) / p["tecs_tau_V"]
     Vdot_e = p["tecs_K_V"] * (V_c - m["Vcas"]) / G - V_hat_dot / G
     E_e = gamma_e + Vdot_e
@@ -83,8 +103,8 @@ def law(gamma_e: ca.SX, V_c: ca.SX, m: Mapping[str, ca.SX], alpha: ca.SX, s: ca.
     D_e = p["tecs_K_F"] * gamma_e - (2.0 - p["tecs_K_F"]) * speed * Vdot_e
     thrust = ca.fmin(ca.fmax(thrust_free, thrust_limits[0]), thrust_limits[1])
     theta_ref = p["tecs_K_EP"] * D_e + p["tecs_K_EI"] * int_D
-    s_dot = ca.vertcat(ca.if_else(saturated, 0.0, E_e), D_e, V_hat_dot)
-    return s_dot, thrust, theta_ref, {"E_e": E_e, "D_e": D_e, "Vdot_e": Vdot_e, "V_hat_dot": V_hat_dot,
+    s_dot = ca.vertcat(ca.if_else(saturated, 0.0, E_e), D_e, V_hat_dot, (thrust - thrust_f) / p["tecs_tau_T"])
+    return s_dot, thrust_f, theta_ref, {"thrust_cmd": thrust, "E_e": E_e, "D_e": D_e, "Vdot_e": Vdot_e, "V_hat_dot": V_hat_dot,
                                       "speed_loop": speed}
 
 
@@ -93,10 +113,15 @@ def thrust_per_weight(throttle: ca.SX, mass: ca.SX) -> ca.SX:
     return 2.0 * throttle * M_REF / mass
 
 
-def throttle_command(thrust_w: ca.SX, m: Mapping[str, ca.SX], p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
-    """(throttle command [rad], demanded throttle [rad]) for a thrust per weight ``thrust_w`` [1]:
-    inverse thrust map, then the backlash compensation from the measured thrust (module doc)."""
+def throttle_command(thrust_w: ca.SX, m: Mapping[str, ca.SX], lag: ca.SX,
+                     p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+    """(throttle command [rad], derivative of the washout state ``lag`` [rad/s], signals) for a thrust
+    per weight ``thrust_w`` [1]: inverse thrust map, then the backlash compensation from the measured
+    thrust (module doc). Signals: ``thr_demand`` and the estimated throttle position ``thr_hat`` [rad]."""
     demand = thrust_w * p["mass"] / (2.0 * M_REF)
     measured = 0.5 * (m["thrust1"] + m["thrust2"]) / (M_REF * G)
-    push = ca.fmin(ca.fmax((demand - measured) / p["tecs_bl_band"], -1.0), 1.0)
-    return demand + p["tecs_bl_comp"] * 0.5 * p["tecs_bl_width"] * push, demand
+    measured_rate = (measured - lag) / p["tecs_bl_tau_d"]
+    thr_hat = measured + p["tecs_bl_tau_e"] * measured_rate
+    push = ca.fmin(ca.fmax((demand - thr_hat) / p["tecs_bl_band"], -1.0), 1.0)
+    command = demand + p["tecs_bl_comp"] * 0.5 * p["tecs_bl_width"] * push
+    return command, measured_rate, {"thr_demand": demand, "thr_hat": thr_hat}
