@@ -11,9 +11,10 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   [m/s], ``THgrad`` [rad] (nose drop: the largest fall of the pitch attitude from its running maximum
   between flare initiation and touchdown), ``dHgrad`` [m/s^2] (the largest rate of increase of the
   sink rate in the flare), ``DEdot`` [rad/s] (the largest tailplane rate), ``failed`` (0/1).
-* :func:`approach`: the TECS set-up's simulations on the approach (:data:`APPROACH_SIMS`): a flight-path
-  angle step and a speed step with the glide slope mode off (calm air, no sensor noise), and the
-  approach on the glide slope in turbulence and sensor noise (seeded); a
+* :func:`approach`: the TECS and glide slope set-ups' simulations on the approach (:data:`APPROACH_SIMS`):
+  a flight-path angle step and a speed step with the glide slope mode off (calm air, no sensor noise),
+  the approach on the glide slope in turbulence and sensor noise (seeded), and the glide slope
+  capture/offset step (a 10 m offset of the glide-path reference, calm air); a
   :class:`~criteria.types.TimeResponse` with ``meta`` ``t_cmd`` and ``command_<signal>``.
 * :func:`monte_carlo`: ``n`` landings of the autoland Monte Carlo set (16 operational parameters,
   :data:`models.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
@@ -22,11 +23,19 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   (:data:`MC_QUANTITIES`): its touchdown quantities and its window statistics between 10 s after the
   start and its flare initiation (:func:`window_statistics`); only these (a
   :class:`~criteria.types.SampleSet`) leave the analysis, never the time histories.
+
+Every analysis takes ``fixed_from``: committed result files (``*.result.json`` of ``mops run``, paths from
+the repository root) whose last step's tunables are held fixed in the landing model, e.g. the SCA gains
+of the SCA runs (``setups/results/sca_lateral.result.json``, ``setups/results/sca_longitudinal.result.json``);
+a set-up's own tunables override them (:func:`fixed_tunables`).
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
+from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 from scipy.signal import lfilter
@@ -39,7 +48,7 @@ from mops.batching import analysis_threads, batched
 from mops.cases import Case
 from setups.landing_standin import QUANTITIES, _samples
 
-__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "MC_QUANTITIES", "NOMINAL_SIGNALS",
+__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "gs_height", "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS",
            "APPROACH_SIMS"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
@@ -67,10 +76,34 @@ APPROACH_SIMS = {
               "commands": {"gamma": 0.0, "Vcas": 5.0}},
     # the glide slope approach in turbulence and sensor noise
     "turbulence": {"calm": False, "params": {}, "commands": {}},
+    # glide slope capture/offset step: the glide-path reference 10 m above the beam (about half a dot at
+    # the start, 3500 m out), glide slope mode on
+    "gs_offset": {"calm": True, "params": {"ap_step_t": _STEP_T, "gs_ref_offset": 10.0},
+                  "commands": {"gs_height": 10.0}},
 }
-"""The TECS set-up's approach simulations: design-independent parameters, calm air or not, commands."""
+"""The TECS and glide slope set-ups' approach simulations: design-independent parameters, calm air or not, commands."""
 APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_thr_demand", "ctrl_theta_ref", "theta",
-                    "true_gs_dev")
+                    "true_gs_dev", "x")
+
+
+_ROOT = Path(__file__).resolve().parents[1]  # the repository: result file paths are relative to it
+
+
+@lru_cache(maxsize=8)
+def fixed_tunables(files: tuple[str, ...]) -> Mapping[str, float]:
+    """The tunables [physical units] of the last step of each result file (``*.result.json``, path from the
+    repository root), later files overriding earlier ones."""
+    values: dict[str, float] = {}
+    for name in files:
+        steps = json.loads((_ROOT / name).read_text())["steps"]
+        values.update({k: float(v) for k, v in steps[-1]["tunables"].items()})
+    return values
+
+
+def _with_fixed(points: Sequence[Mapping[str, float]], fixed_from: Sequence[str]) -> list[dict[str, float]]:
+    """The points with the tunables of ``fixed_from`` (:func:`fixed_tunables`) added beneath them."""
+    fixed = fixed_tunables(tuple(fixed_from))
+    return [{**fixed, **p} for p in points]
 
 
 def _by_case(cases: Sequence[Case]) -> list[list[int]]:
@@ -92,15 +125,21 @@ def _checked(model: LandingModel, points, cases, pairs, out) -> list[int]:
     return flown
 
 
+def gs_height(logs: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Height of the ILS antenna above the glide path beam [m] (M, n_frames): the true deviation
+    ``true_gs_dev`` [uA] (75 uA at 0.12 theta_GS, docs/models/autoland.md sec. 3) as an angle times the
+    distance to the glide path antenna (``x`` [m] logged); ``params`` the landings' parameters (M,)."""
+    theta_gs = params["glide_path_angle"][:, None]
+    return logs["true_gs_dev"] * (0.12 * theta_gs / 75.0) * (params["gs_antenna_x"][:, None] - logs["x"])
+
+
 def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping[str, np.ndarray]) -> dict:
     """Per-landing window statistics :data:`WINDOW_NAMES` (arrays (M,)) from logs (M, n_frames) of
     :data:`_WINDOW_LOG` and the landings' parameters by name (M,). The window is from
     :data:`WINDOW_START` to the frame before flare initiation (the whole landing if it never flares).
-    The glide-path deviation is the true ILS deviation at the antenna in metres,
-    deviation angle times the distance to the glide path antenna."""
+    The glide-path deviation is the true ILS deviation at the antenna in metres (:func:`gs_height`)."""
     t = np.arange(logs["x"].shape[1]) * dt
-    theta_gs = params["glide_path_angle"][:, None]
-    dev = logs["true_gs_dev"] * (0.12 * theta_gs / 75.0) * (params["gs_antenna_x"][:, None] - logs["x"])
+    dev = gs_height(logs, params)
     window = (t[None, :] >= WINDOW_START) & (np.cumsum(logs["ctrl_flare"] > 0.5, axis=1) == 0)
     low = window & (logs["true_h_radio"] < LOW_HEIGHT)
     a = np.abs(dev)
@@ -120,11 +159,13 @@ def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping
 
 @batched
 def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
-                duration: float = 80.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
+                duration: float = 80.0, x_start: float = -3500.0,
+                fixed_from: Sequence[str] = ()) -> list[SampleSet | Exception]:
     """Analysis: ``n`` Monte Carlo landings per (design, case) pair, flown for ``duration`` [s] from runway
     x ``x_start`` [m], Monte Carlo ``seed`` (module doc). Returns per pair the per-landing scalars
     :data:`MC_QUANTITIES` (n,) with the failed landings flagged (their values NaN), or the pair's
-    :class:`~models.parameters.ParameterError`."""
+    :class:`~models.parameters.ParameterError`; ``fixed_from`` result files of held tunables (module doc)."""
+    points = _with_fixed(points, fixed_from)
     model = autoland_landing_model()
     out: list[SampleSet | Exception | None] = [None] * len(points)
     names = model.parameters.names
@@ -159,8 +200,10 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
 
 @batched
 def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 80.0,
-            x_start: float = -3500.0) -> list[TimeResponse | Exception]:
-    """Analysis: one landing per (design, case) pair in calm air without sensor noise (module doc)."""
+            x_start: float = -3500.0, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
+    """Analysis: one landing per (design, case) pair in calm air without sensor noise; ``fixed_from``
+    result files of held tunables (module doc)."""
+    points = _with_fixed(points, fixed_from)
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
     for pairs in _by_case(cases):
@@ -185,10 +228,13 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
 
 @batched
 def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, sim: str, duration: float = 30.0,
-             x_start: float = -3500.0, seed: int = 1) -> list[TimeResponse | Exception]:
+             x_start: float = -3500.0, seed: int = 1, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
     """Analysis: the approach simulation ``sim`` of :data:`APPROACH_SIMS` per (design, case) pair, ``duration``
     [s] from runway x ``x_start`` [m] (disturbances of Monte Carlo sample 0 of ``seed`` unless calm).
-    Signals ``gamma`` [rad], ``Vcas`` [m/s] and :data:`APPROACH_SIGNALS` by their model names."""
+    Signals ``gamma`` [rad], ``Vcas`` [m/s], ``gs_height`` (the ILS antenna's height above the beam [m],
+    :func:`gs_height`) and :data:`APPROACH_SIGNALS` by their model names; ``fixed_from`` result files of
+    held tunables (module doc)."""
+    points = _with_fixed(points, fixed_from)
     spec = APPROACH_SIMS[sim]
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
@@ -201,8 +247,9 @@ def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, si
                                                                     n_threads=analysis_threads())
         t = np.arange(batch.n_frames) * model.dt
         meta = {"t_cmd": _STEP_T, **{f"command_{n}": v for n, v in spec["commands"].items()}}
+        height = gs_height(raw.logs, dict(zip(model.parameters.names, batch.params)))
         for j, k in enumerate(flown):
             signals = {n: v[j] for n, v in raw.logs.items()}
-            signals.update(gamma=signals["true_gamma"], Vcas=signals["true_Vcas"])
+            signals.update(gamma=signals["true_gamma"], Vcas=signals["true_Vcas"], gs_height=height[j])
             out[k] = TimeResponse(t, signals, meta)
     return out

@@ -15,9 +15,9 @@ description: autoland flare law, nominal landing and 400 Monte Carlo landings pe
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
   fl_H_flare:    {start: 24.88,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
-  fl_H_bias:     {start: 1.464,   lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
+  fl_H_bias:     {start: 0.2,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
   fl_tau_h:      {start: 7.955,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
-  fl_K_RW:       {start: 0.043,  lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
+  fl_K_RW:       {start: 0.06,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
   fl_K_FL:       {start: -0.0135, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
   fl_K_FW:       {start: 1.16,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
   fl_theta_ramp: {start: 0.452,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
@@ -27,9 +27,10 @@ tunables:
 cases:
   nominal: {params: {}}
 analyses:
-  nom: {function: "setups.autoland_landing:nominal", batched: true, args: {duration: 80.0, x_start: -3500.0}}
+  nom: {function: "setups.autoland_landing:nominal", batched: true,
+        args: {duration: 80.0, x_start: -3500.0, fixed_from: &sca [setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json]}}
   mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
-       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0, fixed_from: *sca}}
 setups:
   flare:
     tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard, fl_K_H1, fl_K_H2]

@@ -1,9 +1,12 @@
 # Glide slope mode (thesis Sec. 6.3, Fig. 6.6, eq. 6.6; Table 6.4 as reconstructed in
 # docs/autoland-setups.md "Set-up glide slope"): the height gain K_h and the complementary filter's tau_h
 # tuned on the Monte Carlo landings the flare set-up flies (400 per design, common random numbers,
-# statistics between 10 s after the start and each landing's flare initiation). SCA and TECS at their
-# documented start values (no SCA run's *.result.json is committed yet). The capture criteria GSrt,
-# GSos, GSst need a start off the beam, which the landing model does not trim yet: not here.
+# statistics between 10 s after the start and each landing's flare initiation), and on the capture/offset
+# step (sim 1): in calm air the glide-path reference steps 10 m above the beam 5 s after engagement
+# (gs_ref_offset of models/laws/glideslope.py; the landings start trimmed on the beam), GSrt, GSos, GSst
+# on the antenna's height above the beam. The SCA gains are held at the SCA runs' results (fixed_from:
+# the committed setups/results/sca_lateral.result.json and setups/results/sca_longitudinal.result.json),
+# TECS at its documented start values (models/laws/tecs.py).
 # Good/bad values are project choices (assumptions) with the reason as comment.
 run: glideslope
 description: glide slope mode on 400 Monte Carlo approaches, thesis Table 6.4 (reconstructed)
@@ -15,7 +18,10 @@ cases:
   nominal: {params: {}}
 analyses:
   mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
-       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0, fixed_from: &sca [setups/results/sca_lateral.result.json,
+                                                                             setups/results/sca_longitudinal.result.json]}}
+  step: {function: "setups.autoland_landing:approach", batched: true,
+         args: {sim: gs_offset, duration: 40.0, fixed_from: *sca}}
 setups:
   glideslope:
     tunables: [gs_K_h, gs_tau_h]

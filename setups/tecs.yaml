@@ -1,7 +1,7 @@
 # Speed and path tracking by TECS (thesis Sec. 6.3, Fig. 6.4; Table 6.3 as reconstructed in
 # docs/autoland-setups.md "Set-up SPT/TECS"), on the approach at x = -3500 m on the RCAM's 3 deg path with
-# the SCA inner loops (models/laws/sca.py at their documented start values: no SCA run's *.result.json
-# is committed yet). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
+# the SCA inner loops at the SCA runs' results (fixed_from: setups/results/sca_lateral.result.json and
+# setups/results/sca_longitudinal.result.json). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
 # mode off, calm air); sim 3: the glide slope approach in turbulence and sensor noise. The margins
 # gmSV/pmSV, gmAD/pmAD and DAMP of Table 6.3 need a linearisation of the landing model and are not
 # here yet. Good/bad values are project choices (assumptions) with the reason as comment.
@@ -19,10 +19,11 @@ tunables:
 cases:
   nominal: {params: {}}
 analyses:
-  gamma: {function: "setups.autoland_landing:approach", batched: true, args: {sim: gamma, duration: 35.0}}
-  speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0}}
+  gamma: {function: "setups.autoland_landing:approach", batched: true,
+          args: {sim: gamma, duration: 35.0, fixed_from: &sca [setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json]}}
+  speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0, fixed_from: *sca}}
   turbulence: {function: "setups.autoland_landing:approach", batched: true,
-               args: {sim: turbulence, duration: 35.0, seed: 1}}
+               args: {sim: turbulence, duration: 35.0, seed: 1, fixed_from: *sca}}
 setups:
   tecs:
     tunables: [tecs_K_TP, tecs_K_TI, tecs_K_EP, tecs_K_EI, tecs_K_F, tecs_K_V, tecs_tau_V]

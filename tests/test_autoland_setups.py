@@ -14,7 +14,7 @@ from mops.cases import Case
 from mops.config import load_run
 from mops.evaluation import Evaluator
 from mops.problem import build_step, tunable_objects
-from setups.autoland_landing import MC_QUANTITIES, WINDOW_NAMES, monte_carlo, nominal
+from setups.autoland_landing import MC_QUANTITIES, WINDOW_NAMES, approach, fixed_tunables, monte_carlo, nominal
 
 ROOT = Path(__file__).parents[1]
 SHORT = {"duration": 30.0, "x_start": -1200.0}  # a 1.2 km final: touchdown after about 21 s
@@ -30,7 +30,7 @@ def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
     text = (ROOT / "setups" / f"{name}.yaml").read_text()
     for old, new in (("n: 400, seed: 1, duration: 80.0, x_start: -3500.0",
                       f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
-                     ("args: {duration: 80.0, x_start: -3500.0}", "args: {duration: 30.0, x_start: -1200.0}"),
+                     ("duration: 80.0, x_start: -3500.0", "duration: 30.0, x_start: -1200.0"),
                      ("args: {n: 100}", f"args: {{n: {max(n // 2, 2)}}}"), ("max_evals: 60", f"max_evals: {evals}")):
         text = text.replace(old, new)
     path = tmp_path / (name + "-small.yaml")
@@ -63,6 +63,27 @@ def test_nominal_landing_is_deterministic_with_its_flare_scalars():
     again = nominal([{}], [Case("nominal")], **SHORT)[0]
     assert again.meta == a.meta
     assert {"THgrad", "dHgrad", "DEdot"} <= set(a.meta) and a.meta["DEdot"] > 0.0
+
+
+def test_sca_gains_come_from_the_committed_result_files_and_the_set_up_overrides_them():
+    files = ("setups/results/sca_lateral.result.json", "setups/results/sca_longitudinal.result.json")
+    fixed = fixed_tunables(files)
+    for name in files:
+        last = json.loads((ROOT / name).read_text())["steps"][-1]["tunables"]
+        assert {k: fixed[k] for k in last} == pytest.approx(last)
+    k_theta = fixed["sca_K_theta"]
+    assert k_theta != 1.0  # not the documented start value
+    # the held gain reaches the landing model; a tunable of the set-up itself wins over the file
+    held, own = (nominal([p], [Case("nominal")], fixed_from=files, **SHORT)[0] for p in ({}, {"sca_K_theta": 1.0}))
+    start = nominal([{}], [Case("nominal")], **SHORT)[0]
+    assert held.meta["XTDnom"] != start.meta["XTDnom"] and own.meta["XTDnom"] != held.meta["XTDnom"]
+
+
+def test_glide_path_offset_step_moves_the_aircraft_onto_the_offset_path():
+    moved = approach([{}], [Case("nominal")], sim="gs_offset", duration=25.0)[0]
+    assert moved.meta["command_gs_height"] == 10.0 and moved.meta["t_cmd"] == 5.0
+    h = moved["gs_height"]
+    assert abs(h[int(4.9 / 0.02)]) < 1.0 and 8.0 < h[-1] < 11.5  # on the beam before, near 10 m above after
 
 
 def test_failed_landings_make_the_design_infeasible(tmp_path):
@@ -110,7 +131,7 @@ def test_tecs_and_glideslope_run_end_to_end(tmp_path, name):
     result = json.loads((out / "result.json").read_text())
     crit = {c["name"]: c for c in result["steps"][-1]["criteria"]}
     expected = {"tecs": {"GArt", "GAos", "GAst", "VArt", "VAos", "VAst", "GAVA", "VAGA", "dTHR", "THRturb", "THCturb"},
-                "glideslope": {"maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd", "FAILmc"}}
+                "glideslope": {"GSrt", "GSos", "GSst", "maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd", "FAILmc"}}
     assert set(crit) == expected[name]
     assert all(np.isfinite(c["value"]) for c in crit.values())
 

@@ -17,7 +17,8 @@ at the computer's frame; the discrete parts are:
 * **pitch-rate ramp** of the flare (``fl_theta_ramp``) on the pitch reference;
 * **command steps** of the TECS set-up (:data:`STEP_PARAMETERS`, off by default): with the glide slope
   mode off TECS holds the nominal glide path angle (gamma_e = -theta_GS + step - h' / Vgnd), and the path
-  and speed commands step at ``ap_step_t`` after engagement.
+  and speed commands step at ``ap_step_t`` after engagement; so does the glide slope set-up's offset of
+  the glide-path reference (``gs_ref_offset``, :mod:`models.laws.glideslope`).
 
 It is a controller for :class:`models.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
 ``MEASUREMENTS``, ``step``, ``initial_state``); :func:`autoland_landing_model` builds that model.
@@ -44,7 +45,7 @@ _SC = "scenario definition of the TECS set-up (docs/autoland-setups.md, Table 6.
 STEP_PARAMETERS = ParameterSet([
     Parameter("ap_gs_engaged", 1.0, "1", "known", _SC, 0.0, 1.0,
               "glide slope mode (1) or flight-path angle hold on the nominal glide path angle (0)"),
-    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6, "time of the path and speed command steps"),
+    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6, "time of the path, speed and glide-path offset command steps"),
     Parameter("ap_step_gamma", 0.0, "rad", "known", _SC, -0.1, 0.1, "flight-path angle command step (hold mode)"),
     Parameter("ap_step_V", 0.0, "m/s", "known", _SC, -20.0, 20.0, "calibrated airspeed command step"),
 ])
@@ -70,7 +71,6 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     s_gs, s_fl = s[_N_SCA + _N_TECS:_N_SCA + _N_TECS + _N_GS], s[_N_SCA + _N_TECS + _N_GS:]
     in_flare = d["flare"]
     alpha_hat = s_sca[3] + m["theta"] - ca.asin(m["h_dot"] / m["Vtas"])  # the SCA's alpha filter (eq. 5.31)
-    gs_dot, gamma_e_gs, gs_signals = glideslope.law(m, s_gs, p)
     v_gnd = ca.fmax(m["Vgnd"], 10.0)
     # thrust limits as increments on the trim's thrust per weight
     tw_trim = tecs.thrust_per_weight(d["trim_thr"], p["mass"])
@@ -79,6 +79,7 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     # the flare's sink-rate error enters TECS as a path error; its pitch command replaces TECS's
     h_dot_cmd, h_dot_rwy = flare.runway_sink_rates(m, s_fl, p)
     stepped = ca.if_else(d["clock"] >= p["ap_step_t"] - 0.5 * dt, 1.0, 0.0)
+    gs_dot, gamma_e_gs, gs_signals = glideslope.law(m, s_gs, p, stepped * p["gs_ref_offset"])
     gamma_hold = -p["glide_path_angle"] + stepped * p["ap_step_gamma"] - m["h_dot"] / v_gnd
     gamma_e_path = ca.if_else(p["ap_gs_engaged"] > 0.5, gamma_e_gs, gamma_hold)
     gamma_e = ca.if_else(in_flare > 0.5, (h_dot_cmd - h_dot_rwy) / v_gnd, gamma_e_path)
