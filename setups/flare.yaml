@@ -1,28 +1,31 @@
 # Flare of the autoland laws (thesis Sec. 6.4, Table 6.5, eq. 6.8; docs/autoland-setups.md "Set-up flare"):
 # the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on 400 on-line Monte
 # Carlo landings (16 operational parameters, docs/models/autoland.md sec. 5, common random numbers: the
-# same draws, wind and noise at every design). The inner loops (SCA), TECS and the glide slope stay at
-# their documented start values (models/laws/sca.py, tecs.py, glideslope.py): no SCA run's
-# *.result.json is committed yet. Limits (docs/models/autoland.md sec. 1): touchdown within 60..900 m
-# past the threshold, sink rate below 3.05 m/s, main gear above the runway at 60 m (HTP60 > 0), each
-# exceeded with probability at most 1e-6 (normal model, eq. 6.8); no failed landing (FAILmc = 0).
-# Start values: the tuned design of three pattern-search runs of this set-up on 2026-12-15 (100 then 400
-# landings from the start values of models/laws/flare.py; result in setups/regress/flare.result.json),
-# which meets every limit on the 400 landings: limXTDlow 98 m, limXTDhigh 802 m, limVZTD 2.82 m/s,
-# limHTP60 0.50 m, FAILmc 0 (min-max 0.90). fl_H_flare, fl_tau_h, fl_K_H2 and fl_H_retard sit at their bounds.
+# same draws, wind and noise at every design). The SCA gains are held at the SCA runs' results (fixed_from:
+# setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json), TECS and the glide
+# slope at their documented start values (models/laws/tecs.py, glideslope.py). Limits
+# (docs/models/autoland.md sec. 1): touchdown within 60..900 m past the threshold, sink rate below 3.05 m/s,
+# main gear above the runway at 60 m (HTP60 > 0), each exceeded with probability at most 1e-6 (normal
+# model, eq. 6.8); no failed landing (FAILmc = 0).
+# Start values: the tuned design of 2026-12-21: the earlier tuning (three pattern-search runs, 100 then 400
+# landings) re-tuned by hand for the filtered TECS thrust command and the SCA results (fl_H_bias 1.46 -> 0.2 m,
+# fl_K_RW 0.043 -> 0.06), then 26 evaluations of the 400-landing pattern search (result in
+# setups/regress/flare.result.json), which meets every limit on the 400 landings: limXTDlow 118 m,
+# limXTDhigh 880 m, limVZTD 2.66 m/s, limHTP60 0.56 m, FAILmc 0 (min-max 0.83). fl_H_flare and fl_K_H2
+# sit at their bounds.
 run: flare
 description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
-  fl_H_flare:    {start: 24.88,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
+  fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
   fl_H_bias:     {start: 0.2,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
   fl_tau_h:      {start: 7.955,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
   fl_K_RW:       {start: 0.06,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
   fl_K_FL:       {start: -0.0135, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
   fl_K_FW:       {start: 1.16,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
-  fl_theta_ramp: {start: 0.452,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
-  fl_H_retard:   {start: 12,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
-  fl_K_H1:       {start: 3.006,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_theta_ramp: {start: 0.404,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_H_retard:   {start: 10.8,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
+  fl_K_H1:       {start: 3.586,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
   fl_K_H2:       {start: 6,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
