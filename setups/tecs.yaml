@@ -10,9 +10,9 @@ description: TECS speed and path tracking on the approach, thesis Table 6.3 (rec
 modules: [setups.autoland_landing]
 tunables:
   tecs_K_TP:  {start: 1.0, lower: 0.05, upper: 5.0,  unit: 1/rad,     description: thrust per energy-rate error}
-  tecs_K_TI:  {start: 0.3, lower: 0.02, upper: 3.0,  unit: 1/(rad s), description: thrust per integrated energy-rate error}
+  tecs_K_TI:  {start: 1.0, lower: 0.02, upper: 3.0,  unit: 1/(rad s), description: thrust per integrated energy-rate error}
   tecs_K_EP:  {start: 1.0, lower: 0.05, upper: 5.0,  unit: rad/rad,   description: pitch per distribution error}
-  tecs_K_EI:  {start: 0.3, lower: 0.02, upper: 3.0,  unit: 1/s,       description: pitch per integrated distribution error}
+  tecs_K_EI:  {start: 1.0, lower: 0.02, upper: 3.0,  unit: 1/s,       description: pitch per integrated distribution error}
   tecs_K_F:   {start: 1.0, lower: 0.5,  upper: 1.9,  unit: "1",       description: priority gain (path)}
   tecs_K_V:   {start: 0.1, lower: 0.02, upper: 1.0,  unit: 1/s,       description: commanded acceleration per speed error}
   tecs_tau_V: {start: 5.0, lower: 0.5,  upper: 20.0, unit: s,         description: V'/g complementary filter time constant}
