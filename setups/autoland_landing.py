@@ -48,8 +48,8 @@ from mops.batching import analysis_threads, batched
 from mops.cases import Case
 from setups.landing_standin import QUANTITIES, _samples
 
-__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "gs_height", "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS",
-           "APPROACH_SIMS"]
+__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "gs_height", "fixed_tunables", "MC_QUANTITIES",
+           "NOMINAL_SIGNALS", "APPROACH_SIMS"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)

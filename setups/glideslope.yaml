@@ -26,6 +26,19 @@ setups:
   glideslope:
     tunables: [gs_K_h, gs_tau_h]
     criteria:
+      # capture/offset step of 10 m: eq. 6.6 closes the beam with about 1 / K_h (6.7 s at the start value),
+      # a first-order 10-90 % rise of 2.2 / K_h; 8 s good (a brisk capture), 15 s bad (still half a dot
+      # off the new path after 10 s, assumption)
+      GSrt: {analysis: step, function: "criteria.time:rise_time", args: {signal: gs_height}, unit: s,
+             good_high: 8.0, bad_high: 15.0, description: "rise time of the height above the beam, 10 m offset step"}
+      # an overshoot below/through the beam costs obstacle clearance: 5 % good, 15 % bad (assumption)
+      GSos: {analysis: step, function: "criteria.time:overshoot", args: {signal: gs_height}, unit: "%",
+             good_high: 5.0, bad_high: 15.0, description: overshoot of the height above the beam}
+      # settled (10 % band: the ILS distance estimate from the barometric height leaves a drift of a few
+      # per cent as the aircraft closes in) within 20 s good, 30 s bad (a 35 s approach segment, assumption)
+      GSst: {analysis: step, function: "criteria.time:settling_time", args: {signal: gs_height, threshold: 0.1},
+             unit: s, good_high: 20.0, bad_high: 30.0,
+             description: "settling time of the height above the beam (10 % band)"}
       # the worst landing: within 5 m of the beam good, 10 m bad (wind shear cases dominate, thesis)
       maxGLDdev:   {analysis: mc, function: "criteria.landing:maximum", args: {name: maxGLDdev}, unit: m,
                     good_high: 5.0, bad_high: 10.0, description: largest per-landing glide-path deviation}

@@ -131,7 +131,8 @@ def test_tecs_and_glideslope_run_end_to_end(tmp_path, name):
     result = json.loads((out / "result.json").read_text())
     crit = {c["name"]: c for c in result["steps"][-1]["criteria"]}
     expected = {"tecs": {"GArt", "GAos", "GAst", "VArt", "VAos", "VAst", "GAVA", "VAGA", "dTHR", "THRturb", "THCturb"},
-                "glideslope": {"GSrt", "GSos", "GSst", "maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev", "THcmd", "FAILmc"}}
+                "glideslope": {"GSrt", "GSos", "GSst", "maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev",
+                               "THcmd", "FAILmc"}}
     assert set(crit) == expected[name]
     assert all(np.isfinite(c["value"]) for c in crit.values())
 

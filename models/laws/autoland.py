@@ -45,7 +45,8 @@ _SC = "scenario definition of the TECS set-up (docs/autoland-setups.md, Table 6.
 STEP_PARAMETERS = ParameterSet([
     Parameter("ap_gs_engaged", 1.0, "1", "known", _SC, 0.0, 1.0,
               "glide slope mode (1) or flight-path angle hold on the nominal glide path angle (0)"),
-    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6, "time of the path, speed and glide-path offset command steps"),
+    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6,
+              "time of the path, speed and glide-path offset command steps"),
     Parameter("ap_step_gamma", 0.0, "rad", "known", _SC, -0.1, 0.1, "flight-path angle command step (hold mode)"),
     Parameter("ap_step_V", 0.0, "m/s", "known", _SC, -20.0, 20.0, "calibrated airspeed command step"),
 ])

@@ -104,8 +104,8 @@ def law(gamma_e: ca.SX, V_c: ca.SX, m: Mapping[str, ca.SX], alpha: ca.SX, s: ca.
     thrust = ca.fmin(ca.fmax(thrust_free, thrust_limits[0]), thrust_limits[1])
     theta_ref = p["tecs_K_EP"] * D_e + p["tecs_K_EI"] * int_D
     s_dot = ca.vertcat(ca.if_else(saturated, 0.0, E_e), D_e, V_hat_dot, (thrust - thrust_f) / p["tecs_tau_T"])
-    return s_dot, thrust_f, theta_ref, {"thrust_cmd": thrust, "E_e": E_e, "D_e": D_e, "Vdot_e": Vdot_e, "V_hat_dot": V_hat_dot,
-                                      "speed_loop": speed}
+    return s_dot, thrust_f, theta_ref, {"thrust_cmd": thrust, "E_e": E_e, "D_e": D_e, "Vdot_e": Vdot_e,
+                                        "V_hat_dot": V_hat_dot, "speed_loop": speed}
 
 
 def thrust_per_weight(throttle: ca.SX, mass: ca.SX) -> ca.SX:
