@@ -21,26 +21,31 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   disturbances and starts prepared once). Each landing is reduced inside the analysis to scalars
   (:data:`MC_QUANTITIES`): its touchdown quantities and its window statistics between 10 s after the
   start and its flare initiation (:func:`window_statistics`); only these (a
-  :class:`~criteria.types.SampleSet`) leave the analysis, never the time histories.
+  :class:`~criteria.types.SampleSet`) leave the analysis, never the time histories. For the assessment
+  (``mops assess``, docs/assess.md) it flies any landings of a seed (``first`` .. ``first + n - 1``, or
+  ``indices``) and, given ``log``, returns their time histories too (:class:`LandingHistories`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from scipy.signal import lfilter
 
 from criteria.types import SampleSet, TimeResponse
-from models.landing import LandingModel
+from models.landing import AUTOLAND_MONTE_CARLO, LandingModel
 from models.laws.autoland import autoland_landing_model
+from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
 from mops.cases import Case
-from setups.landing_standin import QUANTITIES, _samples
+from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "MC_QUANTITIES", "NOMINAL_SIGNALS",
-           "APPROACH_SIMS"]
+           "APPROACH_SIMS", "LandingHistories", "HALF_TRACK", "MC_CHUNK"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -49,7 +54,15 @@ WINDOW_NAMES = ("maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev
 """Per-landing window statistics: max |glide-path deviation| [m], the same below 50 m radio height [m],
 mean |deviation| [m], max |pitch - its window mean| [rad], max |Vcas filtered 5 s - approach speed|
 [m/s], RMS pitch-reference rate [rad/s]."""
-MC_QUANTITIES = (*QUANTITIES, *WINDOW_NAMES)
+HALF_TRACK = 4.8
+"""m, half the main-gear track (assumption: an A300-size aircraft, track 9.6 m as the Airbus A300 airport
+planning data give it; the RCAM's gear is one contact point, docs/models/rcam.md sec. 6)."""
+GEAR_NAMES = ("y_gear_td", "phi_abs_td")
+"""Per-landing lateral risk quantities: the outer main gear's distance from the centreline at touchdown,
+|y_td| + :data:`HALF_TRACK` [m] (heading and bank neglected), and the bank angle's magnitude [rad]."""
+MC_QUANTITIES = (*QUANTITIES, *WINDOW_NAMES, *GEAR_NAMES)
+MC_CHUNK = 400
+"""Most landings per design in one compiled simulation call (longer sets fly in chunks; memory bound)."""
 _WINDOW_LOG = ("true_gs_dev", "x", "theta", "true_Vcas", "true_h_radio", "ctrl_theta_ref", "ctrl_flare")
 NOMINAL_SIGNALS = ("h", "true_h_radio", "true_h_dot", "theta", "ctrl_theta_ref", "cmd_dth1_c", "thr1", "dT", "dA",
                    "dR", "true_Vcas", "ctrl_flare", "ctrl_retard", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy", "x", "y",
@@ -117,30 +130,92 @@ def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping
             "THcmd": np.sqrt(np.where(window, ref_rate**2, 0.0).sum(axis=1) / n_win)}
 
 
+@dataclass(frozen=True)
+class LandingHistories(SampleSet):
+    """Monte Carlo landings with their time histories: the per-landing scalars of a
+    :class:`~criteria.types.SampleSet` (K,), the landings' ``seed`` and ``indices`` (K,), sample times
+    ``t`` (n_frames,) [s] and the logged ``histories`` (K, n_frames) by signal name (SI units, rad)."""
+
+    seed: int = 0
+    indices: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    histories: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+
+def _runs(n: int, first: int, indices: Sequence[int] | None) -> list[tuple[int, int]]:
+    """The landings ``first`` .. ``first + n - 1`` (or ``indices``, in their order) as contiguous
+    (first, count) runs of at most :data:`MC_CHUNK`."""
+    runs: list[tuple[int, int]] = []
+    for i in (range(first, first + n) if indices is None else (int(i) for i in indices)):
+        if i < 0:
+            raise ValueError(f"landing index {i} is negative")
+        if runs and i == sum(runs[-1]) and runs[-1][1] < MC_CHUNK:
+            runs[-1] = (runs[-1][0], runs[-1][1] + 1)
+        else:
+            runs.append((i, 1))
+    return runs
+
+
+@lru_cache(maxsize=16)
+def _drawn(first: int, count: int, seed: int, fixed: tuple[tuple[str, float], ...]) -> tuple[dict[str, float], ...]:
+    """Samples ``first`` .. ``first + count - 1`` of the autoland Monte Carlo set, a case's ``fixed``
+    parameters over them (each sample depends on (seed, index) only: :func:`models.montecarlo.draw`)."""
+    drawn = draw(AUTOLAND_MONTE_CARLO, count, seed, first=first, parameters=autoland_landing_model().parameters)
+    return tuple({**s, **dict(fixed)} for s in drawn)
+
+
+def _fly(model: LandingModel, run: tuple[int, int], seed: int, fixed: tuple[tuple[str, float], ...],
+         designs: list[Mapping[str, float]], duration: float, x_start: float, log: tuple[str, ...]) -> list[tuple]:
+    """One run of landings for every design: per design (scalars by name (count,), failed flags, logs
+    (count, n_frames) of ``log``)."""
+    first, count = run
+    batch = model.prepare_designs(_drawn(first, count, seed, fixed), designs, duration, seed=seed, first=first,
+                                  x_start=x_start)
+    raw = model.simulator(tuple(dict.fromkeys((*_WINDOW_LOG, *log))), batch.n_frames).run(
+        batch.x0, batch.params, batch.disturbances, batch.sample, n_threads=analysis_threads())
+    res = model.result(raw, batch.trim_failed)
+    stats = window_statistics(raw.logs, model.dt, dict(zip(model.parameters.names, batch.params)))
+    out = []
+    for j in range(len(designs)):
+        rows = slice(j * count, (j + 1) * count)
+        failed = res.failed[rows].copy()
+        values = {q: res.touchdown[q][rows].copy() for q in QUANTITIES}
+        values.update({q: np.where(failed, np.nan, v[rows]) for q, v in stats.items()})
+        values.update(y_gear_td=np.abs(values["y_td"]) + HALF_TRACK, phi_abs_td=np.abs(values["phi_td"]))
+        out.append((values, failed, {s: raw.logs[s][rows].copy() for s in log}))
+    return out
+
+
 @batched
 def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
-                duration: float = 80.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
+                duration: float = 80.0, x_start: float = -3500.0, first: int = 0,
+                indices: Sequence[int] | None = None, log: Sequence[str] = ()) -> list[SampleSet | Exception]:
     """Analysis: ``n`` Monte Carlo landings per (design, case) pair, flown for ``duration`` [s] from runway
-    x ``x_start`` [m], Monte Carlo ``seed`` (module doc). Returns per pair the per-landing scalars
+    x ``x_start`` [m], Monte Carlo ``seed`` (module doc): landings ``first`` .. ``first + n - 1``, or the
+    landings ``indices`` (then ``n`` and ``first`` do not count). Landing i of a seed is the same whatever
+    ``n``, ``first`` or ``indices`` (common random numbers). Returns per pair the per-landing scalars
     :data:`MC_QUANTITIES` (n,) with the failed landings flagged (their values NaN), or the pair's
-    :class:`~models.parameters.ParameterError`."""
+    :class:`~models.parameters.ParameterError`; with ``log`` (signal names of the landing model) a
+    :class:`LandingHistories` holding those signals' time histories too."""
     model = autoland_landing_model()
     out: list[SampleSet | Exception | None] = [None] * len(points)
-    names = model.parameters.names
+    runs = _runs(int(n), int(first), indices)
+    if not runs:
+        raise ValueError("no landings to fly: give n >= 1 or some indices")
+    index = np.concatenate([np.arange(a, a + c) for a, c in runs])
+    t = np.arange(int(round(duration / model.dt))) * model.dt
+    log = tuple(log)
     for pairs in _by_case(cases):
-        samples = _samples(int(n), int(seed), tuple(sorted(cases[pairs[0]].params.items())))
+        fixed = tuple(sorted(cases[pairs[0]].params.items()))
         flown = _checked(model, points, cases, pairs, out)
-        batch = model.prepare_designs(samples, [points[k] for k in flown], duration, seed=seed, x_start=x_start)
-        raw = model.simulator(_WINDOW_LOG, batch.n_frames).run(batch.x0, batch.params, batch.disturbances,
-                                                                batch.sample, n_threads=analysis_threads())
-        res = model.result(raw, batch.trim_failed)
-        stats = window_statistics(raw.logs, model.dt, dict(zip(names, batch.params)))
+        parts = [_fly(model, r, int(seed), fixed, [points[k] for k in flown], duration, x_start, log) for r in runs]
         for j, k in enumerate(flown):
-            rows = slice(j * n, (j + 1) * n)
-            failed = res.failed[rows].copy()
-            values = {q: res.touchdown[q][rows].copy() for q in QUANTITIES}
-            values.update({q: np.where(failed, np.nan, v[rows]) for q, v in stats.items()})
-            out[k] = SampleSet(values, failed)
+            mine = [p[j] for p in parts]
+            values = {q: np.concatenate([m[0][q] for m in mine]) for q in mine[0][0]}
+            failed = np.concatenate([m[1] for m in mine])
+            out[k] = (LandingHistories(values, failed, int(seed), index, t,
+                                       {s: np.concatenate([m[2][s] for m in mine]) for s in log}) if log
+                      else SampleSet(values, failed))
     return out
 
 
