@@ -7,6 +7,8 @@
 ``mops bench NAME [--json] [bench options]``
 ``mops regress SUITE.yaml [--update] [--junit FILE] [--json]`` (criteria at tuned designs against a baseline)
 ``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N] [--json]``
+``mops assess RUN_DIR [--landings N] [--seed S] [--allow-tuning-seed] [--json]`` (certification
+assessment; exit code 1 when the design does not pass)
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
 
 Human progress goes to stderr; ``--json`` prints exactly one JSON line on stdout. Exit codes
@@ -152,6 +154,20 @@ def _cmd_worst(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_assess(a: argparse.Namespace) -> int:
+    from mops.assess import assess, write
+
+    with _stdout_to_stderr() if a.json else contextlib.nullcontext():
+        outcome = assess(a.run_dir, landings=a.landings, seed=a.seed, allow_tuning_seed=a.allow_tuning_seed)
+        files = write(outcome, a.run_dir)
+    if a.json:
+        _emit(outcome.summary, True)
+    else:
+        print((files[0]).read_text().rstrip("\n"))
+        print(f"written: {files[0].parent}/ ({len(files)} files)")
+    return EXIT_OK if outcome.passed else EXIT_UNMET
+
+
 def _model_cmd(kind: str, argv: Sequence[str]) -> int:
     p = argparse.ArgumentParser(prog=f"mops {kind}", description=f"{kind} a registered model; "
                                 f"mops {kind} MODEL --help lists the model's options", add_help=False)
@@ -228,6 +244,13 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--max-corners", type=int, default=64, help="corners drawn above 10 parameters (seeded)")
     w.add_argument("--json", action="store_true",
                    help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
+    ass = sub.add_parser("assess", help="the certification assessment of a run's final design (its assessment: block)")
+    ass.add_argument("run_dir")
+    ass.add_argument("--landings", type=int, help="Monte Carlo landings (default the block's, 2000)")
+    ass.add_argument("--seed", type=int, help="Monte Carlo seed (default the block's; a tuning seed is refused)")
+    ass.add_argument("--allow-tuning-seed", action="store_true", help="accept a seed the run tuned with")
+    ass.add_argument("--json", action="store_true",
+                     help="print one JSON line: landings, seed, failed, lim_<quantity>..., p_<probability>..., pass")
     sub.add_parser("trim", help="trim a registered model (mops trim MODEL --help)", add_help=False)
     sub.add_parser("linearize", help="linearise a registered model (mops linearize MODEL --help)", add_help=False)
     sub.add_parser("bench", help="run a benchmark (mops bench NAME [--json])", add_help=False)
@@ -272,6 +295,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_regress(a)
         if a.command == "worst":
             return _cmd_worst(a)
+        if a.command == "assess":
+            return _cmd_assess(a)
         if a.command == "schema":
             from mops.config import json_schema
 

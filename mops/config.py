@@ -1,8 +1,8 @@
 """The YAML run file: schema (pydantic), loading with file/line/key error messages, cross-checks.
 
 Shape (issue 2, normative): ``run``, ``modules``, ``tunables``, ``cases``, ``analyses``, ``setups``
-(each with its ``tunables`` and ``criteria``), ``steps`` and optionally ``report``. Every error names
-the file, the line and the key path, and all of them are raised before any computation.
+(each with its ``tunables`` and ``criteria``), ``steps`` and optionally ``report`` and ``assessment``.
+Every error names the file, the line and the key path, and all of them are raised before any computation.
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ __all__ = [
     "effective",
     "Effective",
     "analysis_args",
+    "tuning_seeds",
 ]
 
 Role = Literal["objective", "inequality", "equality", "passive"]
@@ -247,6 +248,70 @@ class ReportConfig(_Strict):
     figures: list[str] = Field(default_factory=list)
 
 
+class AssessStatisticsConfig(_Strict):
+    """The statistic functions of the assessment, each ``"module:name"`` resolved as a criterion's:
+    ``limit`` (normal model, decides) and ``tail`` (beside it) ``f(result, name, *, probability, side) ->
+    value``, ``tail_interval`` the same returning (low, high), ``exceedance`` ``f(result, name, *, limit,
+    side) -> probability``, ``stdev`` ``f(result, name) -> value``, ``failed`` ``f(result, name) -> share``
+    and ``curve`` ``f(values) -> (sorted values, log10 probability of exceedance)``; ``args`` gives
+    more keyword arguments by statistic, e.g. ``{tail_interval: {n_boot: 50}}``."""
+
+    limit: str
+    tail: str
+    tail_interval: str
+    exceedance: str
+    stdev: str
+    failed: str
+    curve: str
+    args: dict[Literal["limit", "tail", "tail_interval", "exceedance", "stdev", "failed", "curve"],
+               dict[str, Any]] = Field(default_factory=dict)
+
+    def call(self, kind: str, *args: Any, **kwargs: Any) -> Any:
+        """Statistic ``kind`` resolved and called with ``args``, ``kwargs`` and its extra ``args``."""
+        return resolve_function(getattr(self, kind))(*args, **kwargs, **self.args.get(kind, {}))
+
+
+class AssessQuantityConfig(_Strict):
+    """A risk quantity: the analysis result's quantity ``sample``, its certification ``limit`` (in
+    ``unit``) on ``side`` (``upper``: values above are forbidden) and the ``probability`` it may be passed with."""
+
+    sample: str
+    limit: float
+    side: Literal["upper", "lower"] = "upper"
+    probability: float = Field(default=1e-6, gt=0.0, lt=1.0)
+    unit: str
+    description: str = ""
+
+
+class AssessProbabilityConfig(_Strict):
+    """A probability to estimate: of ``sample`` beyond ``value`` (in ``unit``) on ``side``."""
+
+    sample: str
+    value: float
+    side: Literal["upper", "lower"] = "upper"
+    unit: str
+    description: str = ""
+
+
+class AssessmentConfig(_Strict):
+    """The certification assessment ``mops assess`` runs at the final design (docs/assess.md): the run
+    file's ``analysis`` (with ``args`` over its own; it must take ``n``, ``seed``, ``indices`` and
+    ``log``) on ``landings`` samples of ``seed``, a seed no step tunes with; the risk ``quantities``,
+    the ``probabilities`` to estimate, and for each quantity the ``closest`` samples to its limit
+    re-simulated with the ``log`` signals on ``case`` (default the last step's first active case)."""
+
+    analysis: str
+    args: dict[str, Any] = Field(default_factory=dict)
+    seed: int
+    landings: int = Field(default=2000, gt=1)
+    case: str | None = None
+    statistics: AssessStatisticsConfig
+    quantities: dict[str, AssessQuantityConfig] = Field(min_length=1)
+    probabilities: dict[str, AssessProbabilityConfig] = Field(default_factory=dict)
+    log: list[str] = Field(default_factory=list)
+    closest: int = Field(default=10, ge=0)
+
+
 DEFAULT_MAX_CASES = 10_000
 
 
@@ -269,6 +334,7 @@ class RunConfig(_Strict):
     setups: dict[str, SetupConfig]
     steps: list[StepConfig] = Field(min_length=1)
     report: ReportConfig = Field(default_factory=ReportConfig)
+    assessment: AssessmentConfig | None = None
 
     @field_validator("run")
     @classmethod
@@ -518,6 +584,45 @@ def _check_analyses(cfg: RunConfig) -> Iterator[tuple[list, str]]:
                     yield ["steps", i, "analyses", aname, "args"], err_step
 
 
+def tuning_seeds(cfg: RunConfig, analysis: str) -> set[int]:
+    """The ``seed`` values the steps of a run call ``analysis`` with (its run-level args, each step's
+    overrides, else the function's default)."""
+    a = cfg.analyses[analysis]
+    default = inspect.signature(resolve_function(a.function)).parameters.get("seed")
+    fallback = {} if default is None or default.default is inspect.Parameter.empty else {"seed": default.default}
+    return {int(args["seed"]) for step in cfg.steps if "seed" in (args := {**fallback, **analysis_args(step, analysis, a)})}
+
+
+def _check_assessment(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, str]]:
+    block = cfg.assessment
+    if block is None:
+        return
+    where = ["assessment"]
+    if block.analysis not in cfg.analyses:
+        yield [*where, "analysis"], f"unknown analysis {block.analysis!r} (known: {', '.join(cfg.analyses)})"
+        return
+    a = cfg.analyses[block.analysis]
+    try:
+        fn = resolve_function(a.function)
+    except ValueError:
+        return  # reported under analyses
+    leading = ([], []) if a.batched else ({}, None)
+    for extra in ({"n": block.landings, "seed": block.seed}, {"seed": block.seed, "indices": [0], "log": block.log}):
+        err = _bind_error(fn, leading, {**a.args, **block.args, **extra})
+        if err:
+            yield [*where, "args"], f"the assessment calls {block.analysis!r} with {sorted(extra)}: {err}"
+    if block.seed in tuning_seeds(cfg, block.analysis):
+        yield [*where, "seed"], (f"seed {block.seed} is one the run tunes {block.analysis!r} with: the assessment "
+                                 "draws landings the run did not use")
+    for key, spec in block.statistics.model_dump(exclude={"args"}).items():
+        try:
+            resolve_function(spec)
+        except ValueError as exc:
+            yield [*where, "statistics", key], str(exc)
+    if block.case is not None and block.case not in known_cases:
+        yield [*where, "case"], f"unknown case {block.case!r}"
+
+
 def _check_setups(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, str]]:
     for sname, s in cfg.setups.items():
         for i, t in enumerate(s.tunables):
@@ -692,7 +797,8 @@ def load_run(path: str | Path) -> LoadedRun:
         cases.update({e.name: e for e in expanded})
     run = LoadedRun(cfg, path, text, hashlib.sha256(text.encode()).hexdigest(), cases, families)
     known = set(families) | set(cases)
-    found = [*_check_modules(cfg), *_check_analyses(cfg), *_check_setups(cfg, known), *_check_steps(cfg, known)]
+    found = [*_check_modules(cfg), *_check_analyses(cfg), *_check_setups(cfg, known), *_check_steps(cfg, known),
+             *_check_assessment(cfg, known)]
     if not found:  # the case check resolves the functions and names the checks above validated
         found = list(_check_case_parameters(cfg, run))
     if found:

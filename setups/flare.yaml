@@ -87,3 +87,32 @@ setups:
 steps:
   - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100}}}, solver: {method: pattern, max_evals: 60}}
   - {name: pattern_400, setups: [flare], solver: {method: pattern, max_evals: 60}}
+# Certification assessment (`mops assess`, docs/assess.md; thesis Sec. 6.7, Fig. 6.18): 2000 landings of a
+# seed the tuning did not use (the steps tune with seed 1) at the final design; the normal model (eq. 6.8)
+# decides, the GPD tail limit is shown beside. Limits of docs/models/autoland.md sec. 1.
+assessment:
+  analysis: mc
+  seed: 2
+  landings: 2000
+  statistics: {limit: "criteria.montecarlo:limit_value", tail: "criteria.montecarlo:tail_limit_gpd",
+               tail_interval: "criteria.montecarlo:tail_limit_gpd_interval",
+               exceedance: "criteria.montecarlo:exceedance_probability", stdev: "criteria.montecarlo:stdev",
+               failed: "criteria.montecarlo:failed_fraction", curve: "criteria.montecarlo:exceedance_curve",
+               # 50 bootstrap resamples of the tail fit (the function's default 200 takes minutes per quantity)
+               args: {tail_interval: {n_boot: 50}}}
+  quantities:
+    xtd_low_m:  {sample: x_td, limit: 60.0, side: lower, unit: m, description: "touchdown distance past the threshold, short"}
+    xtd_high_m: {sample: x_td, limit: 900.0, unit: m, description: "touchdown distance past the threshold, long"}
+    vztd_ms:    {sample: vz_td, limit: 3.05, unit: m/s, description: sink rate at touchdown (structural limit assumed for the RCAM)}
+    htp60_m:    {sample: htp60, limit: 0.0, side: lower, unit: m, description: main-gear height 60 m past the threshold}
+    # outer main gear: |y_td| + the half track 4.8 m assumed in setups/autoland_landing.py (HALF_TRACK)
+    ygear_m:    {sample: y_gear_td, limit: 21.0, unit: m, description: outer main gear from the centreline (45 m runway)}
+    # wing tip or nacelle strike, probability 1e-7 (docs/models/autoland.md sec. 1); the bank angle of the strike
+    # is an assumption: 8 deg (0.1396 rad), an A300-size nacelle at its ground clearance, no primary source
+    phitd_rad:  {sample: phi_abs_td, limit: 0.1396, probability: 1.0e-7, unit: rad, description: bank angle at touchdown}
+  probabilities:
+    # the thesis reports 10^-2.4 for a sink rate above 2 m/s
+    vztd_gt_2:  {sample: vz_td, value: 2.0, unit: m/s, description: sink rate at touchdown above 2 m/s}
+  log: [h, true_h_radio, true_h_dot, theta, ctrl_theta_ref, cmd_dth1_c, thr1, dT, dA, dR, phi, y, x, ctrl_flare,
+        ctrl_retard, touched]
+  closest: 10

@@ -6,7 +6,10 @@
 * :func:`touchdown_view` (results of ``monte_carlo``): touchdown scatter (distance against sink rate)
   with the certification limits, and the exceedance curves P(X > x) (or P(X < x) for the lower limits)
   of XTD, VZTD and HTP60 with the forbidden regions shaded and the 1e-6 line (thesis Fig. 6.18;
-  limits of docs/models/autoland.md sec. 1).
+  limits of docs/models/autoland.md sec. 1);
+* :func:`landing_histories_view` (:class:`~setups.autoland_landing.LandingHistories`, the landings
+  ``mops assess`` re-simulates): the logged time histories of each landing, labelled (seed, index),
+  in the panels of the nominal landing plus the lateral track.
 
 Each is ``view(result, *, ax=None) -> Figure`` (:func:`mops.registry.register_view`); given ``ax``
 it draws the main panel (heights, or the scatter) into it.
@@ -22,9 +25,9 @@ import numpy as np
 from criteria.montecarlo import exceedance_curve, valid_values
 from criteria.types import SampleSet, TimeResponse
 from mops.registry import names, register_view
-from setups.autoland_landing import monte_carlo, nominal
+from setups.autoland_landing import LandingHistories, monte_carlo, nominal
 
-__all__ = ["nominal_landing_view", "touchdown_view", "LIMITS"]
+__all__ = ["nominal_landing_view", "touchdown_view", "landing_histories_view", "LIMITS"]
 
 LIMITS = {"x_td": (60.0, 900.0), "vz_td": (None, 3.05), "htp60": (0.0, None)}
 """Certification limits [m, m/s, m] (lower, upper) of docs/models/autoland.md sec. 1."""
@@ -98,9 +101,37 @@ def touchdown_view(result: SampleSet, *, ax: Any = None) -> Any:
     return fig
 
 
+_HISTORY_PANELS = (*_PANELS[:5], ("lateral [m, rad]", ("y", "phi")))
+
+
+def landing_histories_view(result: LandingHistories, *, ax: Any = None) -> Any:
+    """The logged time histories [SI units, rad] of each landing over t [s], one colour per landing
+    labelled (seed, index); given ``ax``, the radio height alone."""
+    panels = [(label, [s for s in signals if s in result.histories]) for label, signals in _HISTORY_PANELS]
+    panels = [(label, signals) for label, signals in panels if signals] if ax is None else [("radio height [m]", ["true_h_radio"])]
+    if ax is None:
+        fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 2.0 * len(panels) + 1.0), sharex=True,
+                                 layout="constrained", squeeze=False)
+        axes = list(axes[:, 0])
+    else:
+        fig, axes = ax.figure, [ax]
+    styles = ("-", "--", ":", "-.")
+    for a, (label, signals) in zip(axes, panels):
+        for k, i in enumerate(result.indices):
+            for j, s in enumerate(signals):
+                if s in result.histories:
+                    a.plot(result.t, result.histories[s][k], styles[j % len(styles)], color=f"C{k % 10}", lw=0.8,
+                           label=f"({result.seed}, {i})" if j == 0 else None)
+        a.set(ylabel=f"{label}\n{', '.join(signals)}", xlabel="t [s]")
+        a.grid(alpha=0.3)
+    axes[0].legend(fontsize=6, ncol=5, title="(seed, index); line style: signal order", title_fontsize=6)
+    return fig
+
+
 def _register() -> None:
     known = names("views")
-    for target, view in ((nominal, nominal_landing_view), (monte_carlo, touchdown_view)):
+    for target, view in ((nominal, nominal_landing_view), (monte_carlo, touchdown_view),
+                         (LandingHistories, landing_histories_view)):
         if f"{target.__module__}:{target.__qualname__}" not in known:
             register_view(target, view)
 
