@@ -37,7 +37,8 @@ from mops.evaluation import AnalysisFailure
 from mops.explore import view_for
 from mops.record import Reevaluation, RunFolder, evaluate_design
 
-__all__ = ["AssessError", "Assessment", "assess", "write", "exceedance_figure"]
+__all__ = ["AssessError", "Assessment", "assess", "write", "exceedance_figure", "margins", "limits_table",
+           "closest_table"]
 
 SETUP = "assessment"  # the set-up made from the block (its statistics as passive criteria)
 GRID = 200  # points of the normal model's exceedance line
@@ -220,7 +221,8 @@ def assess(run_dir: str | Path, *, landings: int | None = None, seed: int | None
         rows.append({"quantity": name, "sample": q.sample, "description": q.description, "unit": q.unit,
                      "side": q.side, "limit": q.limit, "probability": q.probability, "normal": lim,
                      "gpd": stats[f"{name}.gpd"], "gpd_interval": _interval(block, result, q), "sd": sd,
-                     "p_limit": stats[f"{name}.p_limit"], "met": bool(met)})
+                     "p_limit": stats[f"{name}.p_limit"], "met": bool(met),
+                     "beyond": int(np.sum(values[valid] > q.limit if q.side == "upper" else values[valid] < q.limit))})
     probabilities = {name: {"sample": p.sample, "value": p.value, "side": p.side, "unit": p.unit,
                             "description": p.description, "estimate": stats[f"p.{name}"]}
                      for name, p in block.probabilities.items()}
@@ -316,12 +318,12 @@ def limits_table(a: Assessment) -> str:
     lines = [f"# Assessment of {a.run}: {a.landings} landings, seed {a.seed}, step {a.step}, case {a.case}", "",
              f"Failed landings: {len(a.failed)}. Verdict: {'PASS' if a.passed else 'FAIL'}.", "",
              "| quantity | limit | side | probability | normal-model limit (decides) | GPD tail limit | GPD 90 % "
-             "interval | P(beyond limit), normal | met |", "|---|---|---|---|---|---|---|---|---|"]
+             "interval | P(beyond limit), normal | landings beyond | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in a.rows:
         iv = r["gpd_interval"]
         lines.append(f"| {r['quantity']} ({r['description']}) | {r['limit']:g} {r['unit']} | {r['side']} | "
                      f"{r['probability']:g} | {_num(r['normal'])} | {_num(r['gpd'])} | "
-                     f"{f'{iv[0]:.4g} .. {iv[1]:.4g}' if iv else '-'} | {_num(r['p_limit'], '.3g')} | "
+                     f"{f'{iv[0]:.4g} .. {iv[1]:.4g}' if iv else '-'} | {_num(r['p_limit'], '.3g')} | {r['beyond']} | "
                      f"{'yes' if r['met'] else 'NO'} |")
     if a.probabilities:
         lines += ["", "| probability | estimate (normal model) | log10 |", "|---|---|---|"]

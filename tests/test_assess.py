@@ -102,6 +102,8 @@ def test_the_normal_limits_decide_and_are_mean_plus_k_sd_of_the_drawn_landings(t
     met = {r["quantity"]: r["met"] for r in a.rows}
     assert met == {"v_high": a.summary["lim_v_high"] <= LIMIT_HIGH, "v_low": a.summary["lim_v_low"] >= LIMIT_LOW}
     assert a.summary["pass"] == all(met.values()) and a.summary["failed"] == 0
+    beyond = {r["quantity"]: r["beyond"] for r in a.rows}
+    assert beyond == {"v_high": int(np.sum(v > LIMIT_HIGH)), "v_low": int(np.sum(v < LIMIT_LOW))}
     assert set(a.summary) == {"landings", "seed", "failed", "lim_v_high", "lim_v_low", "p_v_gt_1", "pass"}
     gpd = {r["quantity"]: (r["gpd"], r["gpd_interval"]) for r in a.rows}
     assert all(g is not None and iv is not None and iv[0] <= iv[1] for g, iv in gpd.values())
@@ -144,13 +146,6 @@ def test_the_exceedance_figure_draws_the_limits_and_the_probability_line(toy):
     assert written["summary"] == a.summary
 
 
-def test_a_failed_landing_fails_the_assessment(tmp_path):
-    folder = _folder(tmp_path / "run", _toy_run(fail=[3, 150]), {"m": 0.0, "s": 0.5})
-    a = assess(folder, histories=False, stream=None)
-    assert a.failed == [{"seed": 5, "index": 3}, {"seed": 5, "index": 150}]
-    assert all(r["met"] for r in a.rows) and a.summary["failed"] == 2 and a.summary["pass"] is False
-
-
 def test_the_tuning_seed_is_refused_unless_allowed(tmp_path, capsys):
     folder = _folder(tmp_path / "run", _toy_run(), {"m": 0.0, "s": 1.0})
     with pytest.raises(AssessError, match=r"seed 3 is a seed the run tuned 'mc' with \(\[3\]\)"):
@@ -162,6 +157,46 @@ def test_the_tuning_seed_is_refused_unless_allowed(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text(_toy_run(seed=3))
     with pytest.raises(ConfigError, match=r"bad.yaml:\d+: assessment.seed: seed 3 is one the run tunes 'mc' with"):
+        load_run(bad)
+
+
+def test_the_command_prints_one_json_line_and_exits_by_the_verdict(tmp_path):
+    text = _toy_run().replace("closest: 3", "closest: 0")  # no re-simulated landings: fewer figures to draw
+    folder = _folder(tmp_path / "run", text, {"m": 0.0, "s": 1.0})
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(["assess", str(folder), "--landings", "40", "--json"])
+    line = json.loads(out.getvalue())
+    assert set(line) == {"landings", "seed", "failed", "lim_v_high", "lim_v_low", "p_v_gt_1", "pass"}
+    assert (line["landings"], line["seed"], line["failed"], line["pass"], code) == (40, 5, 0, True, 0)
+
+
+
+def test_a_failed_landing_fails_the_assessment(tmp_path):
+    text = _toy_run(fail=[3, 150]).replace("closest: 3", "closest: 0")
+    folder = _folder(tmp_path / "run", text, {"m": 0.0, "s": 0.5})
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(["assess", str(folder), "--json"])
+    line = json.loads(out.getvalue())
+    assert (line["failed"], line["pass"], code) == (2, False, 1)
+    assert json.loads((folder / "assess/failed.json").read_text()) == [{"seed": 5, "index": 3}, {"seed": 5, "index": 150}]
+    rows = json.loads((folder / "assess/limits.json").read_text())["quantities"]
+    assert all(r["met"] for r in rows)  # every limit met: the failed landings alone fail it
+
+
+def test_a_bad_assessment_block_is_named_with_file_line_and_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    text = _toy_run().replace("  analysis: mc\n", "  analysis: landings\n")
+    bad.write_text(text)
+    line = text.splitlines().index("  analysis: landings") + 1
+    with pytest.raises(ConfigError, match=rf"bad.yaml:{line}: assessment.analysis: unknown analysis 'landings'"):
+        load_run(bad)
+    bad.write_text(_toy_run().replace('limit: "criteria.montecarlo:limit_value"', 'limit: "criteria.montecarlo:nope"'))
+    with pytest.raises(ConfigError, match=r"assessment.statistics.limit: module 'criteria.montecarlo' has no function"):
+        load_run(bad)
+    bad.write_text(_toy_run().replace("v_high: {sample: v,", "v_high: {sample: v, side: up,"))
+    with pytest.raises(ConfigError, match=r"assessment.quantities.v_high.side"):
         load_run(bad)
 
 
@@ -192,22 +227,18 @@ def test_indices_and_first_fly_the_same_landings_as_the_full_batch(flare_design)
     assert np.all(picked.histories["x"].max(axis=1) > picked["x_td"])
 
 
-def test_the_flare_assessment_prints_its_quantities_as_json_keys(tmp_path, flare_design):
-    block = yaml.safe_load((REPO / "setups/flare.yaml").read_text())
+def test_the_flare_assessment_names_its_keys_after_the_quantities_of_setups_flare_yaml(tmp_path, flare_design):
+    block = yaml.safe_load((REPO / "setups/flare.yaml").read_text())["assessment"]
     folder = tmp_path / "flare"
     folder.mkdir()
-    text = (REPO / "setups/flare.yaml").read_text().replace("  closest: 10\n", "  closest: 0\n")
-    text = text.replace("{n_boot: 50}", "{n_boot: 10}")
-    (folder / "run.yaml").write_text(text)
+    (folder / "run.yaml").write_text((REPO / "setups/flare.yaml").read_text().replace("{n_boot: 50}", "{n_boot: 2}"))
     shutil.copy(REPO / "setups/regress/flare.result.json", folder / "result.json")
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = main(["assess", str(folder), "--landings", "30", "--json"])
-    line = json.loads(out.getvalue())
-    names = block["assessment"]["quantities"]
-    assert set(line) == {"landings", "seed", "failed", "pass", *(f"lim_{q}" for q in names),
-                         *(f"p_{p}" for p in block["assessment"]["probabilities"])}
+    a = assess(folder, landings=30, histories=False, stream=None)
+    line = a.summary
+    assert set(line) == {"landings", "seed", "failed", "pass", *(f"lim_{q}" for q in block["quantities"]),
+                         *(f"p_{p}" for p in block["probabilities"])}
     assert {"lim_xtd_low_m", "lim_xtd_high_m", "lim_vztd_ms", "lim_htp60_m", "p_vztd_gt_2"} <= set(line)
-    assert line["landings"] == 30 and line["seed"] == block["assessment"]["seed"] != 1
-    assert code == (0 if line["pass"] else 1)
+    assert line["landings"] == 30 and line["seed"] == block["seed"] != 1 and a.design == flare_design
     assert line["lim_xtd_low_m"] < line["lim_xtd_high_m"] and 0.0 < line["p_vztd_gt_2"] < 1.0
+    y = np.abs(np.asarray(a.result["y_td"])) + 4.8  # the outer main gear: half track 4.8 m (HALF_TRACK)
+    np.testing.assert_array_equal(a.result["y_gear_td"], y)
