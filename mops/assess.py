@@ -85,7 +85,8 @@ class Assessment:
                 **{f"p_{n}": p["estimate"] for n, p in self.probabilities.items()}, "pass": self.passed}
 
 
-def _statistic(block: AssessmentConfig, kind: str, args: Mapping[str, Any], unit: str, description: str) -> CriterionConfig:
+def _statistic(block: AssessmentConfig, kind: str, args: Mapping[str, Any], unit: str,
+               description: str) -> CriterionConfig:
     return CriterionConfig(analysis=block.analysis, function=getattr(block.statistics, kind),
                            args={**args, **block.statistics.args.get(kind, {})},
                            unit=unit, role="passive", description=description)
@@ -318,7 +319,7 @@ def limits_table(a: Assessment) -> str:
     lines = [f"# Assessment of {a.run}: {a.landings} landings, seed {a.seed}, step {a.step}, case {a.case}", "",
              f"Failed landings: {len(a.failed)}. Verdict: {'PASS' if a.passed else 'FAIL'}.", "",
              "| quantity | limit | side | probability | normal-model limit (decides) | GPD tail limit | GPD 90 % "
-             "interval | P(beyond limit), normal | landings beyond | met |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "interval | P(beyond limit), normal | landings beyond | met |", "|---" * 10 + "|"]
     for r in a.rows:
         iv = r["gpd_interval"]
         lines.append(f"| {r['quantity']} ({r['description']}) | {r['limit']:g} {r['unit']} | {r['side']} | "
@@ -330,7 +331,8 @@ def limits_table(a: Assessment) -> str:
         for name, p in a.probabilities.items():
             e = p["estimate"]
             lg = f"{np.log10(e):.2f}" if e is not None and e > 0 else "-"
-            lines.append(f"| {name}: P({p['sample']} {'>' if p['side'] == 'upper' else '<'} {p['value']:g} {p['unit']}) "
+            sign = ">" if p["side"] == "upper" else "<"
+            lines.append(f"| {name}: P({p['sample']} {sign} {p['value']:g} {p['unit']}) "
                          f"| {_num(e, '.3g')} | {lg} |")
     return "\n".join(lines) + "\n"
 

@@ -106,9 +106,9 @@ _HISTORY_PANELS = (*_PANELS[:5], ("lateral [m, rad]", ("y", "phi")))
 
 def landing_histories_view(result: LandingHistories, *, ax: Any = None) -> Any:
     """The logged time histories [SI units, rad] of each landing over t [s], one colour per landing
-    labelled (seed, index); given ``ax``, the radio height alone."""
+    labelled (seed, index); given ``ax``, the first panel alone."""
     panels = [(label, [s for s in signals if s in result.histories]) for label, signals in _HISTORY_PANELS]
-    panels = [(label, signals) for label, signals in panels if signals] if ax is None else [("radio height [m]", ["true_h_radio"])]
+    panels = [(label, signals) for label, signals in panels if signals][: None if ax is None else 1]
     if ax is None:
         fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 2.0 * len(panels) + 1.0), sharex=True,
                                  layout="constrained", squeeze=False)
@@ -119,9 +119,8 @@ def landing_histories_view(result: LandingHistories, *, ax: Any = None) -> Any:
     for a, (label, signals) in zip(axes, panels):
         for k, i in enumerate(result.indices):
             for j, s in enumerate(signals):
-                if s in result.histories:
-                    a.plot(result.t, result.histories[s][k], styles[j % len(styles)], color=f"C{k % 10}", lw=0.8,
-                           label=f"({result.seed}, {i})" if j == 0 else None)
+                a.plot(result.t, result.histories[s][k], styles[j % len(styles)], color=f"C{k % 10}", lw=0.8,
+                       label=f"({result.seed}, {i})" if j == 0 else None)
         a.set(ylabel=f"{label}\n{', '.join(signals)}", xlabel="t [s]")
         a.grid(alpha=0.3)
     axes[0].legend(fontsize=6, ncol=5, title="(seed, index); line style: signal order", title_fontsize=6)

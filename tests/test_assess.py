@@ -180,7 +180,8 @@ def test_a_failed_landing_fails_the_assessment(tmp_path):
         code = main(["assess", str(folder), "--json"])
     line = json.loads(out.getvalue())
     assert (line["failed"], line["pass"], code) == (2, False, 1)
-    assert json.loads((folder / "assess/failed.json").read_text()) == [{"seed": 5, "index": 3}, {"seed": 5, "index": 150}]
+    failed = json.loads((folder / "assess/failed.json").read_text())
+    assert failed == [{"seed": 5, "index": 3}, {"seed": 5, "index": 150}]
     rows = json.loads((folder / "assess/limits.json").read_text())["quantities"]
     assert all(r["met"] for r in rows)  # every limit met: the failed landings alone fail it
 
@@ -225,6 +226,13 @@ def test_indices_and_first_fly_the_same_landings_as_the_full_batch(flare_design)
     assert list(picked.indices) == [9, 2, 3] and picked.histories["x"].shape == (3, picked.t.size)
     # the logged track ends where the landing touched down: x passes x_td
     assert np.all(picked.histories["x"].max(axis=1) > picked["x_td"])
+    import setups.landing_views  # noqa: F401 - registers the views
+    from mops.explore import view_for
+
+    fig = view_for(picked)(picked)  # the view registered for the re-simulated landings (setups/landing_views.py)
+    pitch = [ax for ax in fig.axes if ax.get_ylabel().startswith("pitch")][0]
+    assert [ln.get_label() for ln in pitch.get_lines()] == ["(4, 9)", "(4, 2)", "(4, 3)"]
+    np.testing.assert_array_equal(pitch.get_lines()[1].get_ydata(), picked.histories["theta"][1])
 
 
 def test_the_flare_assessment_names_its_keys_after_the_quantities_of_setups_flare_yaml(tmp_path, flare_design):
