@@ -1,6 +1,6 @@
 """Set-up analyses of the autoland laws (thesis Sec. 6.4, Tables 6.4 and 6.5): nominal and Monte Carlo landings.
 
-The landing model (:mod:`models.landing`) with the autoland controller (:mod:`models.laws.autoland`:
+The landing model (:mod:`models.scenarios.landing`) with the autoland controller (:mod:`models.laws.autoland`:
 SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tunables by name
 (``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...). Two batched analyses (:mod:`mops.batching`):
 
@@ -11,36 +11,50 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   [m/s], ``THgrad`` [rad] (nose drop: the largest fall of the pitch attitude from its running maximum
   between flare initiation and touchdown), ``dHgrad`` [m/s^2] (the largest rate of increase of the
   sink rate in the flare), ``DEdot`` [rad/s] (the largest tailplane rate), ``failed`` (0/1).
-* :func:`approach`: the TECS set-up's simulations on the approach (:data:`APPROACH_SIMS`): a flight-path
-  angle step and a speed step with the glide slope mode off (calm air, no sensor noise), and the
-  approach on the glide slope in turbulence and sensor noise (seeded); a
+* :func:`approach`: the TECS and glide slope set-ups' simulations on the approach (:data:`APPROACH_SIMS`):
+  a flight-path angle step and a speed step with the glide slope mode off (calm air, no sensor noise),
+  the approach on the glide slope in turbulence and sensor noise (seeded), and the glide slope
+  capture/offset step (a 10 m offset of the glide-path reference, calm air); a
   :class:`~criteria.types.TimeResponse` with ``meta`` ``t_cmd`` and ``command_<signal>``.
 * :func:`monte_carlo`: ``n`` landings of the autoland Monte Carlo set (16 operational parameters,
-  :data:`models.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
+  :data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
   :func:`setups.landing_standin.landings` flies them (one compiled simulation per batch, the samples'
   disturbances and starts prepared once). Each landing is reduced inside the analysis to scalars
   (:data:`MC_QUANTITIES`): its touchdown quantities and its window statistics between 10 s after the
   start and its flare initiation (:func:`window_statistics`); only these (a
   :class:`~criteria.types.SampleSet`) leave the analysis, never the time histories.
+
+Every analysis takes ``fixed_from``: committed result files (``*.result.json`` of ``mops run``, paths from
+the repository root) whose last step's tunables are held fixed in the landing model, e.g. the SCA gains
+of the SCA runs (``setups/results/sca_lateral.result.json``, ``setups/results/sca_longitudinal.result.json``);
+a set-up's own tunables override them (:func:`fixed_tunables`).
+  For the assessment
+  (``mops assess``, docs/assess.md) it flies any landings of a seed (``first`` .. ``first + n - 1``, or
+  ``indices``) and, given ``log``, returns their time histories too (:class:`LandingHistories`).
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 from scipy.signal import lfilter
 
 from criteria.types import SampleSet, TimeResponse
-from models.landing import LandingModel
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel
 from models.laws.autoland import autoland_landing_model
+from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
 from mops.cases import Case
-from setups.landing_standin import QUANTITIES, _samples
+from setups.landing_standin import QUANTITIES
 
-__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "MC_QUANTITIES", "NOMINAL_SIGNALS",
-           "APPROACH_SIMS"]
+__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "gs_height", "fixed_tunables", "MC_QUANTITIES",
+           "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK", "MC_CHUNK"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -49,7 +63,15 @@ WINDOW_NAMES = ("maxGLDdev", "maxGLDdev50", "meanGLDdev", "maxTHEdev", "maxVCdev
 """Per-landing window statistics: max |glide-path deviation| [m], the same below 50 m radio height [m],
 mean |deviation| [m], max |pitch - its window mean| [rad], max |Vcas filtered 5 s - approach speed|
 [m/s], RMS pitch-reference rate [rad/s]."""
-MC_QUANTITIES = (*QUANTITIES, *WINDOW_NAMES)
+HALF_TRACK = 4.8
+"""m, half the main-gear track (assumption: an A300-size aircraft, track 9.6 m as the Airbus A300 airport
+planning data give it; the RCAM's gear is one contact point, docs/models/rcam.md sec. 6)."""
+GEAR_NAMES = ("y_gear_td", "phi_abs_td")
+"""Per-landing lateral risk quantities: the outer main gear's distance from the centreline at touchdown,
+|y_td| + :data:`HALF_TRACK` [m] (heading and bank neglected), and the bank angle's magnitude [rad]."""
+MC_QUANTITIES = (*QUANTITIES, *WINDOW_NAMES, *GEAR_NAMES)
+MC_CHUNK = 400
+"""Most landings per design in one compiled simulation call (longer sets fly in chunks; memory bound)."""
 _WINDOW_LOG = ("true_gs_dev", "x", "theta", "true_Vcas", "true_h_radio", "ctrl_theta_ref", "ctrl_flare")
 NOMINAL_SIGNALS = ("h", "true_h_radio", "true_h_dot", "theta", "ctrl_theta_ref", "cmd_dth1_c", "thr1", "dT", "dA",
                    "dR", "true_Vcas", "ctrl_flare", "ctrl_retard", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy", "x", "y",
@@ -67,9 +89,34 @@ APPROACH_SIMS = {
               "commands": {"gamma": 0.0, "Vcas": 5.0}},
     # the glide slope approach in turbulence and sensor noise
     "turbulence": {"calm": False, "params": {}, "commands": {}},
+    # glide slope capture/offset step: the glide-path reference 10 m above the beam (about half a dot at
+    # the start, 3500 m out), glide slope mode on
+    "gs_offset": {"calm": True, "params": {"ap_step_t": _STEP_T, "gs_ref_offset": 10.0},
+                  "commands": {"gs_height": 10.0}},
 }
-"""The TECS set-up's approach simulations: design-independent parameters, calm air or not, commands."""
-APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_theta_ref", "theta", "true_gs_dev")
+"""The TECS and glide slope set-ups' approach simulations: design-independent parameters, calm air or not, commands."""
+APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_thr_demand", "ctrl_theta_ref", "theta",
+                    "true_gs_dev", "x")
+
+
+_ROOT = Path(__file__).resolve().parents[1]  # the repository: result file paths are relative to it
+
+
+@lru_cache(maxsize=8)
+def fixed_tunables(files: tuple[str, ...]) -> Mapping[str, float]:
+    """The tunables [physical units] of the last step of each result file (``*.result.json``, path from the
+    repository root), later files overriding earlier ones."""
+    values: dict[str, float] = {}
+    for name in files:
+        steps = json.loads((_ROOT / name).read_text())["steps"]
+        values.update({k: float(v) for k, v in steps[-1]["tunables"].items()})
+    return values
+
+
+def with_fixed_tunables(points: Sequence[Mapping[str, float]], fixed_from: Sequence[str]) -> list[dict[str, float]]:
+    """The points with the tunables of ``fixed_from`` (:func:`fixed_tunables`) added beneath them."""
+    fixed = fixed_tunables(tuple(fixed_from))
+    return [{**fixed, **p} for p in points]
 
 
 def _by_case(cases: Sequence[Case]) -> list[list[int]]:
@@ -91,15 +138,21 @@ def _checked(model: LandingModel, points, cases, pairs, out) -> list[int]:
     return flown
 
 
+def gs_height(logs: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Height of the ILS antenna above the glide path beam [m] (M, n_frames): the true deviation
+    ``true_gs_dev`` [uA] (75 uA at 0.12 theta_GS, docs/models/autoland.md sec. 3) as an angle times the
+    distance to the glide path antenna (``x`` [m] logged); ``params`` the landings' parameters (M,)."""
+    theta_gs = params["glide_path_angle"][:, None]
+    return logs["true_gs_dev"] * (0.12 * theta_gs / 75.0) * (params["gs_antenna_x"][:, None] - logs["x"])
+
+
 def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping[str, np.ndarray]) -> dict:
     """Per-landing window statistics :data:`WINDOW_NAMES` (arrays (M,)) from logs (M, n_frames) of
     :data:`_WINDOW_LOG` and the landings' parameters by name (M,). The window is from
     :data:`WINDOW_START` to the frame before flare initiation (the whole landing if it never flares).
-    The glide-path deviation is the true ILS deviation at the antenna in metres,
-    deviation angle times the distance to the glide path antenna."""
+    The glide-path deviation is the true ILS deviation at the antenna in metres (:func:`gs_height`)."""
     t = np.arange(logs["x"].shape[1]) * dt
-    theta_gs = params["glide_path_angle"][:, None]
-    dev = logs["true_gs_dev"] * (0.12 * theta_gs / 75.0) * (params["gs_antenna_x"][:, None] - logs["x"])
+    dev = gs_height(logs, params)
     window = (t[None, :] >= WINDOW_START) & (np.cumsum(logs["ctrl_flare"] > 0.5, axis=1) == 0)
     low = window & (logs["true_h_radio"] < LOW_HEIGHT)
     a = np.abs(dev)
@@ -117,30 +170,95 @@ def window_statistics(logs: Mapping[str, np.ndarray], dt: float, params: Mapping
             "THcmd": np.sqrt(np.where(window, ref_rate**2, 0.0).sum(axis=1) / n_win)}
 
 
+@dataclass(frozen=True)
+class LandingHistories(SampleSet):
+    """Monte Carlo landings with their time histories: the per-landing scalars of a
+    :class:`~criteria.types.SampleSet` (K,), the landings' ``seed`` and ``indices`` (K,), sample times
+    ``t`` (n_frames,) [s] and the logged ``histories`` (K, n_frames) by signal name (SI units, rad)."""
+
+    seed: int = 0
+    indices: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    histories: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+
+def _runs(n: int, first: int, indices: Sequence[int] | None) -> list[tuple[int, int]]:
+    """The landings ``first`` .. ``first + n - 1`` (or ``indices``, in their order) as contiguous
+    (first, count) runs of at most :data:`MC_CHUNK`."""
+    runs: list[tuple[int, int]] = []
+    for i in (range(first, first + n) if indices is None else (int(i) for i in indices)):
+        if i < 0:
+            raise ValueError(f"landing index {i} is negative")
+        if runs and i == sum(runs[-1]) and runs[-1][1] < MC_CHUNK:
+            runs[-1] = (runs[-1][0], runs[-1][1] + 1)
+        else:
+            runs.append((i, 1))
+    return runs
+
+
+@lru_cache(maxsize=16)
+def _drawn(first: int, count: int, seed: int, fixed: tuple[tuple[str, float], ...]) -> tuple[dict[str, float], ...]:
+    """Samples ``first`` .. ``first + count - 1`` of the autoland Monte Carlo set, a case's ``fixed``
+    parameters over them (each sample depends on (seed, index) only: :func:`models.montecarlo.draw`)."""
+    drawn = draw(AUTOLAND_MONTE_CARLO, count, seed, first=first, parameters=autoland_landing_model().parameters)
+    return tuple({**s, **dict(fixed)} for s in drawn)
+
+
+def _fly(model: LandingModel, run: tuple[int, int], seed: int, fixed: tuple[tuple[str, float], ...],
+         designs: list[Mapping[str, float]], duration: float, x_start: float, log: tuple[str, ...]) -> list[tuple]:
+    """One run of landings for every design: per design (scalars by name (count,), failed flags, logs
+    (count, n_frames) of ``log``)."""
+    first, count = run
+    batch = model.prepare_designs(_drawn(first, count, seed, fixed), designs, duration, seed=seed, first=first,
+                                  x_start=x_start)
+    raw = model.simulator(tuple(dict.fromkeys((*_WINDOW_LOG, *log))), batch.n_frames).run(
+        batch.x0, batch.params, batch.disturbances, batch.sample, n_threads=analysis_threads())
+    res = model.result(raw, batch.trim_failed)
+    stats = window_statistics(raw.logs, model.dt, dict(zip(model.parameters.names, batch.params)))
+    out = []
+    for j in range(len(designs)):
+        rows = slice(j * count, (j + 1) * count)
+        failed = res.failed[rows].copy()
+        values = {q: res.touchdown[q][rows].copy() for q in QUANTITIES}
+        values.update({q: np.where(failed, np.nan, v[rows]) for q, v in stats.items()})
+        values.update(y_gear_td=np.abs(values["y_td"]) + HALF_TRACK, phi_abs_td=np.abs(values["phi_td"]))
+        out.append((values, failed, {s: raw.logs[s][rows].copy() for s in log}))
+    return out
+
+
 @batched
 def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
-                duration: float = 80.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
+                duration: float = 80.0, x_start: float = -3500.0, first: int = 0,
+                indices: Sequence[int] | None = None, log: Sequence[str] = (),
+                fixed_from: Sequence[str] = ()) -> list[SampleSet | Exception]:
     """Analysis: ``n`` Monte Carlo landings per (design, case) pair, flown for ``duration`` [s] from runway
-    x ``x_start`` [m], Monte Carlo ``seed`` (module doc). Returns per pair the per-landing scalars
+    x ``x_start`` [m], Monte Carlo ``seed`` (module doc): landings ``first`` .. ``first + n - 1``, or the
+    landings ``indices`` (then ``n`` and ``first`` do not count). Landing i of a seed is the same whatever
+    ``n``, ``first`` or ``indices`` (common random numbers). Returns per pair the per-landing scalars
     :data:`MC_QUANTITIES` (n,) with the failed landings flagged (their values NaN), or the pair's
-    :class:`~models.parameters.ParameterError`."""
+    :class:`~models.parameters.ParameterError`; with ``log`` (signal names of the landing model) a
+    :class:`LandingHistories` holding those signals' time histories too; ``fixed_from`` result files of
+    held tunables (module doc)."""
+    points = with_fixed_tunables(points, fixed_from)
     model = autoland_landing_model()
     out: list[SampleSet | Exception | None] = [None] * len(points)
-    names = model.parameters.names
+    runs = _runs(int(n), int(first), indices)
+    if not runs:
+        raise ValueError("no landings to fly: give n >= 1 or some indices")
+    index = np.concatenate([np.arange(a, a + c) for a, c in runs])
+    t = np.arange(int(round(duration / model.dt))) * model.dt
+    log = tuple(log)
     for pairs in _by_case(cases):
-        samples = _samples(int(n), int(seed), tuple(sorted(cases[pairs[0]].params.items())))
+        fixed = tuple(sorted(cases[pairs[0]].params.items()))
         flown = _checked(model, points, cases, pairs, out)
-        batch = model.prepare_designs(samples, [points[k] for k in flown], duration, seed=seed, x_start=x_start)
-        raw = model.simulator(_WINDOW_LOG, batch.n_frames).run(batch.x0, batch.params, batch.disturbances,
-                                                                batch.sample, n_threads=analysis_threads())
-        res = model.result(raw, batch.trim_failed)
-        stats = window_statistics(raw.logs, model.dt, dict(zip(names, batch.params)))
+        parts = [_fly(model, r, int(seed), fixed, [points[k] for k in flown], duration, x_start, log) for r in runs]
         for j, k in enumerate(flown):
-            rows = slice(j * n, (j + 1) * n)
-            failed = res.failed[rows].copy()
-            values = {q: res.touchdown[q][rows].copy() for q in QUANTITIES}
-            values.update({q: np.where(failed, np.nan, v[rows]) for q, v in stats.items()})
-            out[k] = SampleSet(values, failed)
+            mine = [p[j] for p in parts]
+            values = {q: np.concatenate([m[0][q] for m in mine]) for q in mine[0][0]}
+            failed = np.concatenate([m[1] for m in mine])
+            out[k] = (LandingHistories(values, failed, int(seed), index, t,
+                                       {s: np.concatenate([m[2][s] for m in mine]) for s in log}) if log
+                      else SampleSet(values, failed))
     return out
 
 
@@ -158,8 +276,10 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
 
 @batched
 def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 80.0,
-            x_start: float = -3500.0) -> list[TimeResponse | Exception]:
-    """Analysis: one landing per (design, case) pair in calm air without sensor noise (module doc)."""
+            x_start: float = -3500.0, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
+    """Analysis: one landing per (design, case) pair in calm air without sensor noise; ``fixed_from``
+    result files of held tunables (module doc)."""
+    points = with_fixed_tunables(points, fixed_from)
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
     for pairs in _by_case(cases):
@@ -184,10 +304,13 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
 
 @batched
 def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, sim: str, duration: float = 30.0,
-             x_start: float = -3500.0, seed: int = 1) -> list[TimeResponse | Exception]:
+             x_start: float = -3500.0, seed: int = 1, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
     """Analysis: the approach simulation ``sim`` of :data:`APPROACH_SIMS` per (design, case) pair, ``duration``
     [s] from runway x ``x_start`` [m] (disturbances of Monte Carlo sample 0 of ``seed`` unless calm).
-    Signals ``gamma`` [rad], ``Vcas`` [m/s] and :data:`APPROACH_SIGNALS` by their model names."""
+    Signals ``gamma`` [rad], ``Vcas`` [m/s], ``gs_height`` (the ILS antenna's height above the beam [m],
+    :func:`gs_height`) and :data:`APPROACH_SIGNALS` by their model names; ``fixed_from`` result files of
+    held tunables (module doc)."""
+    points = with_fixed_tunables(points, fixed_from)
     spec = APPROACH_SIMS[sim]
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
@@ -200,8 +323,9 @@ def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, si
                                                                     n_threads=analysis_threads())
         t = np.arange(batch.n_frames) * model.dt
         meta = {"t_cmd": _STEP_T, **{f"command_{n}": v for n, v in spec["commands"].items()}}
+        height = gs_height(raw.logs, dict(zip(model.parameters.names, batch.params)))
         for j, k in enumerate(flown):
             signals = {n: v[j] for n, v in raw.logs.items()}
-            signals.update(gamma=signals["true_gamma"], Vcas=signals["true_Vcas"])
+            signals.update(gamma=signals["true_gamma"], Vcas=signals["true_Vcas"], gs_height=height[j])
             out[k] = TimeResponse(t, signals, meta)
     return out

@@ -1,35 +1,39 @@
 # Flare of the autoland laws (thesis Sec. 6.4, Table 6.5, eq. 6.8; docs/autoland-setups.md "Set-up flare"):
 # the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on 400 on-line Monte
 # Carlo landings (16 operational parameters, docs/models/autoland.md sec. 5, common random numbers: the
-# same draws, wind and noise at every design). The inner loops (SCA), TECS and the glide slope stay at
-# their documented start values (models/laws/sca.py, tecs.py, glideslope.py): no SCA run's
-# *.result.json is committed yet. Limits (docs/models/autoland.md sec. 1): touchdown within 60..900 m
-# past the threshold, sink rate below 3.05 m/s, main gear above the runway at 60 m (HTP60 > 0), each
-# exceeded with probability at most 1e-6 (normal model, eq. 6.8); no failed landing (FAILmc = 0).
-# Start values: the tuned design of three pattern-search runs of this set-up on 2026-12-15 (100 then 400
-# landings from the start values of models/laws/flare.py; result in setups/regress/flare.result.json),
-# which meets every limit on the 400 landings: limXTDlow 98 m, limXTDhigh 802 m, limVZTD 2.82 m/s,
-# limHTP60 0.50 m, FAILmc 0 (min-max 0.90). fl_H_flare, fl_tau_h, fl_K_H2 and fl_H_retard sit at their bounds.
+# same draws, wind and noise at every design). The SCA gains are held at the SCA runs' results (fixed_from:
+# setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json), TECS and the glide
+# slope at their documented start values (models/laws/tecs.py, glideslope.py). Limits
+# (docs/models/autoland.md sec. 1): touchdown within 60..900 m past the threshold, sink rate below 3.05 m/s,
+# main gear above the runway at 60 m (HTP60 > 0), each exceeded with probability at most 1e-6 (normal
+# model, eq. 6.8); no failed landing (FAILmc = 0).
+# Start values: the tuned design of 2026-12-21: the earlier tuning (three pattern-search runs, 100 then 400
+# landings) re-tuned by hand for the filtered TECS thrust command and the SCA results (fl_H_bias 1.46 -> 0.2 m,
+# fl_K_RW 0.043 -> 0.06), then 26 evaluations of the 400-landing pattern search (result in
+# setups/regress/flare.result.json), which meets every limit on the 400 landings: limXTDlow 118 m,
+# limXTDhigh 880 m, limVZTD 2.66 m/s, limHTP60 0.56 m, FAILmc 0 (min-max 0.83). fl_H_flare and fl_K_H2
+# sit at their bounds.
 run: flare
 description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
-  fl_H_flare:    {start: 24.88,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
-  fl_H_bias:     {start: 1.464,   lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
+  fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
+  fl_H_bias:     {start: 0.2,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
   fl_tau_h:      {start: 7.955,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
-  fl_K_RW:       {start: 0.043,  lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
+  fl_K_RW:       {start: 0.06,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
   fl_K_FL:       {start: -0.0135, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
   fl_K_FW:       {start: 1.16,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
-  fl_theta_ramp: {start: 0.452,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
-  fl_H_retard:   {start: 12,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
-  fl_K_H1:       {start: 3.006,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_theta_ramp: {start: 0.404,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_H_retard:   {start: 10.8,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
+  fl_K_H1:       {start: 3.586,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
   fl_K_H2:       {start: 6,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
 analyses:
-  nom: {function: "setups.autoland_landing:nominal", batched: true, args: {duration: 80.0, x_start: -3500.0}}
+  nom: {function: "setups.autoland_landing:nominal", batched: true,
+        args: {duration: 80.0, x_start: -3500.0, fixed_from: &sca [setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json]}}
   mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
-       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0, fixed_from: *sca}}
 setups:
   flare:
     tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard, fl_K_H1, fl_K_H2]
@@ -87,3 +91,32 @@ setups:
 steps:
   - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100}}}, solver: {method: pattern, max_evals: 60}}
   - {name: pattern_400, setups: [flare], solver: {method: pattern, max_evals: 60}}
+# Certification assessment (`mops assess`, docs/assess.md; thesis Sec. 6.7, Fig. 6.18): 2000 landings of a
+# seed the tuning did not use (the steps tune with seed 1) at the final design; the normal model (eq. 6.8)
+# decides, the GPD tail limit is shown beside. Limits of docs/models/autoland.md sec. 1.
+assessment:
+  analysis: mc
+  seed: 2
+  landings: 2000
+  statistics: {limit: "criteria.montecarlo:limit_value", tail: "criteria.montecarlo:tail_limit_gpd",
+               tail_interval: "criteria.montecarlo:tail_limit_gpd_interval",
+               exceedance: "criteria.montecarlo:exceedance_probability", stdev: "criteria.montecarlo:stdev",
+               failed: "criteria.montecarlo:failed_fraction", curve: "criteria.montecarlo:exceedance_curve",
+               # 50 bootstrap resamples of the tail fit (the function's default 200 takes minutes per quantity)
+               args: {tail_interval: {n_boot: 50}}}
+  quantities:
+    xtd_low_m:  {sample: x_td, limit: 60.0, side: lower, unit: m, description: "touchdown distance past the threshold, short"}
+    xtd_high_m: {sample: x_td, limit: 900.0, unit: m, description: "touchdown distance past the threshold, long"}
+    vztd_ms:    {sample: vz_td, limit: 3.05, unit: m/s, description: sink rate at touchdown (structural limit assumed for the RCAM)}
+    htp60_m:    {sample: htp60, limit: 0.0, side: lower, unit: m, description: main-gear height 60 m past the threshold}
+    # outer main gear: |y_td| + the half track 4.8 m assumed in setups/autoland_landing.py (HALF_TRACK)
+    ygear_m:    {sample: y_gear_td, limit: 21.0, unit: m, description: outer main gear from the centreline (45 m runway)}
+    # wing tip or nacelle strike, probability 1e-7 (docs/models/autoland.md sec. 1); the bank angle of the strike
+    # is an assumption: 8 deg (0.1396 rad), an A300-size nacelle at its ground clearance, no primary source
+    phitd_rad:  {sample: phi_abs_td, limit: 0.1396, probability: 1.0e-7, unit: rad, description: bank angle at touchdown}
+  probabilities:
+    # the thesis reports 10^-2.4 for a sink rate above 2 m/s
+    vztd_gt_2:  {sample: vz_td, value: 2.0, unit: m/s, description: sink rate at touchdown above 2 m/s}
+  log: [h, true_h_radio, true_h_dot, theta, ctrl_theta_ref, cmd_dth1_c, thr1, dT, dA, dR, phi, y, x, ctrl_flare,
+        ctrl_retard, touched]
+  closest: 10

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import reproducible
-from models.landing import landing_model
+from models.scenarios.landing import landing_model
 from models.parameters import ParameterError
 from mops.cases import Case
 from mops.recorder import read_history

@@ -17,13 +17,16 @@ from setups import sca_lateral
 TABLE_5_1 = ("gmada", "pmada", "gmadr", "pmadr", "gmasp", "pmasp", "gmasr", "pmasr", "damp", "phrt", "phos",
              "phst", "psdd", "phds", "dda", "psrt", "psos", "psst", "pher", "ddr", "phwe", "drpeak")
 RUN_FILE = sca_lateral.Path(sca_lateral.__file__).with_name("sca_lateral.yaml")
+RESULT = RUN_FILE.with_name("results") / "sca_lateral.result.json"
 
 
 def test_run_file_has_the_thesis_study():
     run = load_run(RUN_FILE)
     cfg = run.config
     assert tuple(cfg.setups["sca"].criteria) == TABLE_5_1
-    assert len(cfg.tunables) == 14 and len(run.cases) == 4
+    # the thesis's 14 (6 gains, 8 p*_u) and the bank command model's frequency
+    assert len(cfg.tunables) == 15 and len(run.cases) == 4
+    assert "sca_w_phi" in cfg.setups["sca"].tunables
     assert [s.name for s in cfg.steps] == ["controller1", "controller2", "controller3"]
     assert cfg.steps[0].cases == ["nominal"] and cfg.steps[0].setups == ["sca"]
     assert cfg.steps[1].setups == ["sca"] and cfg.steps[2].setups == ["sca", "sca_inverse"]
@@ -56,19 +59,43 @@ def test_benchmark_reports_the_issue_keys(capsys):
     out = json.loads(lines[0])
     assert {"eval_s", "grad_s", "linear_s", "sim_s"} <= set(out)
     assert all(out[k] > 0 for k in ("eval_s", "grad_s", "linear_s", "sim_s"))
-    assert out["designs_per_gradient"] == 14 and out["cases"] == 4
+    assert out["designs_per_gradient"] == 15 and out["cases"] == 4
 
 
 def test_report_figures_from_a_run_folder(tmp_path):
     from setups import sca_figures
 
+    # the committed record of a real run (setups/results/README.md), its last step only (fast)
+    result = json.loads(RESULT.read_text())
+    result["steps"] = result["steps"][-1:]
     run = tmp_path / "run"
     (run / "report").mkdir(parents=True)
     (run / "run.yaml").write_text(RUN_FILE.read_text())
-    start = {n: t.start for n, t in load_run(RUN_FILE).config.tunables.items()}
-    (run / "result.json").write_text(json.dumps({"steps": [{"name": "start", "tunables": start}]}))
-    files = [*sca_figures.draw_simulations(run, run / "report"), *sca_figures.draw_loops(run, run / "report"),
-             *sca_figures.draw_poles(run, run / "report"), *sca_figures.draw_fresh_damping(run, run / "report")]
-    assert len(files) == 6 and all(f.stat().st_size > 0 for f in files)
+    (run / "result.json").write_text(json.dumps(result))
+    files = [*sca_figures.draw_parallel(run, run / "report"), *sca_figures.draw_simulations(run, run / "report"),
+             *sca_figures.draw_loops(run, run / "report"), *sca_figures.draw_poles(run, run / "report"),
+             *sca_figures.draw_fresh_damping(run, run / "report")]
+    assert len(files) == 8 and all(f.stat().st_size > 0 for f in files)
     damping = float(files[-1].read_text().splitlines()[-1].split("|")[2])
     assert 0.0 < damping < 1.0
+    # the parallel coordinates re-evaluate the step on every case: its own cases give its recorded values
+    names, cases, table = sca_figures.case_criteria(sca_figures.RunFolder(run))
+    recorded = {(c["name"], c["case"]): c["scaled"] for c in result["steps"][0]["criteria"]}
+    values = table[result["steps"][0]["name"]]
+    assert cases == ["nominal", "worst1", "worst2", "worst3"] and len(names) == len(TABLE_5_1)
+    assert all(values[i, j] == pytest.approx(recorded[(n.split(".")[-1], k)], rel=1e-6, abs=1e-9)
+               for i, n in enumerate(names) for j, k in enumerate(cases))
+
+
+def test_bank_command_model_is_outside_the_loop():
+    # the command model (models/laws/sca.py item 2) shapes the reference only: the margins at every break
+    # stay as without it, while the bank response's speed follows the model's frequency
+    from criteria.linear import phase_margin_deg
+
+    case = Case("nominal", {"mass": 120000.0})
+    without, slow, fast = ({"sca_w_phi": w} for w in (0.0, 0.6, 1.2))
+    for brk in ("dA_c", "dR_c", "p", "r"):
+        assert phase_margin_deg(sca_lateral.linear(slow, case), break_at=brk) == pytest.approx(
+            phase_margin_deg(sca_lateral.linear(without, case), break_at=brk), abs=1e-9)
+    rise = {w: tc.rise_time(sca_lateral.simulation(t, case, "roll"), "phi") for w, t in ((0.6, slow), (1.2, fast))}
+    assert rise[0.6] > 1.5 * rise[1.2]
