@@ -17,8 +17,8 @@ description: the autoland (SCA, TECS, glide slope, flare) tuned in one sequentia
 include:
   - sca_lateral.yaml
   - sca_longitudinal.yaml
-  # both tecs.yaml and sca_longitudinal.yaml name a simulation "turbulence"
-  - {file: tecs.yaml, rename: {turbulence: approach_turbulence}}
+  # tecs.yaml and the SCA run files both name a simulation "turbulence" and a linearisation "lin"
+  - {file: tecs.yaml, rename: {turbulence: approach_turbulence, lin: approach_lin}}
   - glideslope.yaml
   - file: flare.yaml
     tunables:
