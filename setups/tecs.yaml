@@ -1,28 +1,30 @@
 # Speed and path tracking by TECS (thesis Sec. 6.3, Fig. 6.4; Table 6.3 as reconstructed in
 # docs/autoland-setups.md "Set-up SPT/TECS"), on the approach at x = -3500 m on the RCAM's 3 deg path with
-# the SCA inner loops (models/laws/sca.py at their documented start values: no SCA run's *.result.json
-# is committed yet). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
+# the SCA inner loops at the SCA runs' results (fixed_from: setups/results/sca_lateral.result.json and
+# setups/results/sca_longitudinal.result.json). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
 # mode off, calm air); sim 3: the glide slope approach in turbulence and sensor noise. The margins
-# gmSV/pmSV, gmAD/pmAD and DAMP of Table 6.3 need a linearisation of the landing model and are not
-# here yet. Good/bad values are project choices (assumptions) with the reason as comment.
+# gmSV/pmSV, gmAD/pmAD and DAMP of Table 6.3 come from the approach linearised on the glide path
+# (setups/autoland_linear.py). Good/bad values are project choices (assumptions) with the reason as comment.
 run: tecs
 description: TECS speed and path tracking on the approach, thesis Table 6.3 (reconstructed)
 modules: [setups.autoland_landing]
 tunables:
   tecs_K_TP:  {start: 1.0, lower: 0.05, upper: 5.0,  unit: 1/rad,     description: thrust per energy-rate error}
-  tecs_K_TI:  {start: 0.3, lower: 0.02, upper: 3.0,  unit: 1/(rad s), description: thrust per integrated energy-rate error}
+  tecs_K_TI:  {start: 1.0, lower: 0.02, upper: 3.0,  unit: 1/(rad s), description: thrust per integrated energy-rate error}
   tecs_K_EP:  {start: 1.0, lower: 0.05, upper: 5.0,  unit: rad/rad,   description: pitch per distribution error}
-  tecs_K_EI:  {start: 0.3, lower: 0.02, upper: 3.0,  unit: 1/s,       description: pitch per integrated distribution error}
+  tecs_K_EI:  {start: 1.0, lower: 0.02, upper: 3.0,  unit: 1/s,       description: pitch per integrated distribution error}
   tecs_K_F:   {start: 1.0, lower: 0.5,  upper: 1.9,  unit: "1",       description: priority gain (path)}
   tecs_K_V:   {start: 0.1, lower: 0.02, upper: 1.0,  unit: 1/s,       description: commanded acceleration per speed error}
   tecs_tau_V: {start: 5.0, lower: 0.5,  upper: 20.0, unit: s,         description: V'/g complementary filter time constant}
 cases:
   nominal: {params: {}}
 analyses:
-  gamma: {function: "setups.autoland_landing:approach", batched: true, args: {sim: gamma, duration: 35.0}}
-  speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0}}
+  gamma: {function: "setups.autoland_landing:approach", batched: true,
+          args: {sim: gamma, duration: 35.0, fixed_from: &sca [setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json]}}
+  speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0, fixed_from: *sca}}
   turbulence: {function: "setups.autoland_landing:approach", batched: true,
-               args: {sim: turbulence, duration: 35.0, seed: 1}}
+               args: {sim: turbulence, duration: 35.0, seed: 1, fixed_from: *sca}}
+  lin: {function: "setups.autoland_linear:approach_loop", batched: true, args: {fixed_from: *sca}}
 setups:
   tecs:
     tunables: [tecs_K_TP, tecs_K_TI, tecs_K_EP, tecs_K_EI, tecs_K_F, tecs_K_V, tecs_tau_V]
@@ -54,5 +56,22 @@ setups:
                 unit: rad/s, role: passive, description: mean absolute throttle command rate in turbulence}
       THCturb: {analysis: turbulence, function: "criteria.landing:activity", args: {signal: ctrl_theta_ref, after: 5.0},
                 unit: rad/s, role: passive, description: mean absolute pitch command rate in turbulence}
+      # stability margins and damping of the approach as the SCA's (issue 13 / thesis Fig. 5.8): 6 dB good,
+      # 4 dB bad; 60 deg good, 45 deg bad; damping 0.5 good, 0.4 bad. At the speed sensor (the loop TECS closes)
+      gmSV: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: Vcas}, unit: "dB",
+             good_low: 6.0, bad_low: 4.0, description: gain margin at the speed sensor (Vcas)}
+      pmSV: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: Vcas}, unit: "deg",
+             good_low: 60.0, bad_low: 45.0, description: phase margin at the speed sensor (Vcas)}
+      # at the throttle actuator (engine 1; engine 2's loop closed)
+      gmAD: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: dth1_c}, unit: "dB",
+             good_low: 6.0, bad_low: 4.0, description: gain margin at the throttle actuator (dth1_c)}
+      pmAD: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: dth1_c}, unit: "deg",
+             good_low: 60.0, bad_low: 45.0, description: phase margin at the throttle actuator (dth1_c)}
+      # the longitudinal closed-loop modes of the approach (integrators excluded); the lateral ones are the
+      # SCA's and the localiser's, which TECS's tunables do not move
+      DAMP: {analysis: lin, function: "criteria.linear:min_damping",
+             args: {states: [u, w, q, theta, h, dT, thr1, thr2, dth1, dth2, int_q, alpha_filter, tecs_int_E, tecs_int_D,
+                             tecs_V_hat, gs_dh_hat]},
+             unit: "-", good_low: 0.5, bad_low: 0.4, description: minimum damping of the longitudinal closed-loop modes}
 steps:
   - {name: sqp, setups: [tecs], solver: {method: sqp, max_evals: 60, options: {fd_step: 0.01}}}

@@ -17,9 +17,10 @@ at the computer's frame; the discrete parts are:
 * **pitch-rate ramp** of the flare (``fl_theta_ramp``) on the pitch reference;
 * **command steps** of the TECS set-up (:data:`STEP_PARAMETERS`, off by default): with the glide slope
   mode off TECS holds the nominal glide path angle (gamma_e = -theta_GS + step - h' / Vgnd), and the path
-  and speed commands step at ``ap_step_t`` after engagement.
+  and speed commands step at ``ap_step_t`` after engagement; so does the glide slope set-up's offset of
+  the glide-path reference (``gs_ref_offset``, :mod:`models.laws.glideslope`).
 
-It is a controller for :class:`models.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
+It is a controller for :class:`models.scenarios.landing.LandingModel` (``PARAMETERS``, ``STATE_NAMES``,
 ``MEASUREMENTS``, ``step``, ``initial_state``); :func:`autoland_landing_model` builds that model.
 """
 
@@ -32,7 +33,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from models.landing import LandingModel
+from models.scenarios.landing import LandingModel
 from models.laws import flare, glideslope, localiser, sca, tecs
 from models.laws.frame import frame_step
 from models.parameters import Parameter, ParameterSet
@@ -44,7 +45,8 @@ _SC = "scenario definition of the TECS set-up (docs/autoland-setups.md, Table 6.
 STEP_PARAMETERS = ParameterSet([
     Parameter("ap_gs_engaged", 1.0, "1", "known", _SC, 0.0, 1.0,
               "glide slope mode (1) or flight-path angle hold on the nominal glide path angle (0)"),
-    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6, "time of the path and speed command steps"),
+    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6,
+              "time of the path, speed and glide-path offset command steps"),
     Parameter("ap_step_gamma", 0.0, "rad", "known", _SC, -0.1, 0.1, "flight-path angle command step (hold mode)"),
     Parameter("ap_step_V", 0.0, "m/s", "known", _SC, -20.0, 20.0, "calibrated airspeed command step"),
 ])
@@ -61,6 +63,7 @@ MEASUREMENTS = tuple(dict.fromkeys((*sca.MEASUREMENTS, "Vcas", "Vgnd", "nx", "nz
                                     "loc_dev", "h_radio")))
 """Sensor channels the controller reads (:data:`models.sensors.CHANNEL_NAMES`)."""
 _N_SCA, _N_TECS, _N_GS = len(sca.STATE_NAMES), len(tecs.STATE_NAMES), len(glideslope.STATE_NAMES)
+_N_LAW = len(tecs.LAW_STATES)
 
 
 def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[str, ca.SX], dt: float):
@@ -69,7 +72,6 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     s_gs, s_fl = s[_N_SCA + _N_TECS:_N_SCA + _N_TECS + _N_GS], s[_N_SCA + _N_TECS + _N_GS:]
     in_flare = d["flare"]
     alpha_hat = s_sca[3] + m["theta"] - ca.asin(m["h_dot"] / m["Vtas"])  # the SCA's alpha filter (eq. 5.31)
-    gs_dot, gamma_e_gs, gs_signals = glideslope.law(m, s_gs, p)
     v_gnd = ca.fmax(m["Vgnd"], 10.0)
     # thrust limits as increments on the trim's thrust per weight
     tw_trim = tecs.thrust_per_weight(d["trim_thr"], p["mass"])
@@ -78,11 +80,12 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     # the flare's sink-rate error enters TECS as a path error; its pitch command replaces TECS's
     h_dot_cmd, h_dot_rwy = flare.runway_sink_rates(m, s_fl, p)
     stepped = ca.if_else(d["clock"] >= p["ap_step_t"] - 0.5 * dt, 1.0, 0.0)
+    gs_dot, gamma_e_gs, gs_signals = glideslope.law(m, s_gs, p, stepped * p["gs_ref_offset"])
     gamma_hold = -p["glide_path_angle"] + stepped * p["ap_step_gamma"] - m["h_dot"] / v_gnd
     gamma_e_path = ca.if_else(p["ap_gs_engaged"] > 0.5, gamma_e_gs, gamma_hold)
     gamma_e = ca.if_else(in_flare > 0.5, (h_dot_cmd - h_dot_rwy) / v_gnd, gamma_e_path)
     V_c = d["V_ref"] + stepped * p["ap_step_V"]
-    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, V_c, m, alpha_hat, s_tecs, p, limits)
+    tecs_dot, d_tw, d_theta, tecs_signals = tecs.law(gamma_e, V_c, m, alpha_hat, s_tecs[:_N_LAW], p, limits)
     theta_c_approach = d["trim_theta"] + d_theta
     fl_dot, theta_c_flare, _, fl_signals = flare.law(m, s_fl, theta_c_approach, in_flare, p)
     step_max = p["fl_theta_ramp"] * dt
@@ -92,10 +95,11 @@ def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[st
     lateral = localiser.references(m, p)
     ref = {"phi_ref": lateral["phi_ref"], "theta_ref": theta_ref, "psi_ref": lateral["psi_ref"]}
     sca_dot, surfaces, sca_signals = sca.law(m, ref, s_sca, {**p, **{n: d[n] for n in _OFFSETS}})
-    thr_c, thr_demand = tecs.throttle_command(tw_trim + d_tw, m, p)
+    thr_c, lag_dot, thr_signals = tecs.throttle_command(tw_trim + d_tw, m, s_tecs[_N_LAW], p)
+    tecs_dot = ca.vertcat(tecs_dot, lag_dot)
     thr_c = ca.if_else(d["retard"] > 0.5, p["min_throttle"], thr_c)
     signals = {**tecs_signals, **gs_signals, **fl_signals, **sca_signals, "gamma_e": gamma_e, "theta_ref": theta_ref,
-               "theta_c_approach": theta_c_approach, "thr_demand": thr_demand, "loc_y": lateral["loc_y"],
+               "theta_c_approach": theta_c_approach, **thr_signals, "loc_y": lateral["loc_y"],
                "phi_ref": lateral["phi_ref"]}
     return ca.vertcat(sca_dot, tecs_dot, gs_dot, fl_dot), ca.vertcat(surfaces, thr_c, thr_c), signals
 
@@ -127,11 +131,12 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
 
 def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
     """States (n, N) at engagement from the trim values by name (aircraft states, ``V_ref`` [m/s]): law
-    states zero except the filtered speed (V_ref) and the mean pitch (trim pitch); modes off, not engaged."""
+    states zero except the filtered speed (V_ref), the thrust washout (trim throttle) and the mean pitch
+    (trim pitch); modes off, not engaged."""
     v_ref = np.asarray(trim["V_ref"], dtype=float)
     z = np.zeros_like(v_ref)
     theta = np.asarray(trim["theta"], dtype=float)
-    cont = {n: z for n in _CONTINUOUS} | {"tecs_V_hat": v_ref, "fl_theta0": theta}
+    cont = {n: z for n in _CONTINUOUS} | {"tecs_V_hat": v_ref, "tecs_dth_lag": trim["thr1"], "fl_theta0": theta}
     disc = {n: z for n in _DISCRETE} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
                                          "trim_thr": trim["thr1"], "V_ref": v_ref, "trim_theta": theta,
                                          "theta_ref_prev": theta}
