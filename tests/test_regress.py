@@ -41,9 +41,10 @@ def test_repository_suite_passes_on_the_unchanged_tree(tmp_path, capsys):
     line = json.loads(capsys.readouterr().out)
     assert set(line) == {"suite", "checked", "changed", "new_violations", "pass"}
     assert line["pass"] and line["changed"] == 0 and line["new_violations"] == 0
-    # example: 2 designs x 37 criteria on their cases + 2 re-tunings; flutter: 1 design x (4 x 30 + 10)
+    # example: 2 designs x 37 criteria on their cases + 2 re-tunings; flutter: 1 design x (4 x 30 + 10);
+    # sca_lateral: 22 criteria x 4 cases; sca_longitudinal: 14 criteria x 3 cases
     cases = ET.parse(junit).getroot().findall(".//testcase")
-    assert len(cases) == line["checked"] == 2 * 37 + 2 + 130
+    assert len(cases) == line["checked"] == 2 * 37 + 2 + 130 + 22 * 4 + 14 * 3
     assert not ET.parse(junit).getroot().findall(".//failure")
 
 
