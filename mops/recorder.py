@@ -284,6 +284,7 @@ def read_history(path: str | Path) -> list[dict[str, Any]]:
     """
     db = _read_only(path)
     try:
+        db.execute("BEGIN")  # one snapshot for both queries: a live run may commit a new layout in between
         layouts: dict[int, list[tuple]] = {}
         for row in db.execute("SELECT layout_id, setup, name, case_name, role, unit, demand, target FROM layouts "
                               "ORDER BY layout_id, position"):

@@ -1,7 +1,6 @@
 """The worst-case loop on the lateral SCA (setups/sca_lateral_worst.yaml, docs/worst-case.md).
 
-The run file repeats the set-up of setups/sca_lateral.yaml (the run-file format has no include): a test
-keeps the two equal. The loop test runs one round of :func:`mops.worst.worst_case_loop` on the SCA over
+The run file includes the set-up of setups/sca_lateral.yaml. The loop test runs one round of :func:`mops.worst.worst_case_loop` on the SCA over
 the corners of two tolerances at the controller-1 start design (its "tuning" evaluates the design, so the
 test stays short) and checks the case it adds against the corners evaluated one by one.
 """
@@ -28,19 +27,9 @@ def sca_worst():
     return load_run(ROOT / "setups" / "sca_lateral_worst.yaml")
 
 
-def test_run_file_repeats_the_lateral_setup(sca_worst):
-    hand = load_run(ROOT / "setups" / "sca_lateral.yaml").config
-    own = sca_worst.config
-    assert own.tunables == hand.tunables
-    assert own.setups == hand.setups
-    assert {n: (a.function, a.args) for n, a in own.analyses.items()} == \
-           {n: (a.function, a.args) for n, a in hand.analyses.items()}
-    assert own.cases["nominal"] == hand.cases["nominal"]
-    assert set(own.steps[0].worst_case.parameters) <= set(uncertain_box(own))
-
-
 def test_one_round_adds_the_worst_corner_of_two_tolerances(sca_worst):
     config = sca_worst.config
+    assert set(config.steps[0].worst_case.parameters) <= set(uncertain_box(config))
     step = config.steps[0].model_copy(update={"worst_case": config.steps[0].worst_case.model_copy(
         update={"parameters": list(PAIR), "rounds": 1, "max_corners": 2})})
     run = dataclasses.replace(sca_worst, config=config.model_copy(update={"steps": [step]}))
