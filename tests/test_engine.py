@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import toy_setup
-from conftest import TOY_RUN
+from conftest import TOY_RUN, reproducible
 from mops.record import RunFolder
 from mops.recorder import read_history
 from mops.runner import run
@@ -120,7 +120,7 @@ def test_parallel_expensive_analyses_match_serial(toy_run, tmp_path, backend):
     toy_setup.CALLS.clear()
     parallel = run(path, tmp_path / "p", report=False, progress=None, jobs=2, backend=backend)
     assert toy_setup.CALLS["point"] == 0          # every 'pt' call ran in worker processes
-    assert serial["steps"] == parallel["steps"]   # and gave the same numbers
+    assert reproducible(serial) == reproducible(parallel)   # and gave the same numbers
 
 
 def test_failure_on_every_case_at_the_start_point_stops_the_run(toy_run, tmp_path):
