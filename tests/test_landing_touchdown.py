@@ -155,3 +155,19 @@ def test_result_keeps_the_logs_and_their_times(model):
     assert res.logs is logs and res.t.tolist() == [k * DT for k in range(7)]
     assert res.failed.tolist() == [True] and all(np.isnan(v[0]) for v in res.touchdown.values())
     assert model.result(SimulationResult({}, x_final), np.zeros(1, dtype=bool)).t.size == 0
+
+
+@pytest.mark.parametrize("phi_td, vz_td, failed", [(0.05, 1.2, False), (-44.36, 3032.0, True), (-0.46, -12851.0, True),
+                                                   (np.radians(91.0), 1.0, True)])
+def test_a_diverged_but_finite_touchdown_is_a_failed_landing(model, phi_td, vz_td, failed):
+    """Touchdown latches banked beyond 90 deg or with the gear moving away from the surface are a diverged
+    landing (values from an autoland run whose three such landings were not flagged and wrecked the
+    statistics): failed, its values NaN; a sane one is kept."""
+    xd = np.zeros(model.frame_model.discrete.size1_in(1))
+    td = model.xd_slices["touchdown"]
+    for name, value in {"touched": 1.0, "htp60_set": 1.0, "x_td": 300.0, "phi_td": phi_td, "vz_td": vz_td}.items():
+        xd[td.start + TOUCHDOWN_NAMES.index(name)] = value
+    x_final = np.concatenate([CASES["short"].aircraft_state(0.0), xd])[:, None]
+    res = model.result(SimulationResult({}, x_final), np.zeros(1, dtype=bool))
+    assert res.failed.tolist() == [failed]
+    assert np.isnan(res.touchdown["x_td"][0]) == failed

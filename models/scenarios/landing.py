@@ -53,7 +53,7 @@ from models.simulation import SimulationResult, simulate_reference
 from models.trim import SymbolicModel, TrimError, TrimFunction, trim_function
 
 __all__ = ["APPROACH_PARAMETERS", "AUTOLAND_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult",
-           "TOUCHDOWN_NAMES", "approach_speed", "landing_model"]
+           "TOUCHDOWN_NAMES", "approach_speed", "diverged_at_touchdown", "landing_model"]
 
 APPROACH_PARAMETERS = ParameterSet([
     Parameter("approach_speed_ref", 70.0, "m/s", "known", "docs/models/rcam.md sec. 6: 70 m/s calibrated at 120 t",
@@ -103,6 +103,14 @@ _TRIM_LIMITS = (("dA", "min_dA", "max_dA"), ("dT", "min_dT", "max_dT"), ("dR", "
                 ("thr1", "min_throttle", "max_throttle"))
 # disturbance streams of a landing (models.montecarlo.sample_generator; its parameters have their own)
 TURBULENCE_STREAM, SENSOR_NOISE_STREAM, TURBULENCE_START_STREAM = 1, 2, 3
+
+
+def diverged_at_touchdown(phi_td: np.ndarray, vz_td: np.ndarray) -> np.ndarray:
+    """True where a landing's latched touchdown is a diverged, finite state no aircraft reaches: banked
+    beyond 90 deg (``phi_td`` [rad]) or with the gear moving away from the surface it first meets
+    (``vz_td`` [m/s, positive down] < 0: first contact needs an approaching gear). Such a landing is a
+    failed one (FAILmc), its values left out of the statistics."""
+    return (np.abs(phi_td) >= np.pi / 2) | (vz_td < 0.0)
 
 
 @dataclass
@@ -443,7 +451,8 @@ class LandingModel(Composition):
         """Touchdown quantities, failure mask and logs from a raw simulation result."""
         td = raw.x_final[self.nxc:][self.xd_slices["touchdown"]]
         values = dict(zip(TOUCHDOWN_NAMES, td))
-        failed = raw.failed | trim_failed | (values["touched"] < 0.5) | (values["htp60_set"] < 0.5)
+        failed = (raw.failed | trim_failed | (values["touched"] < 0.5) | (values["htp60_set"] < 0.5)
+                  | diverged_at_touchdown(values["phi_td"], values["vz_td"]))
         quantities = {n: np.where(failed, np.nan, values[n])
                       for n in ("x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60")}
         n_frames = next(iter(raw.logs.values())).shape[1] if raw.logs else 0
