@@ -31,7 +31,15 @@ from mops.recorder import read_history, read_meta, read_steps
 from mops.runner import feas_tol
 
 __all__ = ["Criterion", "TunableValue", "Step", "RecordedEvaluation", "Reevaluation", "RunFolder",
-           "evaluate_design"]
+           "evaluate_design", "result_tunables"]
+
+
+def result_tunables(path: str | Path, step: str | None = None) -> dict[str, float]:
+    """The tunables [physical units] of step ``step`` (default: the last) of a ``result.json`` file,
+    e.g. a committed ``*.result.json``; the last step where no step has that name."""
+    steps = json.loads(Path(path).read_text())["steps"]
+    chosen = next((s for s in steps if s["name"] == step), steps[-1])
+    return {k: float(v) for k, v in chosen["tunables"].items()}
 
 
 @dataclass(frozen=True)

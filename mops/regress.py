@@ -25,7 +25,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from mops.config import ConfigError, _Lines, _located, _pydantic_path, _UniqueKeyLoader, load_run
-from mops.record import Criterion, evaluate_design
+from mops.record import Criterion, evaluate_design, result_tunables
 
 __all__ = ["Tolerance", "Design", "SuiteEntry", "Suite", "Check", "Outcome", "load_suite", "regress", "write_junit",
            "changes_table", "summary_line"]
@@ -179,9 +179,7 @@ def _tolerance(entry: SuiteEntry, key: str) -> Tolerance:
 def _design_tunables(design: Design, here: Path, step_name: str) -> dict[str, float]:
     if design.tunables is not None:
         return dict(design.tunables)
-    steps = json.loads((here / str(design.result)).read_text())["steps"]
-    chosen = next((s for s in steps if s["name"] == step_name), steps[-1])
-    return {k: float(v) for k, v in chosen["tunables"].items()}
+    return result_tunables(here / str(design.result), step_name)
 
 
 def _rerun_minmax(run_file: Path, step_index: int, start: Mapping[str, float], max_evals: int) -> float | None:

@@ -35,7 +35,6 @@ a set-up's own tunables override them (:func:`fixed_tunables`).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -51,6 +50,7 @@ from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
 from mops.cases import Case
+from mops.record import result_tunables
 from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "gs_height", "fixed_tunables", "MC_QUANTITIES",
@@ -108,8 +108,7 @@ def fixed_tunables(files: tuple[str, ...]) -> Mapping[str, float]:
     repository root), later files overriding earlier ones."""
     values: dict[str, float] = {}
     for name in files:
-        steps = json.loads((_ROOT / name).read_text())["steps"]
-        values.update({k: float(v) for k, v in steps[-1]["tunables"].items()})
+        values.update(result_tunables(_ROOT / name))
     return values
 
 

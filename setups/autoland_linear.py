@@ -28,7 +28,7 @@ from setups.autoland_landing import with_fixed_tunables
 
 __all__ = ["approach_loop", "continuous_law", "CONTINUOUS_STATES"]
 
-CONTINUOUS_STATES = autoland._CONTINUOUS
+CONTINUOUS_STATES = autoland.CONTINUOUS_STATES
 """The laws' continuous states (SCA, TECS, glide slope and flare filters); the others are held."""
 
 
@@ -36,8 +36,8 @@ def continuous_law(inputs: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX
     """(derivative of :data:`CONTINUOUS_STATES`, commands (5,)) of the autoland laws at their states
     ``xa`` (``autoland.STATE_NAMES``), the discrete ones held."""
     n = len(CONTINUOUS_STATES)
-    held = dict(zip(autoland._DISCRETE, ca.vertsplit(xa[n:])))
-    s_dot, cmd, _ = autoland._law(inputs, xa[:n], held, p, autoland_landing_model().dt)
+    held = dict(zip(autoland.DISCRETE_STATES, ca.vertsplit(xa[n:])))
+    s_dot, cmd, _ = autoland.law(inputs, xa[:n], held, p, autoland_landing_model().dt)
     return s_dot, cmd
 
 

@@ -14,7 +14,7 @@ DOCS = ROOT / "docs"
 SKIP_DIRS = {".git", "runs", "__pycache__", ".pytest_cache", ".ipynb_checkpoints", "build", ".hypothesis"}
 SCANNED = {".py", ".yaml", ".yml", ".ipynb", ".md"}
 TOKEN = re.compile(r"(?<![\w*/.-])((?:\.\./|/)?[\w./-]*\w\.(?:md|py|yaml|ipynb))\b(?:,? [Ss]ec\. ?(\d+))?")
-PLACEHOLDERS = {"FILE.yaml", "SUITE.yaml", "APP.yaml", "X.md"}  # names standing for the reader's own files
+PLACEHOLDERS = {"FILE.yaml", "SUITE.yaml", "APP.yaml"}  # names standing for the reader's own files
 
 
 def _files() -> list[Path]:

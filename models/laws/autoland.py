@@ -38,7 +38,8 @@ from models.laws import flare, glideslope, localiser, sca, tecs
 from models.laws.frame import frame_step
 from models.parameters import Parameter, ParameterSet
 
-__all__ = ["PARAMETERS", "STATE_NAMES", "MEASUREMENTS", "step", "initial_state", "autoland_landing_model"]
+__all__ = ["PARAMETERS", "STATE_NAMES", "CONTINUOUS_STATES", "DISCRETE_STATES", "MEASUREMENTS", "law", "step",
+           "initial_state", "autoland_landing_model"]
 
 _OFFSETS = ("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR")
 _SC = "scenario definition of the TECS set-up (docs/autoland-setups.md, Table 6.3: path and speed steps)"
@@ -53,10 +54,10 @@ STEP_PARAMETERS = ParameterSet([
 """Command steps of the TECS set-up (off by default: the landing flies the glide slope at V_app)."""
 PARAMETERS = (ParameterSet([q for q in sca.PARAMETERS if q.name not in _OFFSETS]) + tecs.PARAMETERS
               + glideslope.PARAMETERS + flare.PARAMETERS + localiser.PARAMETERS + STEP_PARAMETERS)
-_CONTINUOUS = (*sca.STATE_NAMES, *tecs.STATE_NAMES, *glideslope.STATE_NAMES, *flare.STATE_NAMES)
-_DISCRETE = ("flare", "retard", "engaged", *_OFFSETS, "trim_dA", "trim_dT", "trim_dR", "trim_thr", "V_ref",
-             "trim_theta", "theta_ref_prev", "clock")
-STATE_NAMES = (*_CONTINUOUS, *_DISCRETE)
+CONTINUOUS_STATES = (*sca.STATE_NAMES, *tecs.STATE_NAMES, *glideslope.STATE_NAMES, *flare.STATE_NAMES)
+DISCRETE_STATES = ("flare", "retard", "engaged", *_OFFSETS, "trim_dA", "trim_dT", "trim_dR", "trim_thr", "V_ref",
+                   "trim_theta", "theta_ref_prev", "clock")
+STATE_NAMES = (*CONTINUOUS_STATES, *DISCRETE_STATES)
 """Continuous law states, then modes [0/1], NDI offsets [rad], trim surfaces and throttle [rad], approach
 speed [m/s, calibrated], trim pitch [rad], the last pitch reference [rad] and the time since engagement [s]."""
 MEASUREMENTS = tuple(dict.fromkeys((*sca.MEASUREMENTS, "Vcas", "Vgnd", "nx", "nz", "gamma", "chi", "gs_dev",
@@ -66,7 +67,7 @@ _N_SCA, _N_TECS, _N_GS = len(sca.STATE_NAMES), len(tecs.STATE_NAMES), len(glides
 _N_LAW = len(tecs.LAW_STATES)
 
 
-def _law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[str, ca.SX], dt: float):
+def law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[str, ca.SX], dt: float):
     """(continuous state derivative, commands (5,), signals) with the discrete states ``d`` held."""
     s_sca, s_tecs = s[:_N_SCA], s[_N_SCA:_N_SCA + _N_TECS]
     s_gs, s_fl = s[_N_SCA + _N_TECS:_N_SCA + _N_TECS + _N_GS], s[_N_SCA + _N_TECS + _N_GS:]
@@ -109,8 +110,8 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
 
     ``m``: measurements by channel name; ``xa``: states :data:`STATE_NAMES`; ``p``: parameters by name
     (these tunables, the ILS data, the known aircraft parameters); ``dt`` [s]."""
-    n_c = len(_CONTINUOUS)
-    s, d = xa[:n_c], dict(zip(_DISCRETE, ca.vertsplit(xa[n_c:])))
+    n_c = len(CONTINUOUS_STATES)
+    s, d = xa[:n_c], dict(zip(DISCRETE_STATES, ca.vertsplit(xa[n_c:])))
     flare_now = ca.fmax(d["flare"], ca.if_else(m["h_radio"] < p["fl_H_flare"], 1.0, 0.0))
     retard_now = ca.fmax(d["retard"], ca.if_else(m["h_radio"] < p["fl_H_retard"], 1.0, 0.0))
     init = flare_now - d["flare"]  # 1 at the frame of flare initiation: reset the runway-relative filter
@@ -118,13 +119,13 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
     s[i_fl] = ca.if_else(init > 0.5, m["h_radio"], s[i_fl])
     s[i_fl + 1] = ca.if_else(init > 0.5, 0.0, s[i_fl + 1])
     d = {**d, "flare": flare_now, "retard": retard_now}
-    s_next, cmd, signals = frame_step(lambda _, x: _law(m, x, d, p, dt), None, s, dt)
+    s_next, cmd, signals = frame_step(lambda _, x: law(m, x, d, p, dt), None, s, dt)
     trim = ca.vertcat(d["trim_dA"], d["trim_dT"], d["trim_dR"], d["trim_thr"], d["trim_thr"])
     engaged = d["engaged"] > 0.5
     offsets = ca.vertcat(*[d[n] for n in _OFFSETS])
     offsets_next = ca.if_else(engaged, offsets, offsets + trim[:3] - cmd[:3])
     cmd = ca.if_else(engaged, cmd, trim)
-    d_next = ca.vertcat(flare_now, retard_now, 1.0, offsets_next, *[d[n] for n in _DISCRETE[6:-2]],
+    d_next = ca.vertcat(flare_now, retard_now, 1.0, offsets_next, *[d[n] for n in DISCRETE_STATES[6:-2]],
                         signals["theta_ref"], d["clock"] + dt)
     return cmd, ca.vertcat(s_next, d_next), {"flare": flare_now, "retard": retard_now, **signals}
 
@@ -136,12 +137,12 @@ def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
     v_ref = np.asarray(trim["V_ref"], dtype=float)
     z = np.zeros_like(v_ref)
     theta = np.asarray(trim["theta"], dtype=float)
-    cont = {n: z for n in _CONTINUOUS} | {"tecs_V_hat": v_ref, "tecs_dth_lag": trim["thr1"], "fl_theta0": theta}
-    disc = {n: z for n in _DISCRETE} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
+    cont = {n: z for n in CONTINUOUS_STATES} | {"tecs_V_hat": v_ref, "tecs_dth_lag": trim["thr1"], "fl_theta0": theta}
+    disc = {n: z for n in DISCRETE_STATES} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
                                          "trim_thr": trim["thr1"], "V_ref": v_ref, "trim_theta": theta,
                                          "theta_ref_prev": theta}
     return np.vstack([np.broadcast_to(np.asarray(v, dtype=float), z.shape) for v in
-                      [*(cont[n] for n in _CONTINUOUS), *(disc[n] for n in _DISCRETE)]])
+                      [*(cont[n] for n in CONTINUOUS_STATES), *(disc[n] for n in DISCRETE_STATES)]])
 
 
 @lru_cache(maxsize=2)
