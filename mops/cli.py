@@ -6,7 +6,7 @@
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
 ``mops regress SUITE.yaml [--update] [--junit FILE] [--json]`` (criteria at tuned designs against a baseline)
-``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N] [--json]``
+``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N] [--jobs N] [--json]``
 ``mops assess RUN_DIR [--landings N] [--seed S] [--allow-tuning-seed] [--json]`` (certification
 assessment; exit code 1 when the design does not pass)
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
@@ -137,7 +137,8 @@ def _cmd_worst(a: argparse.Namespace) -> int:
     box = select(uncertain_box(loaded.config), a.parameters)
     base = loaded.cases[loaded.case_names(loaded.config.steps[done.index].cases)[0]].params
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
-        worst = find_worst(lambda cases: folder.evaluate(done.values, done.name, list(cases), cases), done.name,
+        worst = find_worst(lambda cases: folder.evaluate(done.values, done.name, list(cases), cases,
+                                                          {"jobs": a.jobs}), done.name,
                            base, box, method="search" if a.search else "corners", budget=a.search or 1,
                            max_corners=a.max_corners)
     if a.json:
@@ -242,6 +243,7 @@ def _parser() -> argparse.ArgumentParser:
     how.add_argument("--corners", action="store_true", help="corners only (the default)")
     how.add_argument("--search", type=int, metavar="N", help="then refine the worst corner by NOMAD, N evaluations")
     w.add_argument("--max-corners", type=int, default=64, help="corners drawn above 10 parameters (seeded)")
+    w.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for the cases of expensive analyses (-1: all cores)")
     w.add_argument("--json", action="store_true",
                    help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
     ass = sub.add_parser("assess", help="the certification assessment of a run's final design (its assessment: block)")

@@ -339,7 +339,8 @@ class RunFolder:
 
     def evaluate(self, tunables: Mapping[str, float] | None = None, step: int | str | None = None,
                  cases: Sequence[str] | None = None,
-                 extra_cases: Mapping[str, Mapping[str, float]] | None = None) -> Reevaluation:
+                 extra_cases: Mapping[str, Mapping[str, float]] | None = None,
+                 evaluator_options: Mapping[str, Any] | None = None) -> Reevaluation:
         """Re-evaluate a step's problem at a design, importing the run's modules.
 
         Parameters
@@ -355,6 +356,8 @@ class RunFolder:
         extra_cases
             Cases not in the run file (name -> case parameters); the cases the run's worst-case loops
             added (``added_cases``) are known without it.
+        evaluator_options
+            Keyword arguments of the :class:`~mops.evaluation.Evaluator` (``jobs``, ``backend``, ...).
 
         Returns
         -------
@@ -368,7 +371,7 @@ class RunFolder:
         base = done[0].values if done else {}
         if cases is None and done and done[0].added_cases:
             cases = [*loaded.case_names(loaded.config.steps[index].cases), *done[0].added_cases]
-        return evaluate_design(loaded, base | dict(tunables or {}), index, cases, extra_cases)
+        return evaluate_design(loaded, base | dict(tunables or {}), index, cases, extra_cases, evaluator_options)
 
     def _step(self, index: int, d: Mapping[str, Any]) -> Step:
         declared = self.config.tunables if (self.path / "run.yaml").exists() else {}

@@ -37,6 +37,7 @@ import numpy as np
 from mops.config import LoadedRun
 from mops.evaluation import Evaluation
 from mops.problem import StepProblem
+from mops import runfolder
 from mops.runfolder import RecordMismatch
 
 __all__ = ["Recorder", "RecordMismatch", "SchemaMismatch", "read_history", "read_meta", "read_steps",
@@ -228,7 +229,9 @@ def _read_only(path: str | Path) -> sqlite3.Connection:
 
 
 def read_meta(path: str | Path) -> dict[str, str]:
-    """The ``meta`` table of a record (``run``, ``sha256``, ``schema``), its schema version checked.
+    """The ``meta`` table of a record (``run``, ``sha256``, ``content_sha256``, ``schema``; empty if it has
+    none), its schema version checked (:class:`SchemaMismatch`); :class:`mops.errors.RunFolderError` if the
+    file is not a readable record.
 
     Parameters
     ----------
@@ -240,11 +243,9 @@ def read_meta(path: str | Path) -> dict[str, str]:
     dict of str to str
         The meta table.
     """
-    db = _read_only(path)
-    try:
-        return dict(db.execute("SELECT key, value FROM meta"))
-    finally:
-        db.close()
+    meta = runfolder.read_meta(Path(path))
+    _check_schema(Path(path), meta)
+    return meta
 
 
 def read_steps(path: str | Path) -> list[dict[str, Any]]:

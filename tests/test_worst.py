@@ -174,6 +174,22 @@ def _plain(tmp_path: Path) -> Path:
     return path
 
 
+def test_mops_worst_with_parallel_jobs_finds_the_same_worst_case(tmp_path, capsys):
+    path = _plain(tmp_path)
+    path.write_text(path.read_text().replace('pt: {function: "toy_setup:point"}',
+                                             'pt: {function: "toy_setup:point", cost: expensive}'))
+    run(path, tmp_path / "plain", progress=None, report=False)
+    lines = []
+    for jobs in ("1", "2"):
+        assert main(["worst", str(tmp_path / "plain"), "--step", "tune", "--parameters", "k", "m",
+                     "--jobs", jobs, "--json"]) == 0
+        lines.append(json.loads(capsys.readouterr().out))
+    assert lines[0] == lines[1] and lines[0]["worst"] == {"k": 3.0, "m": 0.0}
+    with pytest.raises(SystemExit) as refused:
+        main(["worst", str(tmp_path / "plain"), "--parameters", "k", "--jobs", "0"])
+    assert refused.value.code == 2 and "--jobs must be at least 1" in capsys.readouterr().err
+
+
 def test_search_refines_inside_the_box(tmp_path):
     """A worst model inside the box: the criterion peaks at k = 2 (not a corner); NOMAD finds it."""
     run(_plain(tmp_path), tmp_path / "plain", progress=None, report=False)
