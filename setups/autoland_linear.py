@@ -8,7 +8,10 @@ at every actuator command (``dA_c``, ``dT_c``, ``dR_c``, ``dth1_c``, ``dth2_c``)
 (``Vcas``, ``q``, ``theta``, ``gs_dev``, ``h_radio``, ...), noise, bias, quantisation, backlash and
 limits bypassed, the hold and the transport delay as first-order Pade approximations. The laws'
 continuous form is :mod:`models.laws.autoland`'s with its modes, engagement offsets and trim values
-held at the engaged approach.
+held at the engaged approach, and TECS's backlash compensation off (``tecs_bl_comp`` = 0): the
+linearised plant has no dead band, and at the trim the compensation's direction sits in its linear
+range, where it would multiply the throttle demand by 1 + width / hysteresis (4.5 at the defaults)
+-- a gain the nonlinear loop never sees, its direction being saturated whenever the demand moves.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ __all__ = ["approach_loop", "continuous_law", "CONTINUOUS_STATES"]
 
 CONTINUOUS_STATES = autoland.CONTINUOUS_STATES
 """The laws' continuous states (SCA, TECS, glide slope and flare filters); the others are held."""
+_LINEAR = {"tecs_bl_comp": 0.0}  # the compensation of a dead band the linearisation bypasses: off (module doc)
 
 
 def continuous_law(inputs: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
@@ -54,7 +58,7 @@ def approach_loop(points: Sequence[Mapping[str, float]], cases: Sequence[Case], 
     out: list[LinearLoop | Exception] = []
     for point, case in zip(points, cases):
         try:
-            plant, controller = model.linear_loop({**case.params, **point}, continuous_law, CONTINUOUS_STATES,
+            plant, controller = model.linear_loop({**case.params, **point, **_LINEAR}, continuous_law, CONTINUOUS_STATES,
                                                   x_start=x_start, pade_order=pade_order)
             out.append(LinearLoop(plant, controller))
         except (ParameterError, TrimError) as exc:

@@ -59,19 +59,23 @@ def test_acceleration_is_the_kinematics_of_eq_6_3():
 
 def test_throttle_command_inverts_the_thrust_map_and_compensates_backlash():
     p = {q.name: q.nominal for q in tecs.PARAMETERS} | {"mass": 120_000.0}
-    from models.rcam.airframe import M_REF
     tw = tecs.thrust_per_weight(0.05, 120_000.0)
-    at = lambda thr: {"thrust1": thr * M_REF * G, "thrust2": thr * M_REF * G}  # noqa: E731
-    cmd, _, sig = tecs.throttle_command(tw, at(0.05), 0.05, p)
-    assert float(sig["thr_demand"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)  # engine there
-    # engine settled short of the demand: the lever sits in the dead band, push through half of it
-    cmd, rate, _ = tecs.throttle_command(tw, at(0.04), 0.04, p)
-    assert float(cmd) == pytest.approx(0.05 + 0.5 * p["tecs_bl_width"]) and float(rate) == 0.0
-    # engine short of the demand but on its way (its input, thr^ = dth + tau_e dth', at the demand): no push
-    lag = 0.04 - p["tecs_bl_tau_d"] * 0.01 / p["tecs_bl_tau_e"]
-    cmd, _, sig = tecs.throttle_command(tw, at(0.04), lag, p)
-    assert float(sig["thr_hat"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)
-    cmd, _, _ = tecs.throttle_command(tw, at(0.04), 0.04, p | {"tecs_bl_comp": 0.0})
+    half_play, push = 0.5 * p["tecs_bl_hyst"], 0.5 * p["tecs_bl_width"]
+    cmd, rate, sig = tecs.throttle_command(tw, 0.05, p)
+    assert float(sig["thr_demand"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)  # at rest
+    assert float(rate) == 0.0
+    # the demand has risen past the play: push through half the dead band upward, the play follows
+    cmd, rate, sig = tecs.throttle_command(tw, 0.05 - 3 * half_play, p)
+    assert float(cmd) == pytest.approx(0.05 + push) and float(sig["bl_sigma"]) == 1.0
+    assert float(rate) == pytest.approx(2 * half_play / p["tecs_bl_tau"])
+    # pushed up (lever at 0.05, play at 0.05 - half), the demand falls a little: the command moves back
+    # into the dead band by less than its width (the lever stays), the play holds; a large fall flips it
+    cmd, rate, _ = tecs.throttle_command(tecs.thrust_per_weight(0.05 - 0.2 * half_play, 120_000.0),
+                                         0.05 - half_play, p)
+    assert 0.05 + push - 2 * push < float(cmd) < 0.05 + push and abs(float(rate)) < 1e-12
+    cmd, _, _ = tecs.throttle_command(tw, 0.05 + 3 * half_play, p)
+    assert float(cmd) == pytest.approx(0.05 - push)
+    cmd, _, _ = tecs.throttle_command(tw, 0.05 - 3 * half_play, p | {"tecs_bl_comp": 0.0})
     assert float(cmd) == pytest.approx(0.05)
 
 

@@ -96,8 +96,8 @@ def law(m: Mapping[str, ca.SX], s: ca.SX, d: Mapping[str, ca.SX], p: Mapping[str
     lateral = localiser.references(m, p)
     ref = {"phi_ref": lateral["phi_ref"], "theta_ref": theta_ref, "psi_ref": lateral["psi_ref"]}
     sca_dot, surfaces, sca_signals = sca.law(m, ref, s_sca, {**p, **{n: d[n] for n in _OFFSETS}})
-    thr_c, lag_dot, thr_signals = tecs.throttle_command(tw_trim + d_tw, m, s_tecs[_N_LAW], p)
-    tecs_dot = ca.vertcat(tecs_dot, lag_dot)
+    thr_c, ref_dot, thr_signals = tecs.throttle_command(tw_trim + d_tw, s_tecs[_N_LAW], p)
+    tecs_dot = ca.vertcat(tecs_dot, ref_dot)
     thr_c = ca.if_else(d["retard"] > 0.5, p["min_throttle"], thr_c)
     signals = {**tecs_signals, **gs_signals, **fl_signals, **sca_signals, "gamma_e": gamma_e, "theta_ref": theta_ref,
                "theta_c_approach": theta_c_approach, **thr_signals, "loc_y": lateral["loc_y"],
@@ -132,12 +132,12 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
 
 def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
     """States (n, N) at engagement from the trim values by name (aircraft states, ``V_ref`` [m/s]): law
-    states zero except the filtered speed (V_ref), the thrust washout (trim throttle) and the mean pitch
+    states zero except the filtered speed (V_ref), the backlash compensation's play (trim throttle) and the mean pitch
     (trim pitch); modes off, not engaged."""
     v_ref = np.asarray(trim["V_ref"], dtype=float)
     z = np.zeros_like(v_ref)
     theta = np.asarray(trim["theta"], dtype=float)
-    cont = {n: z for n in CONTINUOUS_STATES} | {"tecs_V_hat": v_ref, "tecs_dth_lag": trim["thr1"], "fl_theta0": theta}
+    cont = {n: z for n in CONTINUOUS_STATES} | {"tecs_V_hat": v_ref, "tecs_bl_ref": trim["thr1"], "fl_theta0": theta}
     disc = {n: z for n in DISCRETE_STATES} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
                                          "trim_thr": trim["thr1"], "V_ref": v_ref, "trim_theta": theta,
                                          "theta_ref_prev": theta}

@@ -19,15 +19,18 @@ opened (V'_e leaves the distribution error): the elevator then tracks the path a
 The thrust command passes a first-order filter (``tecs_tau_T``): in turbulence the inertial
 acceleration in V'_e is broadband, and what the engines (lag ``tau_engine``, 1.5 s) cannot follow only
 moves the lever. It becomes a throttle command through the inverse thrust map of the RCAM (thrust =
-dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation from the measured
-thrust (Fig. 6.3, "BL comp"; the thesis uses N1, the RCAM models no N1 but measures thrust): the
-throttle position behind the dead band is estimated by inverting the engine lag on the measured
-throttle-equivalent thrust dth_m = thrust / (m_ref g), thr^ = dth_m + tau_e dth_m' (dth_m' from a
-washout of time constant ``tecs_bl_tau_d``, state ``tecs_dth_lag``); while thr^ trails the demanded
-throttle the command is pushed through half the assumed dead band toward the demand,
-cmd = demand + w / 2 sat((demand - thr^) / band), and relaxes to the demand as the lever arrives.
-(The engine output itself trails any moving demand by the engine lag, so comparing the demand with
-dth_m directly would push on every command change: a relay, not a compensation.)
+dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation (Fig. 6.3,
+"BL comp"), an inverse of the lever's dead band: behind a dead band of width w the lever sits at
+command - w/2 while the command rises and at command + w/2 while it falls, so the command is the
+demand plus w/2 in the direction the demand last moved, cmd = demand + w/2 sigma. The direction
+sigma in [-1, 1] comes from a play (hysteresis) of width ``tecs_bl_hyst`` on the demand (state
+``tecs_bl_ref``, following the demand at ``tecs_bl_tau`` once it leaves the play):
+sigma = sat((demand - ref) / (h / 2)). Reversals of the demand smaller than h (noise) do not flip it;
+a reversal larger than h carries the command across the dead band, where the lever does not move.
+Nothing is differentiated. The thesis decides from the measured N1 that the lever has crossed the
+band; this inverse needs no measurement (the RCAM has no N1; an earlier version estimated the lever
+from the measured thrust through an inverted engine lag, a high-gain loop around the engines that
+oscillated at 14 rad/s and raised the throttle activity).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ import casadi as ca
 
 from models.environment.units import DEG
 from models.parameters import Parameter, ParameterSet
+from models.rcam.actuators import dead_band
 from models.rcam.airframe import G, M_REF
 
 __all__ = ["LAW_STATES", "PARAMETERS", "STATE_NAMES", "acceleration", "law", "thrust_per_weight", "throttle_command"]
@@ -62,21 +66,18 @@ PARAMETERS = ParameterSet([
     Parameter("tecs_bl_width", 0.35 * DEG, "rad", "known",
               "assumption: mid of the drawn throttle backlash 0.2..0.5 deg (docs/models/autoland.md sec. 5)",
               0.0, 2 * DEG, "throttle backlash width assumed by the compensation"),
-    Parameter("tecs_bl_band", 0.05 * DEG, "rad", "known", "assumption: project choice", 1e-4 * DEG, 1 * DEG,
-              "throttle mismatch over which the compensation goes from none to full"),
-    Parameter("tecs_bl_tau_e", 1.5, "s", "known",
-              "assumption: nominal engine lag of docs/models/rcam.md sec. 6 (the Monte Carlo draws 1.2 to 1.8 s)",
-              0.2, 5.0, "engine lag inverted by the compensation's throttle estimate"),
-    Parameter("tecs_bl_tau_d", 0.2, "s", "known", "assumption: project choice (a few frames, far below tau_e)",
-              0.02, 2.0, "time constant of the washout differentiating the measured thrust"),
+    Parameter("tecs_bl_hyst", 0.1 * DEG, "rad", "known",
+              "assumption: project choice, above the demand's fine noise in turbulence (docs/autoland-setups.md)",
+              1e-4 * DEG, 1 * DEG, "play on the demand before the compensation's direction flips"),
+    Parameter("tecs_bl_tau", 0.1, "s", "known", "assumption: project choice (5 frames; the throttle servo's 0.1 s)",
+              0.02, 1.0, "time constant of the play following the demand"),
 ])
 
 LAW_STATES = ("tecs_int_E", "tecs_int_D", "tecs_V_hat", "tecs_thrust")
 """States of :func:`law`: integrated energy-rate error [rad s], integrated distribution error [rad s],
 filtered speed [m/s], filtered thrust command increment per weight [1]."""
-STATE_NAMES = (*LAW_STATES, "tecs_dth_lag")
-""":data:`LAW_STATES`, then the washout state of the measured throttle-equivalent thrust [rad] of
-:func:`throttle_command`."""
+STATE_NAMES = (*LAW_STATES, "tecs_bl_ref")
+""":data:`LAW_STATES`, then the play state on the throttle demand [rad] of :func:`throttle_command`."""
 
 
 def acceleration(m: Mapping[str, ca.SX], alpha: ca.SX) -> ca.SX:
@@ -113,15 +114,13 @@ def thrust_per_weight(throttle: ca.SX, mass: ca.SX) -> ca.SX:
     return 2.0 * throttle * M_REF / mass
 
 
-def throttle_command(thrust_w: ca.SX, m: Mapping[str, ca.SX], lag: ca.SX,
-                     p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
-    """(throttle command [rad], derivative of the washout state ``lag`` [rad/s], signals) for a thrust
-    per weight ``thrust_w`` [1]: inverse thrust map, then the backlash compensation from the measured
-    thrust (module doc). Signals: ``thr_demand`` and the estimated throttle position ``thr_hat`` [rad]."""
+def throttle_command(thrust_w: ca.SX, ref: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+    """(throttle command [rad], derivative of the play state ``ref`` [rad/s], signals) for a thrust per
+    weight ``thrust_w`` [1]: inverse thrust map, then the backlash compensation (module doc). Signals:
+    ``thr_demand`` [rad] and the direction ``bl_sigma`` [-1..1]."""
     demand = thrust_w * p["mass"] / (2.0 * M_REF)
-    measured = 0.5 * (m["thrust1"] + m["thrust2"]) / (M_REF * G)
-    measured_rate = (measured - lag) / p["tecs_bl_tau_d"]
-    thr_hat = measured + p["tecs_bl_tau_e"] * measured_rate
-    push = ca.fmin(ca.fmax((demand - thr_hat) / p["tecs_bl_band"], -1.0), 1.0)
-    command = demand + p["tecs_bl_comp"] * 0.5 * p["tecs_bl_width"] * push
-    return command, measured_rate, {"thr_demand": demand, "thr_hat": thr_hat}
+    half = 0.5 * p["tecs_bl_hyst"]
+    error = demand - ref
+    sigma = ca.fmin(ca.fmax(error / half, -1.0), 1.0)
+    command = demand + p["tecs_bl_comp"] * 0.5 * p["tecs_bl_width"] * sigma
+    return command, dead_band(error, half) / p["tecs_bl_tau"], {"thr_demand": demand, "bl_sigma": sigma}
