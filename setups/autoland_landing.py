@@ -15,7 +15,8 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   a flight-path angle step and a speed step with the glide slope mode off (calm air, no sensor noise),
   the approach on the glide slope in turbulence and sensor noise (seeded), and the glide slope
   capture/offset step (a 10 m offset of the glide-path reference, calm air); a
-  :class:`~criteria.types.TimeResponse` with ``meta`` ``t_cmd`` and ``command_<signal>``.
+  :class:`~criteria.types.TimeResponse` with ``meta`` ``t_cmd`` and ``command_<signal>``, the steps'
+  responses measured against the same approach flown without the step.
 * :func:`monte_carlo`: ``n`` landings of the autoland Monte Carlo set (16 operational parameters,
   :data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`) per (design, case) with common random numbers, as
   :func:`setups.landing_standin.landings` flies them (one compiled simulation per batch, the samples'
@@ -87,8 +88,9 @@ APPROACH_SIMS = {
     # speed step of +5 m/s (calibrated), flight-path angle held
     "speed": {"calm": True, "params": {"ap_gs_engaged": 0.0, "ap_step_t": _STEP_T, "ap_step_V": 5.0},
               "commands": {"gamma": 0.0, "Vcas": 5.0}},
-    # the glide slope approach in turbulence and sensor noise
+    # the glide slope approach in turbulence and sensor noise, and in calm air
     "turbulence": {"calm": False, "params": {}, "commands": {}},
+    "calm": {"calm": True, "params": {}, "commands": {}},
     # glide slope capture/offset step: the glide-path reference 10 m above the beam (about half a dot at
     # the start, 3500 m out), glide slope mode on
     "gs_offset": {"calm": True, "params": {"ap_step_t": _STEP_T, "gs_ref_offset": 10.0},
@@ -301,6 +303,11 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
     return out
 
 
+def _unstepped(params: Mapping[str, float]) -> dict[str, float]:
+    """The approach simulation's parameters without its command step (``ap_step_t`` left at its default)."""
+    return {k: v for k, v in params.items() if k != "ap_step_t"}
+
+
 @batched
 def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, sim: str, duration: float = 30.0,
              x_start: float = -3500.0, seed: int = 1, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
@@ -308,15 +315,22 @@ def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, si
     [s] from runway x ``x_start`` [m] (disturbances of Monte Carlo sample 0 of ``seed`` unless calm).
     Signals ``gamma`` [rad], ``Vcas`` [m/s], ``gs_height`` (the ILS antenna's height above the beam [m],
     :func:`gs_height`) and :data:`APPROACH_SIGNALS` by their model names; ``fixed_from`` result files of
-    held tunables (module doc)."""
+    held tunables (module doc). For the command steps ``gamma``, ``Vcas`` and ``gs_height`` are the
+    response to the command: the difference to the same approach flown without the step (the approach
+    is no equilibrium: it descends through the mean wind profile, and the laws' filters settle after
+    engagement, a drift of 0.2 deg in gamma and 0.4 m/s in speed at the laws' defaults, which would
+    otherwise count as response); the ``true_*`` signals stay the stepped approach's."""
     points = with_fixed_tunables(points, fixed_from)
     spec = APPROACH_SIMS[sim]
+    stepped = bool(spec["commands"])
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
     for pairs in _by_case(cases):
         flown = _checked(model, points, cases, pairs, out)
-        batch = model.prepare_designs([dict(cases[pairs[0]].params)], [{**points[k], **spec["params"]} for k in flown],
-                                      duration, seed=seed, x_start=x_start)
+        designs = [{**points[k], **spec["params"]} for k in flown]
+        if stepped:
+            designs += [_unstepped({**points[k], **spec["params"]}) for k in flown]
+        batch = model.prepare_designs([dict(cases[pairs[0]].params)], designs, duration, seed=seed, x_start=x_start)
         dist = np.zeros_like(batch.disturbances) if spec["calm"] else batch.disturbances
         raw = model.simulator(APPROACH_SIGNALS, batch.n_frames).run(batch.x0, batch.params, dist, batch.sample,
                                                                     n_threads=analysis_threads())
@@ -326,5 +340,9 @@ def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, si
         for j, k in enumerate(flown):
             signals = {n: v[j] for n, v in raw.logs.items()}
             signals.update(gamma=signals["true_gamma"], Vcas=signals["true_Vcas"], gs_height=height[j])
+            if stepped:
+                base = j + len(flown)
+                signals.update(gamma=signals["gamma"] - raw.logs["true_gamma"][base],
+                               Vcas=signals["Vcas"] - raw.logs["true_Vcas"][base], gs_height=height[j] - height[base])
             out[k] = TimeResponse(t, signals, meta)
     return out

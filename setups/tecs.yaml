@@ -2,17 +2,19 @@
 # docs/autoland-setups.md "Set-up SPT/TECS"), on the approach at x = -3500 m on the RCAM's 3 deg path with
 # the SCA inner loops at the SCA runs' results (fixed_from: setups/results/sca_lateral.result.json and
 # setups/results/sca_longitudinal.result.json). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
-# mode off, calm air); sim 3: the glide slope approach in turbulence and sensor noise. The margins
+# mode off, calm air; both measured against the same approach flown without the step, which is no
+# equilibrium: setups/autoland_landing.py); sim 3: the glide slope approach in turbulence and sensor noise. The margins
 # gmSV/pmSV, gmAD/pmAD and DAMP of Table 6.3 come from the approach linearised on the glide path
-# (setups/autoland_linear.py). Good/bad values are project choices (assumptions) with the reason as comment.
+# (setups/autoland_linear.py). Start values: the law defaults of models/laws/tecs.py (K_TI = K_EI = 1 started
+# from an unstable energy loop, 0.6 rad/s). Good/bad values are project choices (assumptions) with the reason as comment.
 run: tecs
 description: TECS speed and path tracking on the approach, thesis Table 6.3 (reconstructed)
 modules: [setups.autoland_landing]
 tunables:
   tecs_K_TP:  {start: 1.0, lower: 0.05, upper: 5.0,  unit: 1/rad,     description: thrust per energy-rate error}
-  tecs_K_TI:  {start: 1.0, lower: 0.02, upper: 3.0,  unit: 1/(rad s), description: thrust per integrated energy-rate error}
+  tecs_K_TI:  {start: 0.3, lower: 0.02, upper: 3.0,  unit: 1/(rad s), description: thrust per integrated energy-rate error}
   tecs_K_EP:  {start: 1.0, lower: 0.05, upper: 5.0,  unit: rad/rad,   description: pitch per distribution error}
-  tecs_K_EI:  {start: 1.0, lower: 0.02, upper: 3.0,  unit: 1/s,       description: pitch per integrated distribution error}
+  tecs_K_EI:  {start: 0.3, lower: 0.02, upper: 3.0,  unit: 1/s,       description: pitch per integrated distribution error}
   tecs_K_F:   {start: 1.0, lower: 0.5,  upper: 1.9,  unit: "1",       description: priority gain (path)}
   tecs_K_V:   {start: 0.1, lower: 0.02, upper: 1.0,  unit: 1/s,       description: commanded acceleration per speed error}
   tecs_tau_V: {start: 5.0, lower: 0.5,  upper: 20.0, unit: s,         description: V'/g complementary filter time constant}
@@ -73,5 +75,8 @@ setups:
              args: {states: [u, w, q, theta, h, dT, thr1, thr2, dth1, dth2, int_q, alpha_filter, tecs_int_E, tecs_int_D,
                              tecs_V_hat, gs_dh_hat]},
              unit: "-", good_low: 0.5, bad_low: 0.4, description: minimum damping of the longitudinal closed-loop modes}
+# SQP gets from the start (2.2) to about 0.75 (VArt against VAGA: a faster speed loop kicks the path);
+# the pattern search then finds the path-priority corner (K_F near 1.7, low K_EP) at about 0.5
 steps:
-  - {name: sqp, setups: [tecs], solver: {method: sqp, max_evals: 60, options: {fd_step: 0.01}}}
+  - {name: sqp, setups: [tecs], solver: {method: sqp, max_evals: 200, options: {fd_step: 0.01}}}
+  - {name: pattern, setups: [tecs], solver: {method: pattern, max_evals: 300}}

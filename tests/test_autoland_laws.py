@@ -97,15 +97,3 @@ def test_nominal_autoland_tracks_the_beam_flares_and_touches_down():
     assert np.max(np.abs(L["ctrl_gs_dh"][approach])) < 3.0  # within 3 m of the beam (calm air, sensor noise)
     # no nose drop in the flare
     assert np.min(L["theta"][i_flare:][before[i_flare:]]) > L["theta"][i_flare] - 0.02
-
-
-def test_backlash_compensation_puts_the_throttle_at_the_demand_in_turbulence():
-    """Nominal approach in turbulence and sensor noise, same seed, compensation on vs off: with it the
-    throttle behind the dead band follows the demanded throttle (RMS mismatch at least 30 % smaller)."""
-    from mops.cases import Case
-    from setups.autoland_landing import approach
-    on, off = approach([{"tecs_bl_comp": 1.0}, {"tecs_bl_comp": 0.0}], [Case("nominal")] * 2, sim="turbulence",
-                       duration=35.0, seed=5)
-    keep = on.t >= 5.0
-    mismatch = [np.sqrt(np.mean((r["thr1"] - r["ctrl_thr_demand"])[keep] ** 2)) for r in (on, off)]
-    assert mismatch[0] < 0.7 * mismatch[1]

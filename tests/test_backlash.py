@@ -1,0 +1,42 @@
+"""TECS's throttle backlash compensation on the nominal approach, compensation on vs off on the same seed
+(docs/autoland-setups.md, "Throttle backlash compensation"): what it achieves, the throttle at the demand
+and the glide path held whatever the dead band; not a smaller throttle activity (measured there)."""
+
+import numpy as np
+import pytest
+
+from mops.cases import Case
+from setups.autoland_landing import approach
+
+_DEG = np.pi / 180.0
+_ON_OFF = [{"tecs_bl_comp": 1.0}, {"tecs_bl_comp": 0.0}]
+
+
+@pytest.fixture(autouse=True)
+def _compiled_cache(compiled_cache, monkeypatch):
+    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
+
+
+def _rms_after(r, signal: str, after: float = 5.0) -> float:
+    keep = r.t >= after
+    return float(np.sqrt(np.mean(np.asarray(r[signal])[keep] ** 2)))
+
+
+def test_compensation_puts_the_throttle_at_the_demand_in_turbulence():
+    """Nominal plant (0.3 deg dead band), turbulence and sensor noise, seed 5: the throttle behind the
+    dead band follows the demanded throttle (RMS mismatch at least 50 % smaller; measured 72 %)."""
+    on, off = approach(_ON_OFF, [Case("nominal")] * 2, sim="turbulence", duration=35.0, seed=5)
+    mismatch = [np.sqrt(np.mean((r["thr1"] - r["ctrl_thr_demand"])[r.t >= 5.0] ** 2)) for r in (on, off)]
+    assert mismatch[0] < 0.5 * mismatch[1]
+
+
+def test_compensation_holds_the_glide_path_behind_a_wide_dead_band():
+    """Calm air, a 1 deg dead band (the compensation's width set to it): without compensation the lever
+    sits in the band and the glide path wanders; with it the RMS height off the beam is at least 50 %
+    smaller (measured 0.44 -> 0.15 m) and no larger than on the nominal 0.3 deg plant plus 0.05 m."""
+    wide = {"throttle_backlash": 1.0 * _DEG, "tecs_bl_width": 1.0 * _DEG}
+    on, off, nominal = approach([{**_ON_OFF[0], **wide}, {**_ON_OFF[1], **wide}, _ON_OFF[0]],
+                                [Case("nominal")] * 3, sim="calm", duration=35.0, seed=5)
+    rms = [_rms_after(r, "gs_height") for r in (on, off, nominal)]
+    assert rms[0] < 0.5 * rms[1]
+    assert rms[0] < rms[2] + 0.05
