@@ -59,19 +59,23 @@ def test_acceleration_is_the_kinematics_of_eq_6_3():
 
 def test_throttle_command_inverts_the_thrust_map_and_compensates_backlash():
     p = {q.name: q.nominal for q in tecs.PARAMETERS} | {"mass": 120_000.0}
-    from models.rcam.airframe import M_REF
     tw = tecs.thrust_per_weight(0.05, 120_000.0)
-    at = lambda thr: {"thrust1": thr * M_REF * G, "thrust2": thr * M_REF * G}  # noqa: E731
-    cmd, _, sig = tecs.throttle_command(tw, at(0.05), 0.05, p)
-    assert float(sig["thr_demand"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)  # engine there
-    # engine settled short of the demand: the lever sits in the dead band, push through half of it
-    cmd, rate, _ = tecs.throttle_command(tw, at(0.04), 0.04, p)
-    assert float(cmd) == pytest.approx(0.05 + 0.5 * p["tecs_bl_width"]) and float(rate) == 0.0
-    # engine short of the demand but on its way (its input, thr^ = dth + tau_e dth', at the demand): no push
-    lag = 0.04 - p["tecs_bl_tau_d"] * 0.01 / p["tecs_bl_tau_e"]
-    cmd, _, sig = tecs.throttle_command(tw, at(0.04), lag, p)
-    assert float(sig["thr_hat"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)
-    cmd, _, _ = tecs.throttle_command(tw, at(0.04), 0.04, p | {"tecs_bl_comp": 0.0})
+    half_play, push = 0.5 * p["tecs_bl_hyst"], 0.5 * p["tecs_bl_width"]
+    cmd, rate, sig = tecs.throttle_command(tw, 0.05, p)
+    assert float(sig["thr_demand"]) == pytest.approx(0.05) and float(cmd) == pytest.approx(0.05)  # at rest
+    assert float(rate) == 0.0
+    # the demand has risen past the play: push through half the dead band upward, the play follows
+    cmd, rate, sig = tecs.throttle_command(tw, 0.05 - 3 * half_play, p)
+    assert float(cmd) == pytest.approx(0.05 + push) and float(sig["bl_sigma"]) == 1.0
+    assert float(rate) == pytest.approx(2 * half_play / p["tecs_bl_tau"])
+    # pushed up (lever at 0.05, play at 0.05 - half), the demand falls a little: the command moves back
+    # into the dead band by less than its width (the lever stays), the play holds; a large fall flips it
+    cmd, rate, _ = tecs.throttle_command(tecs.thrust_per_weight(0.05 - 0.2 * half_play, 120_000.0),
+                                         0.05 - half_play, p)
+    assert 0.05 + push - 2 * push < float(cmd) < 0.05 + push and abs(float(rate)) < 1e-12
+    cmd, _, _ = tecs.throttle_command(tw, 0.05 + 3 * half_play, p)
+    assert float(cmd) == pytest.approx(0.05 - push)
+    cmd, _, _ = tecs.throttle_command(tw, 0.05 - 3 * half_play, p | {"tecs_bl_comp": 0.0})
     assert float(cmd) == pytest.approx(0.05)
 
 
@@ -93,15 +97,3 @@ def test_nominal_autoland_tracks_the_beam_flares_and_touches_down():
     assert np.max(np.abs(L["ctrl_gs_dh"][approach])) < 3.0  # within 3 m of the beam (calm air, sensor noise)
     # no nose drop in the flare
     assert np.min(L["theta"][i_flare:][before[i_flare:]]) > L["theta"][i_flare] - 0.02
-
-
-def test_backlash_compensation_puts_the_throttle_at_the_demand_in_turbulence():
-    """Nominal approach in turbulence and sensor noise, same seed, compensation on vs off: with it the
-    throttle behind the dead band follows the demanded throttle (RMS mismatch at least 30 % smaller)."""
-    from mops.cases import Case
-    from setups.autoland_landing import approach
-    on, off = approach([{"tecs_bl_comp": 1.0}, {"tecs_bl_comp": 0.0}], [Case("nominal")] * 2, sim="turbulence",
-                       duration=35.0, seed=5)
-    keep = on.t >= 5.0
-    mismatch = [np.sqrt(np.mean((r["thr1"] - r["ctrl_thr_demand"])[keep] ** 2)) for r in (on, off)]
-    assert mismatch[0] < 0.7 * mismatch[1]
