@@ -1,7 +1,7 @@
 """Report figures of the lateral SCA run (issue 13, set-up item 5): parallel coordinates of the
 controllers (thesis Fig. 5.9), simulations over the cases, loop frequency responses at the breaks,
 closed-loop poles with the damping line, and each controller's worst damping on a fresh grid of
-tolerance corners.
+tolerance corners and as found by a search of the tolerance box.
 
 Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder through :class:`mops.record.RunFolder`
 and recomputes the analyses at every step's result (one controller per step) for every case.
@@ -22,7 +22,7 @@ from criteria.loops import loop_gain_matrices  # noqa: E402
 from mops.config import load_run  # noqa: E402
 from mops.record import RunFolder  # noqa: E402
 from mops.registry import register_figure, register_view  # noqa: E402
-from setups.sca_lateral import _BREAKS, fresh_corner_damping, linear, simulation  # noqa: E402
+from setups.sca_lateral import _BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping  # noqa: E402
 
 __all__ = ["case_criteria", "parallel_coordinates_view", "draw_parallel", "draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
 
@@ -175,13 +175,24 @@ def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
 
 @register_figure("sca_fresh_damping")
 def draw_fresh_damping(run_dir: Path, out_dir: Path) -> list[Path]:
-    """Markdown table: each controller's worst lateral damping on 64 random corners of the 14 lateral
-    tolerances (seeded; not the tuning cases)."""
+    """Markdown table: each controller's worst lateral damping [-] on 64 random corners of the 14 lateral
+    tolerances (seeded; not the tuning cases) and as found by the search of
+    :func:`setups.sca_lateral.worst_damping` (the 512 corners of the 9 tolerances most influential on its
+    damping, then NOMAD in the box of all 14), and every controller at the first controller's worst point."""
     steps, _ = _controllers(Path(run_dir))
-    rows = ["| controller | worst damping on 64 fresh corners |", "|---|---|"]
+    base = {"mass": 120000.0}
+    searched = {step: worst_damping(tunables, base=base) for step, tunables in steps}
+    first = steps[0][0]
+    rows = [f"| controller | 64 fresh corners | search: worst of 512 corners | search: refined in the box | at {first}'s worst point |",
+            "|---|---|---|---|---|"]
     for step, tunables in steps:
-        damping, _ = fresh_corner_damping(tunables, n=64, base={"mass": 120000.0})
-        rows.append(f"| {step} | {damping:.3f} |")
+        fresh, _ = fresh_corner_damping(tunables, n=64, base=base)
+        at_first = linear_worst(tunables, searched[first]["params"], ("damp",))[2]
+        rows.append(f"| {step} | {fresh:.3f} | {searched[step]['corner_damping']:.3f} | {searched[step]['damping']:.3f} "
+                    f"| {at_first:.3f} |")
+    point = ", ".join(f"{k.removeprefix('tol_')} {v:.3g}" for k, v in searched[first]["params"].items() if k != "mass")
     path = Path(out_dir) / "sca_fresh_damping.md"
-    path.write_text("\n".join(rows) + "\n")
+    path.write_text(f"Worst lateral damping [-] per controller (bad value {DAMPING_LINE}: below it the damp "
+                    f"criterion is violated). {first}'s worst point found by the search (tolerance factors, "
+                    f"120 t): {point}.\n\n" + "\n".join(rows) + "\n")
     return [path]

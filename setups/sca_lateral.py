@@ -9,8 +9,11 @@ Analyses for the run files (``f(tunables, case, **args)``; tunables by the law's
 * :func:`simulation`: one of the thesis's simulations (:data:`SIMULATIONS`) as a
   :class:`criteria.types.TimeResponse` (SI, rad), with the command sizes and step time in ``meta``.
 
-Study helpers: :func:`worst_corners` (the worst corners of the tolerances for a design: how the run
-file's worst cases were chosen, and the assessment on a fresh grid) and the benchmark :func:`bench`.
+Study helpers: :func:`worst_corners` (the worst corners of the tolerances for a design, by the linear
+criteria or by damping alone: how the run file's worst cases were chosen), :func:`refine_worst` (from a
+worst corner into the continuous box), :func:`worst_damping` (both, by damping: the search for the
+thesis's damping finding), :func:`fresh_corner_damping` (the assessment on a fresh grid) and the
+benchmark :func:`bench`.
 """
 
 from __future__ import annotations
@@ -33,10 +36,12 @@ from models.rcam import aircraft
 from models.rcam.airframe import G
 from models.scenarios.level_flight import LevelFlight, level_flight
 from mops.cases import Case
+from mops.minmax import solve_minmax
 from mops.scaling import Scaling
 
 __all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "linear", "simulation",
-           "LINEAR_CRITERIA", "linear_worst", "worst_corners", "fresh_corner_damping", "bench"]
+           "LINEAR_CRITERIA", "linear_worst", "tolerance_corner", "worst_corners", "refine_worst", "worst_damping",
+           "fresh_corner_damping", "bench"]
 
 LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cl_dA", "tol_Cl_dR",
                       "tol_Cn_beta", "tol_Cn_p", "tol_Cn_r", "tol_Cn_dR", "tol_Ixx", "tol_Izz", "tol_Ixz")
@@ -126,39 +131,94 @@ LINEAR_CRITERIA: dict[str, tuple] = {
 }
 
 
-def linear_worst(tunables: Mapping[str, float], params: Mapping[str, float]) -> tuple[float, str]:
-    """The largest scaled linear criterion c^ of :data:`LINEAR_CRITERIA` at model parameters ``params``
-    (by name) and its name."""
+def linear_worst(tunables: Mapping[str, float], params: Mapping[str, float],
+                 criteria: Sequence[str] = tuple(LINEAR_CRITERIA)) -> tuple[float, str, float]:
+    """The largest scaled value c^ [-] among the named :data:`LINEAR_CRITERIA` (default all) at model
+    parameters ``params`` (by name), its criterion's name and raw value (the criterion's unit)."""
     loop = linear(tunables, Case("corner", dict(params)))
-    worst = (-np.inf, "")
-    for name, (fn, brk, scaling) in LINEAR_CRITERIA.items():
-        value = fn(loop, break_at=brk) if brk else fn(loop, states=list(LATERAL_STATES))
-        worst = max(worst, (float(scaling(value)), name))
+    worst = (-np.inf, "", np.nan)
+    for name in criteria:
+        fn, brk, scaling = LINEAR_CRITERIA[name]
+        value = float(fn(loop, break_at=brk) if brk else fn(loop, states=list(LATERAL_STATES)))
+        worst = max(worst, (float(scaling(value)), name, value), key=lambda w: w[:2])
     return worst
 
 
+def tolerance_corner(names: Sequence[str], upper: Sequence[bool],
+                     base: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Model parameters by name: ``base``, with each tolerance of ``names`` at its upper bound (True) or
+    its lower bound (False) of the RCAM's parameter table."""
+    return {**(base or {}), **{n: aircraft.PARAMETERS[n].upper if u else aircraft.PARAMETERS[n].lower
+                               for n, u in zip(names, upper, strict=True)}}
+
+
 def worst_corners(tunables: Mapping[str, float], n_influential: int = 9, n_cases: int = 3,
-                  base: Mapping[str, float] | None = None) -> dict:
-    """The thesis's worst-case search (Sec. 5.4): rank the :data:`LATERAL_TOLERANCES` by how far moving
-    one to either bound raises the worst scaled linear criterion (:func:`linear_worst`), grid the corners
-    of the ``n_influential`` most influential ones (the others nominal) and return the ``n_cases`` worst
-    corners, with the ranking and the number of corners. ``base``: other model parameters by name."""
+                  base: Mapping[str, float] | None = None, criteria: Sequence[str] = tuple(LINEAR_CRITERIA),
+                  tolerances: Sequence[str] = LATERAL_TOLERANCES) -> dict:
+    """The thesis's worst-case search (Sec. 5.4): rank the ``tolerances`` (default the 14
+    :data:`LATERAL_TOLERANCES`) by how far moving one to either bound raises the worst scaled value of
+    the named linear ``criteria`` (:func:`linear_worst`; ``("damp",)``: by damping alone), grid the
+    corners of the ``n_influential`` most influential ones (the others nominal) and return the
+    ``n_cases`` worst corners as (scaled value, criterion, raw value, corner), with the ranking and the
+    number of corners. ``base``: other model parameters by name."""
     base = dict(base or {})
-    nominal = linear_worst(tunables, base)[0]
+    nominal = linear_worst(tunables, base, criteria)[0]
     influence = {}
-    for n in LATERAL_TOLERANCES:
+    for n in tolerances:
         q = aircraft.PARAMETERS[n]
-        influence[n] = max(linear_worst(tunables, {**base, n: v})[0] for v in (q.lower, q.upper)) - nominal
-    chosen = sorted(LATERAL_TOLERANCES, key=lambda n: -influence[n])[:n_influential]
+        influence[n] = max(linear_worst(tunables, {**base, n: v}, criteria)[0] for v in (q.lower, q.upper)) - nominal
+    chosen = sorted(tolerances, key=lambda n: -influence[n])[:n_influential]
     corners = []
     lf = level_flight()
     for upper in itertools.product((False, True), repeat=len(chosen)):
-        corner = {**base, **{n: aircraft.PARAMETERS[n].upper if u else aircraft.PARAMETERS[n].lower
-                             for n, u in zip(chosen, upper)}}
-        corners.append((*linear_worst(tunables, corner), corner))
+        corner = tolerance_corner(chosen, upper, base)
+        corners.append((*linear_worst(tunables, corner, criteria), corner))
         lf.forget(corner)  # one trim and plant per corner: do not keep hundreds
     corners.sort(key=lambda c: -c[0])
     return {"influence": influence, "chosen": chosen, "n_corners": len(corners), "worst": corners[:n_cases]}
+
+
+def refine_worst(tunables: Mapping[str, float], start: Mapping[str, float], criteria: Sequence[str] = ("damp",),
+                 tolerances: Sequence[str] = LATERAL_TOLERANCES, budget: int = 300, seed: int = 0, starts: int = 1) -> dict:
+    """Refine a worst point inside the box of the ``tolerances`` (continuous, each within its bounds of
+    the RCAM's table): NOMAD (:func:`mops.minmax.solve_minmax`, pattern search, ``seed``) maximises the
+    worst scaled value of the named linear ``criteria`` from ``start`` (model parameters by name, e.g.
+    a worst corner of :func:`worst_corners`) with ``budget`` linear analyses per start (``starts`` > 1:
+    also from ``starts - 1`` Sobol points of the box, seeded). Returns ``scaled``,
+    ``criterion``, ``value`` (raw) and ``params`` of the worst point, and ``evaluations``."""
+    lf = level_flight()
+
+    def params_at(x: np.ndarray) -> dict[str, float]:
+        return {**start, **dict(zip(tolerances, map(float, x), strict=True))}
+
+    def negated(x: np.ndarray) -> list[float]:
+        params = params_at(x)
+        scaled = linear_worst(tunables, params, criteria)[0]
+        lf.forget(params)
+        return [-scaled]
+
+    bounds = [(aircraft.PARAMETERS[n].lower, aircraft.PARAMETERS[n].upper) for n in tolerances]
+    x0 = [start.get(n, aircraft.PARAMETERS[n].nominal) for n in tolerances]
+    res = solve_minmax(negated, x0, bounds=bounds, method="pattern", options={"max_evals": budget, "seed": seed, "starts": starts})
+    params = params_at(res.x)
+    scaled, name, value = linear_worst(tunables, params, criteria)
+    lf.forget(params)
+    return {"scaled": scaled, "criterion": name, "value": value, "params": params, "evaluations": res.nfev}
+
+
+def worst_damping(tunables: Mapping[str, float], base: Mapping[str, float] | None = None, n_influential: int = 9,
+                  budget: int = 300) -> dict:
+    """The search for a design's lowest lateral damping over the tolerance box (the thesis's method,
+    Sec. 5.4-5.5, by the damp criterion alone): :func:`worst_corners` ranked by damping (``corner``:
+    the worst of the 2^``n_influential`` corners, its damping [-] ``corner_damping``, ``chosen``, the
+    ``influence`` ranking), then :func:`refine_worst` from it over all 14 :data:`LATERAL_TOLERANCES`
+    (``damping`` [-] and ``params`` of the worst point found). ``analyses``: linear analyses in all."""
+    grid = worst_corners(tunables, n_influential, 1, base, ("damp",))
+    _, _, corner_damping, corner = grid["worst"][0]
+    refined = refine_worst(tunables, corner, ("damp",), budget=budget)
+    return {"corner_damping": corner_damping, "corner": corner, "chosen": grid["chosen"],
+            "influence": grid["influence"], "damping": refined["value"], "params": refined["params"],
+            "analyses": 1 + 2 * len(LATERAL_TOLERANCES) + grid["n_corners"] + refined["evaluations"] + 1}
 
 
 def fresh_corner_damping(tunables: Mapping[str, float], n: int = 64, seed: int = 2026,
@@ -170,11 +230,10 @@ def fresh_corner_damping(tunables: Mapping[str, float], n: int = 64, seed: int =
     lf = level_flight()
     worst: tuple[float, dict[str, float]] = (np.inf, {})
     for upper in rng.integers(0, 2, size=(n, len(LATERAL_TOLERANCES))):
-        corner = {**(base or {}), **{t: aircraft.PARAMETERS[t].upper if u else aircraft.PARAMETERS[t].lower
-                                     for t, u in zip(LATERAL_TOLERANCES, upper)}}
-        damping = min_damping(linear(tunables, Case("corner", corner)), states=list(LATERAL_STATES))
+        corner = tolerance_corner(LATERAL_TOLERANCES, upper.astype(bool), base)
+        damping = linear_worst(tunables, corner, ("damp",))[2]
         lf.forget(corner)
-        worst = min(worst, (float(damping), corner), key=lambda w: w[0])
+        worst = min(worst, (damping, corner), key=lambda w: w[0])
     return worst
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 
 import numpy as np
@@ -62,8 +63,13 @@ def test_benchmark_reports_the_issue_keys(capsys):
     assert out["designs_per_gradient"] == 15 and out["cases"] == 4
 
 
-def test_report_figures_from_a_run_folder(tmp_path):
+def test_report_figures_from_a_run_folder(tmp_path, monkeypatch):
     from setups import sca_figures
+
+    # the damping search on 2 tolerances' corners and 10 NOMAD evaluations (the report's 9 and 300 take
+    # about 25 s; tests/test_sca_damping_search.py checks the search against brute force)
+    monkeypatch.setattr(sca_figures, "worst_damping",
+                        functools.partial(sca_lateral.worst_damping, n_influential=2, budget=10))
 
     # the committed record of a real run (setups/results/README.md), its last step only (fast)
     result = json.loads(RESULT.read_text())
@@ -76,8 +82,9 @@ def test_report_figures_from_a_run_folder(tmp_path):
              *sca_figures.draw_loops(run, run / "report"), *sca_figures.draw_poles(run, run / "report"),
              *sca_figures.draw_fresh_damping(run, run / "report")]
     assert len(files) == 8 and all(f.stat().st_size > 0 for f in files)
-    damping = float(files[-1].read_text().splitlines()[-1].split("|")[2])
-    assert 0.0 < damping < 1.0
+    fresh, corner, refined, at_first = map(float, files[-1].read_text().splitlines()[-1].split("|")[2:6])
+    assert 0.0 < fresh < 1.0
+    assert refined <= corner and refined == at_first  # refined from the corner; one step: its own point
     # the parallel coordinates re-evaluate the step on every case: its own cases give its recorded values
     names, cases, table = sca_figures.case_criteria(sca_figures.RunFolder(run))
     recorded = {(c["name"], c["case"]): c["scaled"] for c in result["steps"][0]["criteria"]}
