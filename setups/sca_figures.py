@@ -22,7 +22,8 @@ from criteria.loops import loop_gain_matrices  # noqa: E402
 from mops.config import load_run  # noqa: E402
 from mops.record import RunFolder  # noqa: E402
 from mops.registry import register_figure, register_view  # noqa: E402
-from setups.sca_lateral import _BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping  # noqa: E402
+from setups.sca_lateral import (  # noqa: E402
+    _BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping)
 
 __all__ = ["case_criteria", "parallel_coordinates_view", "draw_parallel", "draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
 
@@ -183,14 +184,16 @@ def draw_fresh_damping(run_dir: Path, out_dir: Path) -> list[Path]:
     base = {"mass": 120000.0}
     searched = {step: worst_damping(tunables, base=base) for step, tunables in steps}
     first = steps[0][0]
-    rows = [f"| controller | 64 fresh corners | search: worst of 512 corners | search: refined in the box | at {first}'s worst point |",
-            "|---|---|---|---|---|"]
+    n_corners = 2 ** len(searched[first]["chosen"])
+    rows = [f"| controller | 64 fresh corners | search: worst of {n_corners} corners | search: refined in the box "
+            f"| at {first}'s worst point |", "|---|---|---|---|---|"]
     for step, tunables in steps:
         fresh, _ = fresh_corner_damping(tunables, n=64, base=base)
         at_first = linear_worst(tunables, searched[first]["params"], ("damp",))[2]
-        rows.append(f"| {step} | {fresh:.3f} | {searched[step]['corner_damping']:.3f} | {searched[step]['damping']:.3f} "
-                    f"| {at_first:.3f} |")
-    point = ", ".join(f"{k.removeprefix('tol_')} {v:.3g}" for k, v in searched[first]["params"].items() if k != "mass")
+        rows.append(f"| {step} | {fresh:.3f} | {searched[step]['corner_damping']:.3f} "
+                    f"| {searched[step]['damping']:.3f} | {at_first:.3f} |")
+    point = ", ".join(f"{k.removeprefix('tol_')} {v:.3g}" for k, v in searched[first]["params"].items()
+                      if k != "mass")
     path = Path(out_dir) / "sca_fresh_damping.md"
     path.write_text(f"Worst lateral damping [-] per controller (bad value {DAMPING_LINE}: below it the damp "
                     f"criterion is violated). {first}'s worst point found by the search (tolerance factors, "

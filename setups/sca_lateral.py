@@ -179,7 +179,8 @@ def worst_corners(tunables: Mapping[str, float], n_influential: int = 9, n_cases
 
 
 def refine_worst(tunables: Mapping[str, float], start: Mapping[str, float], criteria: Sequence[str] = ("damp",),
-                 tolerances: Sequence[str] = LATERAL_TOLERANCES, budget: int = 300, seed: int = 0, starts: int = 1) -> dict:
+                 tolerances: Sequence[str] = LATERAL_TOLERANCES, budget: int = 300, seed: int = 0,
+                 starts: int = 1) -> dict:
     """Refine a worst point inside the box of the ``tolerances`` (continuous, each within its bounds of
     the RCAM's table): NOMAD (:func:`mops.minmax.solve_minmax`, pattern search, ``seed``) maximises the
     worst scaled value of the named linear ``criteria`` from ``start`` (model parameters by name, e.g.
@@ -199,7 +200,8 @@ def refine_worst(tunables: Mapping[str, float], start: Mapping[str, float], crit
 
     bounds = [(aircraft.PARAMETERS[n].lower, aircraft.PARAMETERS[n].upper) for n in tolerances]
     x0 = [start.get(n, aircraft.PARAMETERS[n].nominal) for n in tolerances]
-    res = solve_minmax(negated, x0, bounds=bounds, method="pattern", options={"max_evals": budget, "seed": seed, "starts": starts})
+    res = solve_minmax(negated, x0, bounds=bounds, method="pattern",
+                       options={"max_evals": budget, "seed": seed, "starts": starts})
     params = params_at(res.x)
     scaled, name, value = linear_worst(tunables, params, criteria)
     lf.forget(params)
