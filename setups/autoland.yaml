@@ -6,12 +6,13 @@
 # set-ups' run files (include:), the tunables at their documented start values: the law defaults of
 # models/laws/*.py, which the SCA, TECS and glide slope run files start from; the flare's run file
 # starts from a tuned design, so its tunables are set back to the defaults of models/laws/flare.py,
-# and tau_h' to the thesis's 15 s (its bound raised to the law's 15 s).
+# and tau_h' to the thesis's 15 s (the upper bound of setups/flare.yaml, the law's).
 # One tunable is one law parameter: sca_K_phi ... are read by the level-flight scenarios of the SCA
 # analyses and by the landing model's SCA inner loops alike (models/laws/autoland.py takes
 # models/laws/sca.py PARAMETERS), so the SCA steps move the landings.
-# Monte Carlo: 100 landings while the glide slope and the flare are shaped (common random numbers:
-# the first 100 of the 400 draws), the full 400 in the last step.
+# Monte Carlo: 20 landings while the flare is shaped on its nominal landing, 100 while the glide slope and
+# the flare are tuned (common random numbers: the first 20 and 100 of the 400 draws), the full 400 in the
+# last step.
 run: autoland
 description: the autoland (SCA, TECS, glide slope, flare) tuned in one sequential run, thesis Sec. 6.5
 include:
@@ -25,7 +26,7 @@ include:
       fl_H_flare: {start: 12.1}
       fl_H_retard: {start: 6.0}
       fl_H_bias: {start: 1.4}
-      fl_tau_h: {start: 15.0, upper: 15.0}
+      fl_tau_h: {start: 15.0}
       fl_theta_ramp: {start: 0.18}
       fl_K_FL: {start: -0.03}
       fl_K_FW: {start: 1.0}
@@ -75,25 +76,39 @@ steps:
       "tecs.VA*": inequality
       "tecs.dTHR": inequality
     demands: &tecs_demand {"tecs.GA*": 2.1, "tecs.VA*": 2.1, "tecs.dTHR": 2.1}
-    analyses: {mc: {args: {n: 100}}}
+    analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 40}
-  # the flare joins: first with the glide slope alone (their 12 tunables free, the SCA and TECS held, so
-  # that the pattern search's polls go where the landings' criteria are: from tau_h' = 15 s the flare
-  # is far off), then every tunable of every function free with every criterion
+  # the flare joins alone first, from the thesis's start (tau_h' 15 s): its 10 tunables free, the SCA, TECS
+  # and glide slope held, so that the pattern search's polls go where the flare's criteria are. Shaping
+  # (flare_shape): the nominal landing's criteria and FAILmc decide, the Monte Carlo limits passive, on 20
+  # landings (cheap); from the thesis's start the nose drop THgrad (0.093 rad, bad 0.005) leads, and its
+  # lever is the runway-relative sink-rate filter (fl_K_H2 0.25 -> 6 1/s^2 alone: 0.021 rad), far from the
+  # start in the mesh of the limits' noise. Then every flare criterion on 100 landings (flare_100), then
+  # with the glide slope (flare_gs). The Monte Carlo steps fly 90 s (setups/flare.yaml, "The steps fly").
+  - name: flare_shape
+    setups: [flare]
+    roles: {"flare.lim*": passive}
+    analyses: {mc: {args: {n: 20, duration: 90.0}}}
+    solver: {method: pattern, max_evals: 150}
+  - name: flare_100
+    setups: [flare]
+    analyses: {mc: {args: {n: 100, duration: 90.0}}}
+    solver: {method: pattern, max_evals: 150}
   - name: flare_gs
     setups: [glideslope, flare]
-    analyses: {mc: {args: {n: 100}}}
-    solver: {method: pattern, max_evals: 250}
+    analyses: {mc: {args: {n: 100, duration: 90.0}}}
+    solver: {method: pattern, max_evals: 100}
   - name: autoland_100
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     demands: *tecs_demand
-    analyses: {mc: {args: {n: 100}}}
+    analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 38}
   - name: autoland
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     demands: *tecs_demand
+    analyses: {mc: {args: {duration: 90.0}}}
     solver: {method: pattern, max_evals: 10, options: {block_size: 10}}
 report:
   figures: [autoland_parallel]

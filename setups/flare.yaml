@@ -17,16 +17,16 @@ run: flare
 description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
-  fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
-  fl_H_bias:     {start: 0.2,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
-  fl_tau_h:      {start: 7.955,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
-  fl_K_RW:       {start: 0.06,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
-  fl_K_FL:       {start: -0.0135, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
-  fl_K_FW:       {start: 1.16,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
-  fl_theta_ramp: {start: 0.404,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
-  fl_H_retard:   {start: 10.8,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
-  fl_K_H1:       {start: 3.586,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
-  fl_K_H2:       {start: 6,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
+  fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 30.0, unit: m,         description: radio height of flare initiation}
+  fl_H_bias:     {start: 0.008,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
+  fl_tau_h:      {start: 7.968,   lower: 1.5,   upper: 15.0, unit: s,         description: time constant of the exponential flare}
+  fl_K_RW:       {start: 0.057,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
+  fl_K_FL:       {start: -0.01245, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
+  fl_K_FW:       {start: 1.208,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
+  fl_theta_ramp: {start: 0.30992,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_H_retard:   {start: 11.76,   lower: 0.0,   upper: 20.0, unit: m,         description: radio height of the throttle retard}
+  fl_K_H1:       {start: 2.426,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_K_H2:       {start: 6.0,  lower: 0.0,   upper: 10.0, unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
 analyses:
@@ -57,12 +57,17 @@ setups:
                   description: mean touchdown distance}
       stdevXTD:  {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: x_td}, unit: m, role: passive,
                   description: standard deviation of the touchdown distance}
-      # eq. 6.8, normal model: within 60..900 m at 1e-6 (docs/models/autoland.md sec. 1)
+      # eq. 6.8, normal model: within 60..900 m at 1e-6 (docs/models/autoland.md sec. 1). Design margin: each
+      # limit criterion's bad value is its certification limit tightened by 2.5 times the sampling error
+      # (bootstrap standard error, 300 resamples) of its 1e-6 limit estimated from 2000 landings of seed 1 at
+      # the design of 2026-12-21 (XTD low 7.4 m, high 6.5 m, VZTD 0.032 m/s, HTP60 0.16 m): 20 m, 20 m,
+      # 0.08 m/s, 0.4 m. The difference of two independent estimates has sqrt(2) standard errors, so a design
+      # on the bad value of its 2000 tuning landings passes on 2000 unseen ones with about 96 % (1.77 sd).
       limXTDlow: {analysis: mc, function: "criteria.montecarlo:limit_value",
-                  args: {name: x_td, probability: 1.0e-6, side: lower}, unit: m, good_low: 100.0, bad_low: 60.0,
+                  args: {name: x_td, probability: 1.0e-6, side: lower}, unit: m, good_low: 100.0, bad_low: 80.0,
                   description: touchdown distance undershot with probability 1e-6}
       limXTDhigh: {analysis: mc, function: "criteria.montecarlo:limit_value",
-                   args: {name: x_td, probability: 1.0e-6}, unit: m, good_high: 800.0, bad_high: 900.0,
+                   args: {name: x_td, probability: 1.0e-6}, unit: m, good_high: 800.0, bad_high: 880.0,
                    description: touchdown distance exceeded with probability 1e-6}
       meanVZTD:  {analysis: mc, function: "criteria.montecarlo:mean", args: {name: vz_td}, unit: m/s, role: passive,
                   description: mean sink rate at touchdown}
@@ -70,14 +75,14 @@ setups:
                   description: standard deviation of the sink rate at touchdown}
       # structural limit 3.05 m/s assumed for the RCAM (docs/models/autoland.md sec. 1)
       limVZTD:   {analysis: mc, function: "criteria.montecarlo:limit_value", args: {name: vz_td, probability: 1.0e-6},
-                  unit: m/s, good_high: 2.5, bad_high: 3.05, description: sink rate exceeded with probability 1e-6}
+                  unit: m/s, good_high: 2.5, bad_high: 2.97, description: sink rate exceeded with probability 1e-6}
       meanHTP60: {analysis: mc, function: "criteria.montecarlo:mean", args: {name: htp60}, unit: m, role: passive,
                   description: mean main-gear height 60 m past the threshold}
       stdevHTP60: {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: htp60}, unit: m, role: passive,
                    description: standard deviation of HTP60}
-      # the gear above the runway at 60 m past the threshold, 1e-6 (0.5 m good, 0 bad)
+      # the gear above the runway at 60 m past the threshold, 1e-6 (limit 0; bad 0.4 m with the margin, good 1 m)
       limHTP60:  {analysis: mc, function: "criteria.montecarlo:limit_value",
-                  args: {name: htp60, probability: 1.0e-6, side: lower}, unit: m, good_low: 0.5, bad_low: 0.0,
+                  args: {name: htp60, probability: 1.0e-6, side: lower}, unit: m, good_low: 1.0, bad_low: 0.4,
                   description: HTP60 undershot with probability 1e-6}
       # the empirical tail as a cross-check of the normal model (docs/models/autoland.md sec. 2)
       gpdXTDhigh: {analysis: mc, function: "criteria.montecarlo:tail_limit_gpd", args: {name: x_td, probability: 1.0e-6},
@@ -88,14 +93,24 @@ setups:
       FAILmc:    {analysis: mc, function: "criteria.montecarlo:failed_fraction", args: {name: x_td}, unit: "-",
                   role: inequality, demand: 0.0,
                   description: "share of landings that diverged, did not trim or did not touch down"}
+# The steps fly 90 s (the analyses' 80 s, shared with setups/glideslope.yaml, are too short for the slowest
+# landings: in a 10.7 m/s headwind a landing passes the threshold 72 s after the start and is still in
+# its flare at 80 s, a failed landing though it touches down normally; 2 of 2000 at the design of
+# 2026-12-21, none at 90 s).
 steps:
-  - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100}}}, solver: {method: pattern, max_evals: 60}}
-  - {name: pattern_400, setups: [flare], solver: {method: pattern, max_evals: 60}}
+  - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100, duration: 90.0}}}, solver: {method: pattern, max_evals: 60}}
+  - {name: pattern_400, setups: [flare], analyses: {mc: {args: {duration: 90.0}}}, solver: {method: pattern, max_evals: 40}}
+  # the last step on 2000 landings of seed 1 (the first 400 are the 400 above): a 1e-6 limit from 400
+  # landings is off by 2 to 4 of its 2000-landing standard errors (the first 400 flattered the design of
+  # 2026-12-21: HTP60 +0.56 m on them, -0.49 m on the 2000)
+  - {name: pattern_2000, setups: [flare], analyses: {mc: {args: {n: 2000, duration: 90.0}}},
+     solver: {method: pattern, max_evals: 34}}
 # Certification assessment (`mops assess`, docs/assess.md; thesis Sec. 6.7, Fig. 6.18): 2000 landings of a
 # seed the tuning did not use (the steps tune with seed 1) at the final design; the normal model (eq. 6.8)
 # decides, the GPD tail limit is shown beside. Limits of docs/models/autoland.md sec. 1.
 assessment:
   analysis: mc
+  args: {duration: 90.0}
   seed: 2
   landings: 2000
   statistics: {limit: "criteria.montecarlo:limit_value", tail: "criteria.montecarlo:tail_limit_gpd",

@@ -27,13 +27,16 @@ def _compiled_cache(compiled_cache, monkeypatch):
 
 
 def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
-    """``setups/<name>.yaml`` with n landings on the short final and ``evals`` evaluations per step."""
+    """``setups/<name>.yaml`` with n landings on the short final and ``evals`` evaluations per step (a step's
+    own landing count becomes n / 2, its own 90 s duration the short final's 30 s)."""
     text = (ROOT / "setups" / f"{name}.yaml").read_text()
     for old, new in (("n: 400, seed: 1, duration: 80.0, x_start: -3500.0",
                       f"n: {n}, seed: 1, duration: 30.0, x_start: -1200.0"),
                      ("duration: 80.0, x_start: -3500.0", "duration: 30.0, x_start: -1200.0"),
-                     ("args: {n: 100}", f"args: {{n: {max(n // 2, 2)}}}"), ("max_evals: 60", f"max_evals: {evals}")):
+                     ("duration: 90.0", "duration: 30.0")):
         text = text.replace(old, new)
+    text = re.sub(r"args: \{n: \d+(?!\d|, seed)", f"args: {{n: {max(n // 2, 2)}", text)  # steps' own counts
+    text = re.sub(r"max_evals: \d+", f"max_evals: {evals}", text)
     path = tmp_path / (name + "-small.yaml")
     path.write_text(text)
     return path
@@ -163,7 +166,8 @@ def small_autoland(tmp_path: Path, n: int = 8) -> Path:
     tecs, flare = tmp_path / "tecs.yaml", tmp_path / "flare.yaml"
     tecs.write_text(tecs.read_text().replace("duration: 35.0", "duration: 12.0"))
     flare.write_text(re.sub(r"\n      gpd\w+:.*\n {12,}.*", "", flare.read_text()))  # two-line entries
-    text = (ROOT / "setups" / "autoland.yaml").read_text().replace("args: {n: 100}", f"args: {{n: {n}}}")
+    text = (ROOT / "setups" / "autoland.yaml").read_text().replace("duration: 90.0", "duration: 30.0")
+    text = re.sub(r"args: \{n: \d+", f"args: {{n: {n}", text)
     text = re.sub(r"method: sqp, max_evals: \d+", "method: sqp, max_evals: 1", text)
     text = re.sub(r"method: pattern, max_evals: \d+(, options: \{block_size: \d+\})?",
                   "method: pattern, max_evals: 2, options: {block_size: 1}", text)
