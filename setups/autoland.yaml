@@ -88,7 +88,7 @@ steps:
   - name: flare_shape
     setups: [flare]
     roles: {"flare.lim*": passive}
-    analyses: {mc: {args: {n: 20, duration: 90.0}}}
+    analyses: {mc: {args: {n: 40, duration: 90.0}}}
     solver: {method: pattern, max_evals: 150}
   - name: flare_100
     setups: [flare]

@@ -1,5 +1,5 @@
 # Flare of the autoland laws (thesis Sec. 6.4, Table 6.5, eq. 6.8; docs/autoland-setups.md "Set-up flare"):
-# the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on 400 on-line Monte
+# the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on on-line Monte
 # Carlo landings (16 operational parameters, docs/models/autoland.md sec. 5, common random numbers: the
 # same draws, wind and noise at every design). The SCA gains are held at the SCA runs' results (fixed_from:
 # setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json), TECS and the glide
@@ -7,14 +7,19 @@
 # (docs/models/autoland.md sec. 1): touchdown within 60..900 m past the threshold, sink rate below 3.05 m/s,
 # main gear above the runway at 60 m (HTP60 > 0), each exceeded with probability at most 1e-6 (normal
 # model, eq. 6.8); no failed landing (FAILmc = 0).
-# Start values: the tuned design of 2026-12-21: the earlier tuning (three pattern-search runs, 100 then 400
-# landings) re-tuned by hand for the filtered TECS thrust command and the SCA results (fl_H_bias 1.46 -> 0.2 m,
-# fl_K_RW 0.043 -> 0.06), then 26 evaluations of the 400-landing pattern search (result in
-# setups/regress/flare.result.json), which meets every limit on the 400 landings: limXTDlow 118 m,
-# limXTDhigh 880 m, limVZTD 2.66 m/s, limHTP60 0.56 m, FAILmc 0 (min-max 0.83). fl_H_flare and fl_K_H2
-# sit at their bounds.
+# Steps: 100, 400, then 2000 landings of seed 1 (the assessment's seed 2 stays unseen), each flown 90 s; the
+# limit criteria's bad values carry a design margin for the sampling error of a 1e-6 limit (at limXTDlow).
+# Start values: the result of 2026-12-21 (setups/regress/flare.result.json): the earlier tuned design (400
+# landings: 118 .. 880 m, HTP60 0.56 m; on 2000 landings of seed 1 75.7 .. 925 m, HTP60 -0.49 m, 2 failed
+# at 80 s), re-tuned by the steps pattern_100 and pattern_400 (80 s then) and, with the bounds of
+# fl_H_flare, fl_tau_h, fl_H_retard and fl_K_H2 opened to the law's, 40 evaluations on 400 and 36 on 2000
+# landings (90 s; the 400 found nothing better than their start). It does NOT meet the limits with the
+# margin (min-max 1.60: limHTP60 0.04 m (bad 0.4 m) 1.60, THgrad 0.0068 rad 1.45, limXTDhigh 904 m (bad
+# 880 m) 1.31, limXTDlow 76.6 m (bad 80 m) 1.17; limVZTD 2.90 m/s, FAILmc 0 on the 2000) nor the bare
+# limits (904 m > 900 m): the touchdown distance's sd, 87 m, leaves 60..900 m (at 4.75 sd each side) no room.
+# fl_H_flare and fl_K_H2 sit at their (upper) bounds.
 run: flare
-description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
+description: autoland flare law, nominal landing and 100, 400, then 2000 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
   fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 30.0, unit: m,         description: radio height of flare initiation}
@@ -23,10 +28,10 @@ tunables:
   fl_K_RW:       {start: 0.057,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
   fl_K_FL:       {start: -0.01245, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
   fl_K_FW:       {start: 1.208,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
-  fl_theta_ramp: {start: 0.30992,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_theta_ramp: {start: 0.35792,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
   fl_H_retard:   {start: 11.76,   lower: 0.0,   upper: 20.0, unit: m,         description: radio height of the throttle retard}
-  fl_K_H1:       {start: 2.426,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
-  fl_K_H2:       {start: 6.0,  lower: 0.0,   upper: 10.0, unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
+  fl_K_H1:       {start: 1.846,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_K_H2:       {start: 10.0,  lower: 0.0,   upper: 10.0, unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
 analyses:
