@@ -80,11 +80,12 @@ steps:
     solver: {method: pattern, max_evals: 40}
   # the flare joins alone first, from the thesis's start (tau_h' 15 s): its 10 tunables free, the SCA, TECS
   # and glide slope held, so that the pattern search's polls go where the flare's criteria are. Shaping
-  # (flare_shape): the nominal landing's criteria and FAILmc decide, the Monte Carlo limits passive, on 20
-  # landings (cheap); from the thesis's start the nose drop THgrad (0.093 rad, bad 0.005) leads, and its
-  # lever is the runway-relative sink-rate filter (fl_K_H2 0.25 -> 6 1/s^2 alone: 0.021 rad), far from the
-  # start in the mesh of the limits' noise. Then every flare criterion on 100 landings (flare_100), then
-  # with the glide slope (flare_gs). The Monte Carlo steps fly 90 s (setups/flare.yaml, "The steps fly").
+  # (flare_shape): the nominal landing's criteria and FAILmc decide, the Monte Carlo limits passive, on 40
+  # landings (cheap; the fewest for the passive GPD fits); from the thesis's start the nose drop THgrad
+  # (0.093 rad, bad 0.005) leads. Then every flare criterion on 100 landings (flare_100), then with the glide
+  # slope (flare_gs). The Monte Carlo steps fly 90 s (setups/flare.yaml, "The steps fly"). Measured on the
+  # flare alone (SCA results, TECS and glide slope at their start values; docs/autoland-setups.md): min-max
+  # 26.0 -> 0.24 (flare_shape, 152 evaluations) -> 5.69 (flare_100, 156) -> 3.87 on 400 landings (40).
   - name: flare_shape
     setups: [flare]
     roles: {"flare.lim*": passive}
