@@ -1,5 +1,5 @@
 # Flare of the autoland laws (thesis Sec. 6.4, Table 6.5, eq. 6.8; docs/autoland-setups.md "Set-up flare"):
-# the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on 400 on-line Monte
+# the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on on-line Monte
 # Carlo landings (16 operational parameters, docs/models/autoland.md sec. 5, common random numbers: the
 # same draws, wind and noise at every design). The SCA gains are held at the SCA runs' results (fixed_from:
 # setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json), TECS and the glide
@@ -7,26 +7,31 @@
 # (docs/models/autoland.md sec. 1): touchdown within 60..900 m past the threshold, sink rate below 3.05 m/s,
 # main gear above the runway at 60 m (HTP60 > 0), each exceeded with probability at most 1e-6 (normal
 # model, eq. 6.8); no failed landing (FAILmc = 0).
-# Start values: the tuned design of 2026-12-21: the earlier tuning (three pattern-search runs, 100 then 400
-# landings) re-tuned by hand for the filtered TECS thrust command and the SCA results (fl_H_bias 1.46 -> 0.2 m,
-# fl_K_RW 0.043 -> 0.06), then 26 evaluations of the 400-landing pattern search (result in
-# setups/regress/flare.result.json), which meets every limit on the 400 landings: limXTDlow 118 m,
-# limXTDhigh 880 m, limVZTD 2.66 m/s, limHTP60 0.56 m, FAILmc 0 (min-max 0.83). fl_H_flare and fl_K_H2
-# sit at their bounds.
+# Steps: 100, 400, then 2000 landings of seed 1 (the assessment's seed 2 stays unseen), each flown 90 s; the
+# limit criteria's bad values carry a design margin for the sampling error of a 1e-6 limit (at limXTDlow).
+# Start values: the result of 2026-12-21 (setups/regress/flare.result.json): the earlier tuned design (400
+# landings: 118 .. 880 m, HTP60 0.56 m; on 2000 landings of seed 1 75.7 .. 925 m, HTP60 -0.49 m, 2 failed
+# at 80 s), re-tuned by the steps pattern_100 and pattern_400 (80 s then) and, with the bounds of
+# fl_H_flare, fl_tau_h, fl_H_retard and fl_K_H2 opened to the law's, 40 evaluations on 400 and 36 on 2000
+# landings (90 s; the 400 found nothing better than their start). It does NOT meet the limits with the
+# margin (min-max 1.60: limHTP60 0.04 m (bad 0.4 m) 1.60, THgrad 0.0068 rad 1.45, limXTDhigh 904 m (bad
+# 880 m) 1.31, limXTDlow 76.6 m (bad 80 m) 1.17; limVZTD 2.90 m/s, FAILmc 0 on the 2000) nor the bare
+# limits (904 m > 900 m): the touchdown distance's sd, 87 m, leaves 60..900 m (at 4.75 sd each side) no room.
+# fl_H_flare and fl_K_H2 sit at their (upper) bounds.
 run: flare
-description: autoland flare law, nominal landing and 400 Monte Carlo landings per design
+description: autoland flare law, nominal landing and 100, 400, then 2000 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
 tunables:
-  fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 25.0, unit: m,         description: radio height of flare initiation}
-  fl_H_bias:     {start: 0.2,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
-  fl_tau_h:      {start: 7.955,   lower: 1.5,   upper: 8.0,  unit: s,         description: time constant of the exponential flare}
-  fl_K_RW:       {start: 0.06,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
-  fl_K_FL:       {start: -0.0135, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
-  fl_K_FW:       {start: 1.16,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
-  fl_theta_ramp: {start: 0.404,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
-  fl_H_retard:   {start: 10.8,   lower: 0.0,   upper: 12.0, unit: m,         description: radio height of the throttle retard}
-  fl_K_H1:       {start: 3.586,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
-  fl_K_H2:       {start: 6,  lower: 0.0,   upper: 6.0,  unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
+  fl_H_flare:    {start: 25.0,  lower: 8.0,   upper: 30.0, unit: m,         description: radio height of flare initiation}
+  fl_H_bias:     {start: 0.008,     lower: -8.0,  upper: 8.0,  unit: m,         description: height bias of the exponential flare}
+  fl_tau_h:      {start: 7.968,   lower: 1.5,   upper: 15.0, unit: s,         description: time constant of the exponential flare}
+  fl_K_RW:       {start: 0.057,   lower: 0.0,   upper: 0.2,  unit: rad/(m/s), description: pitch per runway-relative sink-rate error}
+  fl_K_FL:       {start: -0.01245, lower: -0.1,  upper: 0.05, unit: rad/(m/s), description: pitch feed-forward per commanded sink-rate reduction}
+  fl_K_FW:       {start: 1.208,   lower: 0.5,   upper: 1.5,  unit: "1",       description: weight of the approach pitch feed-forward}
+  fl_theta_ramp: {start: 0.35792,  lower: 0.02,  upper: 0.5,  unit: rad/s,     description: pitch-rate ramp limit}
+  fl_H_retard:   {start: 11.76,   lower: 0.0,   upper: 20.0, unit: m,         description: radio height of the throttle retard}
+  fl_K_H1:       {start: 1.846,   lower: 0.2,   upper: 6.0,  unit: 1/s,       description: height gain of the runway-relative sink-rate filter}
+  fl_K_H2:       {start: 10.0,  lower: 0.0,   upper: 10.0, unit: 1/s^2,     description: slope gain of the runway-relative sink-rate filter}
 cases:
   nominal: {params: {}}
 analyses:
@@ -57,12 +62,17 @@ setups:
                   description: mean touchdown distance}
       stdevXTD:  {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: x_td}, unit: m, role: passive,
                   description: standard deviation of the touchdown distance}
-      # eq. 6.8, normal model: within 60..900 m at 1e-6 (docs/models/autoland.md sec. 1)
+      # eq. 6.8, normal model: within 60..900 m at 1e-6 (docs/models/autoland.md sec. 1). Design margin: each
+      # limit criterion's bad value is its certification limit tightened by 2.5 times the sampling error
+      # (bootstrap standard error, 300 resamples) of its 1e-6 limit estimated from 2000 landings of seed 1 at
+      # the design of 2026-12-21 (XTD low 7.4 m, high 6.5 m, VZTD 0.032 m/s, HTP60 0.16 m): 20 m, 20 m,
+      # 0.08 m/s, 0.4 m. The difference of two independent estimates has sqrt(2) standard errors, so a design
+      # on the bad value of its 2000 tuning landings passes on 2000 unseen ones with about 96 % (1.77 sd).
       limXTDlow: {analysis: mc, function: "criteria.montecarlo:limit_value",
-                  args: {name: x_td, probability: 1.0e-6, side: lower}, unit: m, good_low: 100.0, bad_low: 60.0,
+                  args: {name: x_td, probability: 1.0e-6, side: lower}, unit: m, good_low: 100.0, bad_low: 80.0,
                   description: touchdown distance undershot with probability 1e-6}
       limXTDhigh: {analysis: mc, function: "criteria.montecarlo:limit_value",
-                   args: {name: x_td, probability: 1.0e-6}, unit: m, good_high: 800.0, bad_high: 900.0,
+                   args: {name: x_td, probability: 1.0e-6}, unit: m, good_high: 800.0, bad_high: 880.0,
                    description: touchdown distance exceeded with probability 1e-6}
       meanVZTD:  {analysis: mc, function: "criteria.montecarlo:mean", args: {name: vz_td}, unit: m/s, role: passive,
                   description: mean sink rate at touchdown}
@@ -70,14 +80,14 @@ setups:
                   description: standard deviation of the sink rate at touchdown}
       # structural limit 3.05 m/s assumed for the RCAM (docs/models/autoland.md sec. 1)
       limVZTD:   {analysis: mc, function: "criteria.montecarlo:limit_value", args: {name: vz_td, probability: 1.0e-6},
-                  unit: m/s, good_high: 2.5, bad_high: 3.05, description: sink rate exceeded with probability 1e-6}
+                  unit: m/s, good_high: 2.5, bad_high: 2.97, description: sink rate exceeded with probability 1e-6}
       meanHTP60: {analysis: mc, function: "criteria.montecarlo:mean", args: {name: htp60}, unit: m, role: passive,
                   description: mean main-gear height 60 m past the threshold}
       stdevHTP60: {analysis: mc, function: "criteria.montecarlo:stdev", args: {name: htp60}, unit: m, role: passive,
                    description: standard deviation of HTP60}
-      # the gear above the runway at 60 m past the threshold, 1e-6 (0.5 m good, 0 bad)
+      # the gear above the runway at 60 m past the threshold, 1e-6 (limit 0; bad 0.4 m with the margin, good 1 m)
       limHTP60:  {analysis: mc, function: "criteria.montecarlo:limit_value",
-                  args: {name: htp60, probability: 1.0e-6, side: lower}, unit: m, good_low: 0.5, bad_low: 0.0,
+                  args: {name: htp60, probability: 1.0e-6, side: lower}, unit: m, good_low: 1.0, bad_low: 0.4,
                   description: HTP60 undershot with probability 1e-6}
       # the empirical tail as a cross-check of the normal model (docs/models/autoland.md sec. 2)
       gpdXTDhigh: {analysis: mc, function: "criteria.montecarlo:tail_limit_gpd", args: {name: x_td, probability: 1.0e-6},
@@ -88,14 +98,24 @@ setups:
       FAILmc:    {analysis: mc, function: "criteria.montecarlo:failed_fraction", args: {name: x_td}, unit: "-",
                   role: inequality, demand: 0.0,
                   description: "share of landings that diverged, did not trim or did not touch down"}
+# The steps fly 90 s (the analyses' 80 s, shared with setups/glideslope.yaml, are too short for the slowest
+# landings: in a 10.7 m/s headwind a landing passes the threshold 72 s after the start and is still in
+# its flare at 80 s, a failed landing though it touches down normally; 2 of 2000 at the design of
+# 2026-12-21, none at 90 s).
 steps:
-  - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100}}}, solver: {method: pattern, max_evals: 60}}
-  - {name: pattern_400, setups: [flare], solver: {method: pattern, max_evals: 60}}
+  - {name: pattern_100, setups: [flare], analyses: {mc: {args: {n: 100, duration: 90.0}}}, solver: {method: pattern, max_evals: 60}}
+  - {name: pattern_400, setups: [flare], analyses: {mc: {args: {duration: 90.0}}}, solver: {method: pattern, max_evals: 40}}
+  # the last step on 2000 landings of seed 1 (the first 400 are the 400 above): a 1e-6 limit from 400
+  # landings is off by 2 to 4 of its 2000-landing standard errors (the first 400 flattered the design of
+  # 2026-12-21: HTP60 +0.56 m on them, -0.49 m on the 2000)
+  - {name: pattern_2000, setups: [flare], analyses: {mc: {args: {n: 2000, duration: 90.0}}},
+     solver: {method: pattern, max_evals: 34}}
 # Certification assessment (`mops assess`, docs/assess.md; thesis Sec. 6.7, Fig. 6.18): 2000 landings of a
 # seed the tuning did not use (the steps tune with seed 1) at the final design; the normal model (eq. 6.8)
 # decides, the GPD tail limit is shown beside. Limits of docs/models/autoland.md sec. 1.
 assessment:
   analysis: mc
+  args: {duration: 90.0}
   seed: 2
   landings: 2000
   statistics: {limit: "criteria.montecarlo:limit_value", tail: "criteria.montecarlo:tail_limit_gpd",
