@@ -59,9 +59,9 @@ steps:
     setups: [sca, sca_inverse, pitch, tecs]
     roles: *sca_constraints
     solver: {method: pattern, max_evals: 300}
-  # from here the TECS's criteria are constraints too, at the level its steps reached (min-max 2.02:
-  # GArt, VArt and VAGA stay above 1, see README "Autoland end to end"), so that the landings' criteria
-  # are the objectives and the TECS may degrade only to that level
+  # from here the TECS's criteria are constraints too, at their demand 1 (the TECS steps reach 0.945,
+  # VArt leading, with the step responses measured against the unstepped approach: docs/autoland-setups.md
+  # "TECS set-up"), so that the landings' criteria are the objectives and the TECS stays satisfied
   - name: sca_tecs_gs
     setups: [sca, sca_inverse, pitch, tecs, glideslope]
     roles: &constraints
@@ -75,7 +75,6 @@ steps:
       "tecs.GA*": inequality
       "tecs.VA*": inequality
       "tecs.dTHR": inequality
-    demands: &tecs_demand {"tecs.GA*": 2.1, "tecs.VA*": 2.1, "tecs.dTHR": 2.1}
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 40}
   # the flare joins alone first, from the thesis's start (tau_h' 15 s): its 10 tunables free, the SCA, TECS
@@ -102,13 +101,11 @@ steps:
   - name: autoland_100
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
-    demands: *tecs_demand
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 38}
   - name: autoland
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
-    demands: *tecs_demand
     analyses: {mc: {args: {duration: 90.0}}}
     solver: {method: pattern, max_evals: 10, options: {block_size: 10}}
 report:
