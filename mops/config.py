@@ -836,9 +836,33 @@ def _renamed(setup: Any, rename: Mapping[str, str]) -> Any:
                                   if isinstance(c, dict) else c for n, c in criteria.items()}}
 
 
+def _include_assessment(data: dict, merged: dict, origins: _Origins, inc: IncludeConfig, inc_data: dict,
+                        inc_origins: _Origins, at: tuple[Path, _Lines, int]) -> list[str]:
+    """Take the ``assessment:`` block of an included file into ``merged`` (its analysis renamed as the
+    include renames it), unless the including file declares its own; a second, different block from
+    another included file is an error at that ``include:`` entry. Returns the problems."""
+    block = inc_data.get("assessment")
+    if "assessment" in data or not isinstance(block, dict) or not block:
+        return []
+    if "analysis" in block:
+        block = {**block, "analysis": inc.rename.get(block["analysis"], block["analysis"])}
+    if "assessment" in merged:
+        if merged["assessment"] == block:
+            return []
+        first = origins.source("assessment", next(iter(merged["assessment"]))).path.name
+        path, lines, i = at
+        return _located(path, lines, [(["include", i], f"{inc.file} declares another assessment: block than "
+                                                         f"{first}; declare the one to use in this file")])
+    merged["assessment"] = block
+    for key in block:
+        origins.entries[("assessment", key)] = inc_origins.source("assessment", key)
+    return []
+
+
 def _include(path: Path, data: dict, lines: _Lines, chain: tuple[Path, ...] = ()) -> tuple[dict, _Origins]:
     """``data`` with the ``tunables``, ``analyses``, ``setups`` and ``modules`` of its ``include:`` files
-    merged in (recursively, paths relative to the including file) and where each entry came from.
+    merged in (recursively, paths relative to the including file), their ``assessment:`` block where this
+    file has none (:func:`_include_assessment`), and where each entry came from.
 
     A name defined twice is an error naming both places, unless the definitions are identical (then
     they are one: two set-ups sharing an analysis). ConfigError on every problem found."""
@@ -891,6 +915,7 @@ def _include(path: Path, data: dict, lines: _Lines, chain: tuple[Path, ...] = ()
                 merged[section][new] = value
                 origins.entries[(section, new)] = src
         modules += [m for m in inc_data.get("modules") or [] if isinstance(m, str) and m not in modules]
+        problems += _include_assessment(data, merged, origins, inc, inc_data, inc_origins, (path, lines, i))
     if problems:
         raise ConfigError(problems)
     if modules:

@@ -250,3 +250,47 @@ def test_the_flare_assessment_names_its_keys_after_the_quantities_of_setups_flar
     assert line["lim_xtd_low_m"] < line["lim_xtd_high_m"] and 0.0 < line["p_vztd_gt_2"] < 1.0
     y = np.abs(np.asarray(a.result["y_td"])) + 4.8  # the outer main gear: half track 4.8 m (HALF_TRACK)
     np.testing.assert_array_equal(a.result["y_gear_td"], y)
+
+
+MAIN_INCLUDING = """\
+run: toy_including
+include: [{includes}]
+steps:
+  - {{name: tune, setups: [toy], analyses: {{ANALYSIS: {{args: {{seed: 3}}}}}}}}
+"""
+
+
+def _including(tmp_path: Path, includes: str, analysis: str = "mc", own: str = "") -> Path:
+    (tmp_path / "toy.yaml").write_text(_toy_run())
+    (tmp_path / "other.yaml").write_text(_toy_run(seed=6))
+    main_file = tmp_path / "main.yaml"
+    main_file.write_text(MAIN_INCLUDING.format(includes=includes).replace("ANALYSIS", analysis) + own)
+    return main_file
+
+
+def test_an_included_assessment_block_is_taken_with_its_analysis_renamed(tmp_path):
+    cfg = load_run(_including(tmp_path, "{file: toy.yaml, rename: {mc: landings}}", "landings")).config
+    assert cfg.assessment.analysis == "landings" and cfg.assessment.seed == 5
+    assert set(cfg.assessment.quantities) == {"v_high", "v_low"}
+    # the including file's own block wins over the included one
+    own = "assessment:\n" + _toy_run(seed=7).split("assessment:\n", 1)[1]
+    assert load_run(_including(tmp_path, "toy.yaml", own=own)).config.assessment.seed == 7
+    # the same block included twice is one
+    assert load_run(_including(tmp_path, "toy.yaml, toy.yaml")).config.assessment.seed == 5
+
+
+def test_two_different_included_assessment_blocks_are_refused_at_the_second_include(tmp_path):
+    with pytest.raises(ConfigError) as err:
+        load_run(_including(tmp_path, "toy.yaml, other.yaml"))
+    assert "main.yaml:2: include[1]: other.yaml declares another assessment: block than toy.yaml" in str(err.value)
+
+
+def test_an_error_in_an_included_assessment_names_the_included_file_and_line(tmp_path):
+    main_file = _including(tmp_path, "toy.yaml")
+    text = (tmp_path / "toy.yaml").read_text().replace('stdev: "criteria.montecarlo:stdev"',
+                                                        'stdev: "criteria.montecarlo:no_such_statistic"')
+    (tmp_path / "toy.yaml").write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_run(main_file)
+    line = next(i + 1 for i, row in enumerate(text.splitlines()) if "no_such_statistic" in row)
+    assert f"toy.yaml:{line}: assessment.statistics.stdev" in str(err.value)
