@@ -17,7 +17,8 @@
 # margin (min-max 1.60: limHTP60 0.04 m (bad 0.4 m) 1.60, THgrad 0.0068 rad 1.45, limXTDhigh 904 m (bad
 # 880 m) 1.31, limXTDlow 76.6 m (bad 80 m) 1.17; limVZTD 2.90 m/s, FAILmc 0 on the 2000) nor the bare
 # limits (904 m > 900 m): the touchdown distance's sd, 87 m, leaves 60..900 m (at 4.75 sd each side) no room.
-# fl_H_flare and fl_K_H2 sit at their (upper) bounds.
+# fl_H_flare and fl_K_H2 sit at their (upper) bounds. With the TECS's later backlash compensation (dead-band
+# inverse) the same design gives on the 2000: 79.0 .. 903.4 m, 2.89 m/s, HTP60 0.09 m, min-max 1.64 (THgrad).
 run: flare
 description: autoland flare law, nominal landing and 100, 400, then 2000 Monte Carlo landings per design
 modules: [setups.autoland_landing, setups.landing_views]
