@@ -61,7 +61,9 @@ steps:
     solver: {method: pattern, max_evals: 300}
   # from here the TECS's criteria are constraints too, at their demand 1 (the TECS steps reach 0.945,
   # VArt leading, with the step responses measured against the unstepped approach: docs/autoland-setups.md
-  # "TECS set-up"), so that the landings' criteria are the objectives and the TECS stays satisfied
+  # "TECS set-up"), so that the landings' criteria are the objectives and the TECS stays satisfied; its
+  # margins and the approach's damping among them (as objectives the glide slope's tuning traded DAMP
+  # 0.945 -> 2.74 for its own criteria in the run of 2026-12-21)
   - name: sca_tecs_gs
     setups: [sca, sca_inverse, pitch, tecs, glideslope]
     roles: &constraints
@@ -75,6 +77,9 @@ steps:
       "tecs.GA*": inequality
       "tecs.VA*": inequality
       "tecs.dTHR": inequality
+      "tecs.gm*": inequality
+      "tecs.pm*": inequality
+      "tecs.DAMP": inequality
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 40}
   # the flare joins alone first, from the thesis's start (tau_h' 15 s): its 10 tunables free, the SCA, TECS
