@@ -7,7 +7,8 @@ ILS and radio altimeter) with the autoland laws (``--laws autoland``, the defaul
 (``--laws standin``), N landings of the autoland Monte Carlo set, each with its own parameters and disturbances, 100 Hz RK4 plant integration and 50 Hz control.
 In the same run the first ``--n-ref`` landings go through the per-sample path that integrates the
 same plant right-hand side with SciPy's RK45 (rtol 1e-6) between the 20 ms controller samples.
-Peak memory is the ru_maxrss of a fresh subprocess that runs the batch once, as it reports it itself.
+Peak memory is the resident high-water mark (VmHWM) of a fresh subprocess that runs the batch once, as it
+reports it itself.
 Progress and the table go to stderr; :func:`main` returns the figures.
 """
 
@@ -28,11 +29,11 @@ from models.laws.autoland import autoland_landing_model
 from models.montecarlo import draw
 from models.simulation import default_cache_dir, simulate_reference
 
-__all__ = ["main"]
+__all__ = ["main", "peak_resident_mb"]
 
 LOG = ("h", "x", "true_Vcas", "theta", "cmd_dT_c")  # signals compared with the reference path
 LIMITS = {"batch_s": 4.0, "ratio": 100.0, "peak_mem_mb": 1024.0}  # pass: batch below, ratio above, memory below
-PEAK_LINE = "ru_maxrss_kb="  # the child's report of its own peak memory on stdout
+PEAK_LINE = "vmhwm_kb="  # the child's report of its own peak memory on stdout
 _MODELS = {"standin": landing_model, "autoland": autoland_landing_model}  # --laws: the landing model's builder
 
 
@@ -50,9 +51,24 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def peak_resident_mb() -> float:
+    """Peak resident memory of this process's own address space [MB]: VmHWM of ``/proc/self/status``.
+
+    Not ``ru_maxrss``: on Linux a child started by fork and exec inherits its parent's high-water mark in
+    ``ru_maxrss`` (a benchmark started from a 1 GB test process reported 1 GB for itself), while VmHWM
+    belongs to the address space that exec created. Compilers it starts are not counted either.
+    Elsewhere than Linux, ``ru_maxrss`` (kB assumed) stands in."""
+    try:
+        with open("/proc/self/status") as f:
+            kb = next(line.split()[1] for line in f if line.startswith("VmHWM:"))
+    except (OSError, StopIteration):
+        kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return float(kb) / 1024.0
+
+
 def _peak_memory_mb(args: argparse.Namespace) -> float:
-    """Peak resident memory [MB] of a fresh interpreter that prepares and runs the batch once: its own
-    ru_maxrss (RUSAGE_SELF, so a compiler it starts is not counted), read from its ``PEAK_LINE`` on stdout."""
+    """Peak resident memory [MB] of a fresh interpreter that prepares and runs the batch once
+    (:func:`peak_resident_mb` of it), read from its ``PEAK_LINE`` on stdout."""
     cmd = [sys.executable, "-m", "models.bench_sim", "--child", "--n", str(args.n), "--duration",
            str(args.duration), "--seed", str(args.seed), "--laws", args.laws]
     if args.cache_dir:
@@ -61,7 +77,7 @@ def _peak_memory_mb(args: argparse.Namespace) -> float:
     kb = [line.removeprefix(PEAK_LINE) for line in out.splitlines() if line.startswith(PEAK_LINE)]
     if len(kb) != 1:
         raise RuntimeError(f"the memory-measuring subprocess printed no single {PEAK_LINE!r} line: {out!r}")
-    return float(kb[0]) / 1024.0  # Linux: ru_maxrss in kB
+    return float(kb[0]) / 1024.0
 
 
 def _log(msg: str) -> None:
@@ -81,7 +97,7 @@ def main(argv: list[str]) -> dict:
     sim = model.simulator(LOG, b.n_frames, cache_dir)
     if args.child:
         sim.run(b.x0, b.params, b.disturbances)
-        print(f"{PEAK_LINE}{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}", flush=True)
+        print(f"{PEAK_LINE}{peak_resident_mb() * 1024.0:.0f}", flush=True)
         return {}
     _log(f"{args.n} landings of {args.duration:g} s: trim and disturbances {setup_s:.2f} s, "
          f"compile/load {sim.compile_s:.2f} s")

@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import sys
 import time
 from dataclasses import replace
@@ -29,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from models.bench_sim import peak_resident_mb
 from models.scenarios.landing import landing_model
 from mops.batching import analysis_threads
 from mops.config import load_run
@@ -117,7 +117,7 @@ def main(argv: list[str]) -> dict:
         "single_s": single_s, "batch_s": batch_s, "batch_jobs2_s": jobs2_s,
         "overhead": batch_s / (a.points * a.samples * per_landing) - 1.0,
         "cores_effective": float(np.median(cores)),
-        "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,  # Linux: kB
+        "peak_mem_mb": peak_resident_mb(),
         "identical": bool(identical),
     }
     result["pass"] = bool(result["overhead"] <= LIMITS["overhead"] and result["cores_effective"] >= LIMITS["cores_effective"]

@@ -158,7 +158,8 @@ def test_run_records_the_included_criteria_and_sees_a_change_in_an_included_file
         pt = t["analyses"]["pt"]
         assert t["nfev"] >= 1 and t["resumed"] == 0 and pt["pairs"] >= t["nfev"]
         assert pt["seconds"] >= 0.002 * pt["pairs"]  # the toy analysis sleeps 2 ms per pair
-        assert t["wall_s"] >= sum(a["seconds"] for a in t["analyses"].values()) + t["criteria_s"] + t["other_s"] - 1e-3
+        parts_s = [a["seconds"] for a in t["analyses"].values()] + [t["criteria_s"], t["other_s"]]
+        assert t["wall_s"] >= sum(parts_s) - 0.5e-3 * (len(parts_s) + 1) - 1e-9  # each figure rounded to the ms
         assert step["start"]["minmax"] >= step["minmax"]
     # a change inside an included file is a change of the run: refused without --force, then only the
     # step whose criteria changed is re-run

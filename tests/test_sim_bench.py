@@ -1,5 +1,8 @@
 """``mops bench sim`` end to end on a tiny batch: figures present, the child's own peak memory parsed."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -20,3 +23,12 @@ def test_tiny_benchmark_reports_its_figures(tmp_path, laws):
     assert r["ratio"] == pytest.approx(r["ref_per_landing_s"] / r["batch_per_landing_s"], rel=1e-12)
     assert r["pass"] == (r["batch_s"] < 4.0 and r["ratio"] >= 100.0 and r["peak_mem_mb"] < 1024.0)
     assert list(tmp_path.glob("mops_sim_*.so"))  # built in the given cache, not the user's
+
+
+def test_peak_memory_is_the_child_process_own_not_its_parents():
+    """A child started from a big process (as the benchmark is from the test suite) reports its own peak:
+    ru_maxrss would carry the parent's high-water mark over fork and exec."""
+    ballast = np.ones(100_000_000)  # 800 MB resident in this process while the child runs
+    code = "from models.bench_sim import peak_resident_mb; print(peak_resident_mb())"
+    child_mb = float(subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout)
+    assert 30.0 < child_mb < 0.5 * ballast.nbytes / 2**20
