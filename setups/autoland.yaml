@@ -98,7 +98,7 @@ steps:
   - name: flare_100
     setups: [flare]
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
-    solver: {method: pattern, max_evals: 150}
+    solver: {method: pattern, max_evals: 250}
   - name: flare_gs
     setups: [glideslope, flare]
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
@@ -107,11 +107,11 @@ steps:
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
-    solver: {method: pattern, max_evals: 38}
+    solver: {method: pattern, max_evals: 80}
   - name: autoland
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     analyses: {mc: {args: {duration: 90.0}}}
-    solver: {method: pattern, max_evals: 10, options: {block_size: 10}}
+    solver: {method: pattern, max_evals: 20, options: {block_size: 10}}
 report:
   figures: [autoland_parallel]

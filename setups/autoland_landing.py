@@ -10,7 +10,8 @@ SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tuna
   modes; for the views) whose ``meta`` holds the flare criteria's scalars: ``XTDnom`` [m], ``VZTDnom``
   [m/s], ``THgrad`` [rad] (nose drop: the largest fall of the pitch attitude from its running maximum
   between flare initiation and touchdown), ``dHgrad`` [m/s^2] (the largest rate of increase of the
-  sink rate in the flare), ``DEdot`` [rad/s] (the largest tailplane rate), ``failed`` (0/1).
+  sink rate in the flare), ``DEdot`` [rad/s] (the largest tailplane rate before touchdown, plus the rate
+  demanded beyond the actuator's rate limit where it saturates: :func:`tailplane_activity`), ``failed`` (0/1).
 * :func:`approach`: the TECS and glide slope set-ups' simulations on the approach (:data:`APPROACH_SIMS`):
   a flight-path angle step and a speed step with the glide slope mode off (calm air, no sensor noise),
   the approach on the glide slope in turbulence and sensor noise (seeded), and the glide slope
@@ -54,8 +55,8 @@ from mops.cases import Case
 from mops.record import result_tunables
 from setups.landing_standin import QUANTITIES
 
-__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "gs_height", "fixed_tunables", "MC_QUANTITIES",
-           "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK", "MC_CHUNK"]
+__all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",
+           "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK", "MC_CHUNK"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -74,9 +75,9 @@ MC_QUANTITIES = (*QUANTITIES, *WINDOW_NAMES, *GEAR_NAMES)
 MC_CHUNK = 400
 """Most landings per design in one compiled simulation call (longer sets fly in chunks; memory bound)."""
 _WINDOW_LOG = ("true_gs_dev", "x", "theta", "true_Vcas", "true_h_radio", "ctrl_theta_ref", "ctrl_flare")
-NOMINAL_SIGNALS = ("h", "true_h_radio", "true_h_dot", "theta", "ctrl_theta_ref", "cmd_dth1_c", "thr1", "dT", "dA",
-                   "dR", "true_Vcas", "ctrl_flare", "ctrl_retard", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy", "x", "y",
-                   "touched")
+NOMINAL_SIGNALS = ("h", "true_h_radio", "true_h_dot", "theta", "ctrl_theta_ref", "cmd_dth1_c", "thr1", "dT",
+                   "cmd_dT_c", "dA", "dR", "true_Vcas", "ctrl_flare", "ctrl_retard", "ctrl_h_dot_cmd", "ctrl_h_dot_rwy",
+                   "x", "y", "touched")
 """Logged signals of the nominal landing (names of the landing model's signals; SI units, rad)."""
 
 
@@ -263,8 +264,23 @@ def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *,
     return out
 
 
-def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, dt: float) -> dict[str, float]:
-    """THgrad [rad], dHgrad [m/s^2], DEdot [rad/s] of one landing's logs (module doc)."""
+def tailplane_activity(dT: np.ndarray, dT_c: np.ndarray, dt: float, tau_surface: float, rate_limit: float) -> float:
+    """DEdot [rad/s] of logged tailplane positions ``dT`` and commands ``dT_c`` [rad] (frames of ``dt`` [s]):
+    the largest rate over a frame, plus, in a frame that starts rate limited, the rate demanded of the
+    actuator (``(dT_c - dT) / tau_surface``, :func:`models.rcam.actuators.surface_rates`) beyond its
+    ``rate_limit`` [rad/s]. Where the actuator follows its command the value is the tailplane rate; where
+    it saturates, the rate alone would sit at the limit whatever the law asks (a flat criterion the
+    pattern search cannot leave), while the demand keeps growing with the law's aggressiveness."""
+    if len(dT) < 2:
+        return 0.0
+    rate = np.abs(np.diff(dT)) / dt
+    excess = np.maximum(np.abs(dT_c[:-1] - dT[:-1]) / tau_surface - rate_limit, 0.0)
+    return float(np.max(rate + excess))
+
+
+def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, dt: float,
+                      params: Mapping[str, float]) -> dict[str, float]:
+    """THgrad [rad], dHgrad [m/s^2], DEdot [rad/s] of one landing's logs and its model ``params`` (module doc)."""
     in_flare = (L["ctrl_flare"] > 0.5) & (t < t_td)
     theta = np.where(in_flare, L["theta"], -np.inf)
     drop = np.maximum.accumulate(theta) - L["theta"]
@@ -272,7 +288,8 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
     before = t < t_td
     return {"THgrad": float(np.max(np.where(in_flare, drop, 0.0))),
             "dHgrad": float(np.max(np.where(in_flare, sink_rate_rise, -np.inf), initial=0.0)),
-            "DEdot": float(np.max(np.abs(np.diff(L["dT"][before])) / dt, initial=0.0))}
+            "DEdot": tailplane_activity(L["dT"][before], L["cmd_dT_c"][before], dt, params["tau_surface"],
+                                        params["rate_dT"])}
 
 
 @batched
@@ -297,7 +314,8 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
             failed = bool(res.failed[j])
             meta = {"XTDnom": float(res.touchdown["x_td"][j]), "VZTDnom": float(res.touchdown["vz_td"][j]),
                     "failed": float(failed)}
-            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt) if not failed
+            params = {n: float(v[j]) for n, v in zip(model.parameters.names, batch.params)}
+            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt, params) if not failed
                         else dict.fromkeys(("THgrad", "dHgrad", "DEdot"), np.nan))
             out[k] = TimeResponse(t, L, meta)
     return out

@@ -56,7 +56,9 @@ setups:
       # the sink rate must not grow in the flare: 0.1 m/s^2 good, 0.5 m/s^2 bad (assumption)
       dHgrad:    {analysis: nom, function: "criteria.landing:nominal_value", args: {name: dHgrad}, unit: m/s^2,
                   good_high: 0.1, bad_high: 0.5, description: largest rate of increase of the sink rate in the flare}
-      # tailplane activity: 5 deg/s good, 10 deg/s bad, as the SCA's DEdot (setups/sca_longitudinal.yaml)
+      # tailplane activity: 5 deg/s good, 10 deg/s bad, as the SCA's DEdot (setups/sca_longitudinal.yaml); where
+      # the tailplane runs into its 15 deg/s rate limit the rate demanded beyond it counts too, so that the
+      # criterion does not sit flat at the limit (setups/autoland_landing.py, tailplane_activity)
       DEdot:     {analysis: nom, function: "criteria.landing:nominal_value", args: {name: DEdot}, unit: rad/s,
                   good_high: 0.0872665, bad_high: 0.174533, description: largest tailplane rate of the nominal landing}
       meanXTD:   {analysis: mc, function: "criteria.montecarlo:mean", args: {name: x_td}, unit: m, role: passive,

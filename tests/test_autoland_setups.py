@@ -15,7 +15,8 @@ from mops.cases import Case
 from mops.config import load_run
 from mops.evaluation import Evaluator
 from mops.problem import build_step, tunable_objects
-from setups.autoland_landing import MC_QUANTITIES, WINDOW_NAMES, approach, fixed_tunables, monte_carlo, nominal
+from setups.autoland_landing import (MC_QUANTITIES, WINDOW_NAMES, approach, fixed_tunables, monte_carlo, nominal,
+                                     tailplane_activity)
 
 ROOT = Path(__file__).parents[1]
 SHORT = {"duration": 30.0, "x_start": -1200.0}  # a 1.2 km final: touchdown after about 21 s
@@ -67,6 +68,26 @@ def test_nominal_landing_is_deterministic_with_its_flare_scalars():
     again = nominal([{}], [Case("nominal")], **SHORT)[0]
     assert again.meta == a.meta
     assert {"THgrad", "dHgrad", "DEdot"} <= set(a.meta) and a.meta["DEdot"] > 0.0
+
+
+def test_tailplane_activity_is_the_rate_while_the_actuator_follows_and_the_demand_beyond_its_rate_limit():
+    tau, limit, dt, sub = 0.15, np.radians(15.0), 0.02, 400
+
+    def fly(step: float) -> tuple[np.ndarray, np.ndarray]:
+        """A rate-limited first-order actuator after a command step at 0, finely integrated, at the frames."""
+        x, frames = 0.0, []
+        for _ in range(20):
+            frames.append(x)
+            for _ in range(sub):
+                x += dt / sub * np.clip((step - x) / tau, -limit, limit)
+        return np.array(frames), np.full(20, step)
+
+    small = 0.01  # rad: demand 0.067 rad/s, below the limit: the first frame's mean rate of the exponential lag
+    assert tailplane_activity(*fly(small), dt, tau, limit) == pytest.approx(small * (1 - np.exp(-dt / tau)) / dt,
+                                                                             rel=1e-3)
+    # beyond the limit the surface moves at the limit for the whole first frame; the value is the demand
+    big = [tailplane_activity(*fly(step), dt, tau, limit) for step in (0.1, 0.2)]
+    assert big == pytest.approx([0.1 / tau, 0.2 / tau], rel=1e-6) and big[0] > limit
 
 
 def test_sca_gains_come_from_the_committed_result_files_and_the_set_up_overrides_them():
