@@ -35,8 +35,11 @@ include:
       fl_K_H2: {start: 0.25}
 modules: [setups.autoland_figures]
 cases:
-  # one aircraft for every function: nominal loading, 120 t (the SCA's and the landing's nominal mass)
-  nominal: {params: {mass: 120000.0}}
+  # one case for every function, with no parameters of its own: the SCA's and TECS's analyses fly the
+  # model's nominal loading (120 t, docs/models/rcam.md sec. 1), the landings draw mass and the other 15
+  # operational parameters. A case parameter would pin that parameter in every Monte Carlo landing (the
+  # run of 2026-12-21 set mass 120 t here: its landings and its assessment flew without the mass spread)
+  nominal: {params: {}}
 steps:
   - name: sca
     setups: [sca, sca_inverse, pitch]
@@ -99,8 +102,18 @@ steps:
     setups: [flare]
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 250}
+  # the glide slope's gains move the approach's linearisation too: the TECS's criteria (its margins and
+  # the approach damping DAMP among them) come along as constraints (without them the run of 2026-12-21
+  # left flare_gs with DAMP 1.39 scaled, and the steps after it never found a feasible point again)
   - name: flare_gs
-    setups: [glideslope, flare]
+    setups: [tecs, glideslope, flare]
+    roles:
+      "tecs.GA*": inequality
+      "tecs.VA*": inequality
+      "tecs.dTHR": inequality
+      "tecs.gm*": inequality
+      "tecs.pm*": inequality
+      "tecs.DAMP": inequality
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 100}
   - name: autoland_100

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from criteria.landing import maximum
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO
 from mops.cases import Case
 from mops.config import load_run
 from mops.evaluation import Evaluator
@@ -220,6 +221,14 @@ def test_autoland_runs_end_to_end_with_machine_and_timings(tmp_path):
     assert {"mc", "nom", "lin", "gamma"} <= {a for a, v in steps[-1]["timings"]["analyses"].items() if v["pairs"]}
     assert (out / "report" / "autoland_parallel.png").exists() and (out / "report" / "autoland_parallel.html").exists()
     assert "| sca_tecs_gs | pattern |" in (out / "report" / "criteria.md").read_text()
+
+
+@pytest.mark.parametrize("name", ["autoland", "flare", "glideslope"])
+def test_the_monte_carlo_run_files_cases_pin_no_drawn_parameter(name):
+    """A case's parameter overrides that parameter in every Monte Carlo landing (a mass there flew all
+    400 landings at one mass): the run files that fly them leave the 16 drawn parameters to the draw."""
+    for case in load_run(ROOT / "setups" / f"{name}.yaml").cases.values():
+        assert not set(case.params) & set(AUTOLAND_MONTE_CARLO), (name, case)
 
 
 def test_the_sca_gains_move_the_landing_and_the_level_flight():
