@@ -323,11 +323,14 @@ class TunableOverride(_Strict):
 class IncludeConfig(_Strict):
     """``include:`` entry: another run file (path relative to the including file) whose ``tunables``,
     ``analyses`` and ``setups`` (and ``modules``) join this run; ``rename`` gives its analyses other
-    names here (the criteria follow), ``tunables`` changes start values or bounds of its tunables."""
+    names here (the criteria follow), ``tunables`` changes start values or bounds of its tunables,
+    ``cases`` (case or family names of the including file) are the cases its criteria apply to where
+    they name none of their own (default: all a step's active cases)."""
 
     file: str
     rename: dict[str, str] = Field(default_factory=dict)
     tunables: dict[str, TunableOverride] = Field(default_factory=dict)
+    cases: list[str] | None = None
 
 
 DEFAULT_MAX_CASES = 10_000
@@ -836,6 +839,16 @@ def _renamed(setup: Any, rename: Mapping[str, str]) -> Any:
                                   if isinstance(c, dict) else c for n, c in criteria.items()}}
 
 
+def _on_cases(setup: Any, cases: list[str] | None) -> Any:
+    """A set-up's raw mapping with ``cases`` given to each criterion that names no cases of its own."""
+    criteria = setup.get("criteria") if isinstance(setup, dict) else None
+    if cases is None or not isinstance(criteria, dict):
+        return setup
+    mine = {n: {**c, "cases": list(cases)} if isinstance(c, dict) and c.get("cases", "all") == "all" else c
+            for n, c in criteria.items()}
+    return {**setup, "criteria": mine}
+
+
 def _include_assessment(data: dict, merged: dict, origins: _Origins, inc: IncludeConfig, inc_data: dict,
                         inc_origins: _Origins, at: tuple[Path, _Lines, int]) -> list[str]:
     """Take the ``assessment:`` block of an included file into ``merged`` (its analysis renamed as the
@@ -901,7 +914,7 @@ def _include(path: Path, data: dict, lines: _Lines, chain: tuple[Path, ...] = ()
                 new = inc.rename.get(name, name) if section == "analyses" else name
                 src = inc_origins.source(section, name)
                 if section == "setups":
-                    value = _renamed(value, inc.rename)
+                    value = _on_cases(_renamed(value, inc.rename), inc.cases)
                 if section == "tunables" and name in inc.tunables and isinstance(value, dict):
                     value = {**value, **inc.tunables[name].model_dump(exclude_none=True)}
                     src = _Source(path, lines, ("include", i, "tunables", name))

@@ -19,7 +19,8 @@ include:
   - sca_lateral.yaml
   - sca_longitudinal.yaml
   # tecs.yaml and the SCA run files both name a simulation "turbulence" and a linearisation "lin"
-  - {file: tecs.yaml, rename: {turbulence: approach_turbulence, lin: approach_lin}}
+  # the TECS's criteria on the nominal approach only (cases: below): the SCA steps add loading corners
+  - {file: tecs.yaml, rename: {turbulence: approach_turbulence, lin: approach_lin}, cases: [nominal]}
   - glideslope.yaml
   - file: flare.yaml
     tunables:
@@ -35,16 +36,27 @@ include:
       fl_K_H2: {start: 0.25}
 modules: [setups.autoland_figures]
 cases:
-  # one case for every function, with no parameters of its own: the SCA's and TECS's analyses fly the
-  # model's nominal loading (120 t, docs/models/rcam.md sec. 1), the landings draw mass and the other 15
-  # operational parameters. A case parameter would pin that parameter in every Monte Carlo landing (the
-  # run of 2026-12-21 set mass 120 t here: its landings and its assessment flew without the mass spread)
+  # the nominal case has no parameters of its own: the SCA's and TECS's analyses fly the model's nominal
+  # loading (120 t, docs/models/rcam.md sec. 1), the landings draw mass and the other 15 operational
+  # parameters. A case parameter would pin that parameter in every Monte Carlo landing (the run of
+  # 2026-12-21 set mass 120 t here: its landings and its assessment flew without the mass spread)
   nominal: {params: {}}
+  # the loading corners of setups/sca_longitudinal.yaml, for the SCA steps only (steps' cases: below)
+  heavy_least_stable: {params: {mass: 150000.0, x_cg: 0.15}}
+  light_nose_heavy: {params: {mass: 100000.0, x_cg: 0.31}}
+# The SCA steps tune on the nominal model and the two loading corners of the longitudinal SCA's own run
+# file, as the SCA runs do (thesis Ch. 5: a min-max over model cases). On the nominal model alone (the
+# run of 2026-12-21) the SCA chose a pitch-rate integrator sca_Kiq 3.23 (0.02 in the SCA run) that leaves
+# the flare only a weak sink-rate loop: every later step then ended above 1 (2.43 on 400 landings) and
+# the assessment failed on the sink rate (3.67 m/s); docs/autoland-setups.md, "Touchdown spread". From
+# sca_tecs_gs on, every step flies the nominal case (the landings draw the loading themselves).
 steps:
   - name: sca
+    cases: [nominal, heavy_least_stable, light_nose_heavy]
     setups: [sca, sca_inverse, pitch]
     solver: {method: sqp, max_evals: 300, options: {fd_step: 0.01}}
   - name: sca_tecs
+    cases: [nominal, heavy_least_stable, light_nose_heavy]
     setups: [sca, sca_inverse, pitch, tecs]
     roles: &sca_constraints
       "sca.*": inequality
@@ -59,6 +71,7 @@ steps:
   # GArt of 29.98 s (the 90 % crossing at the simulation's end), flat in every direction (a zero
   # finite-difference gradient); the same problem by pattern search (cheap: no landings yet)
   - name: sca_tecs_pattern
+    cases: [nominal, heavy_least_stable, light_nose_heavy]
     setups: [sca, sca_inverse, pitch, tecs]
     roles: *sca_constraints
     solver: {method: pattern, max_evals: 300}
@@ -68,6 +81,7 @@ steps:
   # margins and the approach's damping among them (as objectives the glide slope's tuning traded DAMP
   # 0.945 -> 2.74 for its own criteria in the run of 2026-12-21)
   - name: sca_tecs_gs
+    cases: [nominal]
     setups: [sca, sca_inverse, pitch, tecs, glideslope]
     roles: &constraints
       "sca.*": inequality
@@ -94,11 +108,13 @@ steps:
   # flare alone (SCA results, TECS and glide slope at their start values; docs/autoland-setups.md): min-max
   # 26.0 -> 0.24 (flare_shape, 152 evaluations) -> 5.69 (flare_100, 156) -> 3.87 on 400 landings (40).
   - name: flare_shape
+    cases: [nominal]
     setups: [flare]
     roles: {"flare.lim*": passive}
     analyses: {mc: {args: {n: 40, duration: 90.0}}}
     solver: {method: pattern, max_evals: 150}
   - name: flare_100
+    cases: [nominal]
     setups: [flare]
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 250}
@@ -106,6 +122,7 @@ steps:
   # the approach damping DAMP among them) come along as constraints (without them the run of 2026-12-21
   # left flare_gs with DAMP 1.39 scaled, and the steps after it never found a feasible point again)
   - name: flare_gs
+    cases: [nominal]
     setups: [tecs, glideslope, flare]
     roles:
       "tecs.GA*": inequality
@@ -117,11 +134,13 @@ steps:
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 100}
   - name: autoland_100
+    cases: [nominal]
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     analyses: {mc: {args: {n: 100, duration: 90.0}}}
     solver: {method: pattern, max_evals: 80}
   - name: autoland
+    cases: [nominal]
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
     roles: *constraints
     analyses: {mc: {args: {duration: 90.0}}}

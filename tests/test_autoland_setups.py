@@ -224,11 +224,16 @@ def test_autoland_runs_end_to_end_with_machine_and_timings(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["autoland", "flare", "glideslope"])
-def test_the_monte_carlo_run_files_cases_pin_no_drawn_parameter(name):
+def test_the_monte_carlo_landings_fly_on_cases_that_pin_no_drawn_parameter(name):
     """A case's parameter overrides that parameter in every Monte Carlo landing (a mass there flew all
-    400 landings at one mass): the run files that fly them leave the 16 drawn parameters to the draw."""
-    for case in load_run(ROOT / "setups" / f"{name}.yaml").cases.values():
-        assert not set(case.params) & set(AUTOLAND_MONTE_CARLO), (name, case)
+    400 landings at one mass): the cases of every criterion on Monte Carlo landings leave the 16 drawn
+    parameters to the draw (the autoland's loading corners serve its SCA steps only)."""
+    run = load_run(ROOT / "setups" / f"{name}.yaml")
+    start = {n: t.start for n, t in tunable_objects(run).items()}
+    flown = set()
+    for index in range(len(run.config.steps)):
+        flown |= {c.case for c in build_step(run, index, start).criteria if c.analysis == "mc"}
+    assert flown and all(not set(run.cases[n].params) & set(AUTOLAND_MONTE_CARLO) for n in flown), flown
 
 
 def test_the_sca_gains_move_the_landing_and_the_level_flight():

@@ -9,6 +9,7 @@ import pytest
 
 from conftest import TOY_RUN, reproducible
 from mops.config import ConfigError, load_run
+from mops.problem import build_step, tunable_objects
 from mops.record import RunFolder
 from mops.runfolder import RecordMismatch
 from mops.runner import run
@@ -136,6 +137,23 @@ def test_rename_and_tunable_overrides_and_their_errors(parts, tmp_path):
         load_run(parts(main=main.replace("start: -0.5", "start: 1.5")))
     line = _line_of(main, "parts/a.yml")
     assert str(exc.value).startswith(f"{tmp_path}/main.yml:{line}: include[0].tunables.a: ") and "outside" in str(exc.value)
+
+
+def test_an_include_narrows_its_criteria_to_the_cases_it_names(parts, tmp_path):
+    main = MAIN.replace("include: [parts/a.yml, parts/b.yml]",
+                        "include:\n  - {file: parts/a.yml, cases: [nominal]}\n  - {file: parts/b.yml, cases: [heavy]}")
+    run = load_run(parts(main=main))
+    start = {name: t.start for name, t in tunable_objects(run).items()}
+    on = {}
+    for c in build_step(run, 1, start).criteria:  # step two: every case active
+        on.setdefault(f"{c.setup}.{c.name}", []).append(c.case)
+    heavy = run.case_names(["heavy"])
+    assert len(heavy) == 2 and on["first.left"] == on["first.right"] == ["nominal"]
+    assert on["second.bpos"] == heavy and on["second.near"] == ["nominal"]  # a criterion's own cases win
+    plain = build_step(load_run(parts()), 1, start).criteria
+    assert sorted({c.case for c in plain if c.setup == "first"}) == sorted(["nominal", *heavy])
+    with pytest.raises(ConfigError, match="hevy"):
+        load_run(parts(main=main.replace("cases: [heavy]", "cases: [hevy]")))
 
 
 def test_an_include_cycle_is_refused(parts, tmp_path):
