@@ -830,23 +830,22 @@ INCLUDED = ("tunables", "analyses", "setups")
 _SINGULAR = {"tunables": "tunable", "analyses": "analysis", "setups": "set-up"}
 
 
-def _renamed(setup: Any, rename: Mapping[str, str]) -> Any:
-    """A set-up's raw mapping with its criteria's ``analysis`` names renamed."""
+def _with_criteria(setup: Any, change: Callable[[dict], dict]) -> Any:
+    """A set-up's raw mapping with ``change`` applied to each criterion's mapping (others left as they are)."""
     criteria = setup.get("criteria") if isinstance(setup, dict) else None
-    if not rename or not isinstance(criteria, dict):
+    if not isinstance(criteria, dict):
         return setup
-    return {**setup, "criteria": {n: {**c, "analysis": rename.get(c.get("analysis"), c.get("analysis"))}
-                                  if isinstance(c, dict) else c for n, c in criteria.items()}}
+    return {**setup, "criteria": {n: change(c) if isinstance(c, dict) else c for n, c in criteria.items()}}
 
 
-def _on_cases(setup: Any, cases: list[str] | None) -> Any:
-    """A set-up's raw mapping with ``cases`` given to each criterion that names no cases of its own."""
-    criteria = setup.get("criteria") if isinstance(setup, dict) else None
-    if cases is None or not isinstance(criteria, dict):
-        return setup
-    mine = {n: {**c, "cases": list(cases)} if isinstance(c, dict) and c.get("cases", "all") == "all" else c
-            for n, c in criteria.items()}
-    return {**setup, "criteria": mine}
+def _included_setup(setup: Any, inc: IncludeConfig) -> Any:
+    """An included set-up's raw mapping: its criteria's ``analysis`` renamed as ``inc`` renames it, and
+    ``inc.cases`` given to each criterion that names no cases of its own."""
+    if inc.rename:
+        setup = _with_criteria(setup, lambda c: {**c, "analysis": inc.rename.get(c.get("analysis"), c.get("analysis"))})
+    if inc.cases is not None:
+        setup = _with_criteria(setup, lambda c: {**c, "cases": list(inc.cases)} if c.get("cases", "all") == "all" else c)
+    return setup
 
 
 def _include_assessment(data: dict, merged: dict, origins: _Origins, inc: IncludeConfig, inc_data: dict,
@@ -914,7 +913,7 @@ def _include(path: Path, data: dict, lines: _Lines, chain: tuple[Path, ...] = ()
                 new = inc.rename.get(name, name) if section == "analyses" else name
                 src = inc_origins.source(section, name)
                 if section == "setups":
-                    value = _on_cases(_renamed(value, inc.rename), inc.cases)
+                    value = _included_setup(value, inc)
                 if section == "tunables" and name in inc.tunables and isinstance(value, dict):
                     value = {**value, **inc.tunables[name].model_dump(exclude_none=True)}
                     src = _Source(path, lines, ("include", i, "tunables", name))

@@ -278,9 +278,10 @@ def tailplane_activity(dT: np.ndarray, dT_c: np.ndarray, dt: float, tau_surface:
     return float(np.max(rate + excess))
 
 
-def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, dt: float,
-                      params: Mapping[str, float]) -> dict[str, float]:
-    """THgrad [rad], dHgrad [m/s^2], DEdot [rad/s] of one landing's logs and its model ``params`` (module doc)."""
+def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, dt: float, tau_surface: float,
+                      rate_dT: float) -> dict[str, float]:
+    """THgrad [rad], dHgrad [m/s^2], DEdot [rad/s] of one landing's logs, its surface lag [s] and tailplane
+    rate limit [rad/s] (module doc)."""
     in_flare = (L["ctrl_flare"] > 0.5) & (t < t_td)
     theta = np.where(in_flare, L["theta"], -np.inf)
     drop = np.maximum.accumulate(theta) - L["theta"]
@@ -288,8 +289,7 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
     before = t < t_td
     return {"THgrad": float(np.max(np.where(in_flare, drop, 0.0))),
             "dHgrad": float(np.max(np.where(in_flare, sink_rate_rise, -np.inf), initial=0.0)),
-            "DEdot": tailplane_activity(L["dT"][before], L["cmd_dT_c"][before], dt, params["tau_surface"],
-                                        params["rate_dT"])}
+            "DEdot": tailplane_activity(L["dT"][before], L["cmd_dT_c"][before], dt, tau_surface, rate_dT)}
 
 
 @batched
@@ -300,6 +300,7 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
     points = with_fixed_tunables(points, fixed_from)
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
+    actuator_rows = [model.parameters.names.index(n) for n in ("tau_surface", "rate_dT")]
     for pairs in _by_case(cases):
         flown = _checked(model, points, cases, pairs, out)
         batch = model.prepare_designs([dict(cases[pairs[0]].params)], [points[k] for k in flown], duration,
@@ -314,8 +315,8 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
             failed = bool(res.failed[j])
             meta = {"XTDnom": float(res.touchdown["x_td"][j]), "VZTDnom": float(res.touchdown["vz_td"][j]),
                     "failed": float(failed)}
-            params = {n: float(v[j]) for n, v in zip(model.parameters.names, batch.params)}
-            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt, params) if not failed
+            actuator = (float(batch.params[actuator_rows[0]][j]), float(batch.params[actuator_rows[1]][j]))
+            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt, *actuator) if not failed
                         else dict.fromkeys(("THgrad", "dHgrad", "DEdot"), np.nan))
             out[k] = TimeResponse(t, L, meta)
     return out
