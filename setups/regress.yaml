@@ -40,3 +40,33 @@ entries:
     baseline: regress/sca_longitudinal.baseline.json
     tolerances:
       "*": {abs: 1.0e-9, rel: 1.0e-6}
+  # the autoland set-ups (issues 15, 16): landings are fixed-step simulations (tolerances as sca.*); the
+  # Monte Carlo criteria fly the step's landings of seed 1 (common random numbers: the same draws at every
+  # evaluation). One re-evaluation takes about 3 s (TECS), 4 s (glide slope, 100 landings), 6 s (flare,
+  # 400 landings) and 10 s (autoland, 400 landings and the SCA's analyses) with a warm compile cache.
+  tecs:
+    run: tecs.yaml
+    designs:
+      tuned: {result: results/tecs.result.json}
+    baseline: regress/tecs.baseline.json
+    tolerances: &landing_tolerances
+      "*": {abs: 1.0e-6, rel: 1.0e-5}
+  glideslope:
+    run: glideslope.yaml
+    designs:
+      tuned: {result: results/glideslope.result.json}
+    baseline: regress/glideslope.baseline.json
+    tolerances: *landing_tolerances
+  flare:
+    run: flare.yaml
+    step: pattern_400                            # 400 landings: the issue's test of the tuned flare
+    designs:
+      committed: {tunables: {}}                  # the run file's start values: the committed flare design
+    baseline: regress/flare.baseline.json
+    tolerances: *landing_tolerances
+  autoland:
+    run: autoland.yaml
+    designs:
+      tuned: {result: results/autoland.result.json}
+    baseline: regress/autoland.baseline.json
+    tolerances: *landing_tolerances
