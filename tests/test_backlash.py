@@ -40,3 +40,19 @@ def test_compensation_holds_the_glide_path_behind_a_wide_dead_band():
     rms = [_rms_after(r, "gs_height") for r in (on, off, nominal)]
     assert rms[0] < 0.5 * rms[1]
     assert rms[0] < rms[2] + 0.05
+
+
+def test_figure_of_the_compensation(tmp_path, capsys):
+    """``python -m setups.backlash_figure`` (the thesis's Fig. 6.16 for this plant), short: with the
+    compensation's width at the plant's dead band the compensated approach does not depend on the band
+    (0.3 and 1 deg alike within 2 %), the uncompensated one does; the table and the figure are written."""
+    from setups.backlash_figure import main
+
+    out = tmp_path / "bl.png"
+    assert main(["--out", str(out), "--duration", "30", "--after", "5"]) == 0
+    assert out.stat().st_size > 10_000
+    rows = [line.split()[-5:] for line in capsys.readouterr().out.splitlines()[1:]]
+    (rms_on_03, rms_off_03, d_on_03, d_off_03, _), (rms_on_1, rms_off_1, d_on_1, d_off_1, _), _ = \
+        [[float(v) for v in row] for row in rows]
+    assert rms_on_1 == pytest.approx(rms_on_03, rel=0.02) and d_on_1 == pytest.approx(d_on_03, rel=0.02)
+    assert d_off_1 < 0.7 * d_off_03 and rms_off_1 > rms_on_1
