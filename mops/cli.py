@@ -12,9 +12,9 @@ assessment; exit code 1 when the design does not pass)
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
 
 Human progress goes to stderr; ``--json`` prints exactly one JSON line on stdout. Exit codes
-(:mod:`mops.errors`): 0 done and every step met; 1 done, but a step ended infeasible or with failed
-criteria (the last line says which); 2 bad input or a refused run; 130/143 interrupted by
-SIGINT/SIGTERM (the last line says how to resume).
+(:mod:`mops.errors`): 0 done and every step met; 1 done, but a step ended infeasible (unless marked
+``must_meet: false``) or with failed criteria (the last line says which); 2 bad input or a refused run;
+130/143 interrupted by SIGINT/SIGTERM (the last line says how to resume).
 """
 
 from __future__ import annotations
@@ -84,8 +84,10 @@ def _cmd_run(a: argparse.Namespace) -> int:
     else:
         for s in result["steps"]:
             mm = "-" if s["minmax"] is None else f"{s['minmax']:.4g}"
-            print(f"step {s['name']:<16} {s['solver']:<8} min-max {mm}  "
-                  f"{'feasible' if s['feasible'] else 'INFEASIBLE'}  {s['nfev']} evaluations  ({s['message']})")
+            state = ("feasible" if s["feasible"] else
+                     "INFEASIBLE" + ("" if s.get("must_meet", True) else " (must_meet: false)"))
+            print(f"step {s['name']:<16} {s['solver']:<8} min-max {mm}  {state}  {s['nfev']} evaluations  "
+                  f"({s['message']})")
         for k, v in summary["tunables"].items():
             print(f"  {k} = {v:.6g}")
     sys.stdout.flush()

@@ -227,7 +227,9 @@ class StepConfig(_Strict):
 
     ``roles``, ``demands``, ``targets`` and ``scalings`` are keyed by ``setup.criterion`` names or
     shell-style patterns (``"sca.*"``); later keys win over earlier ones. ``analyses`` overrides
-    analysis args by analysis name (e.g. ``{mc: {args: {n: 100}}}``).
+    analysis args by analysis name (e.g. ``{mc: {args: {n: 100}}}``). ``must_meet`` false marks a
+    stepping stone whose later steps carry on from its result: ending infeasible is reported but does
+    not make the run unmet (failed criteria always do).
     """
 
     name: str
@@ -240,6 +242,7 @@ class StepConfig(_Strict):
     analyses: dict[str, StepAnalysisConfig] = Field(default_factory=dict)
     solver: SolverConfig = Field(default_factory=SolverConfig)
     worst_case: WorstCaseConfig | None = None
+    must_meet: bool = True
 
 
 class ReportConfig(_Strict):

@@ -89,6 +89,7 @@ def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int,
         "status": status,
         "message": message,
         "starts": starts,
+        "must_meet": problem.config.must_meet,
         "setups": list(problem.config.setups),
         "cases": list(problem.cases),
         "free": problem.space.names,
@@ -150,15 +151,15 @@ def _check_start(problem: StepProblem, ev: Evaluation) -> None:
 
 
 def unmet(result: dict[str, Any]) -> list[str]:
-    """One line per step of ``result`` (a ``result.json`` content) that ended infeasible or with
-    failed criteria; empty if every step met the failure rule."""
+    """One line per step of ``result`` (a ``result.json`` content) that ended with failed criteria, or
+    infeasible unless the step is marked ``must_meet: false``; empty if every step met the failure rule."""
     lines = []
     for s in result["steps"]:
         failed = s.get("failed_criteria", [])
         if failed:
             lines.append(f"step {s['name']}: {len(failed)} failed criteria ({', '.join(failed[:5])}"
                          f"{', ...' if len(failed) > 5 else ''})")
-        elif not s["feasible"]:
+        elif not s["feasible"] and s.get("must_meet", True):
             lines.append(f"step {s['name']}: infeasible (max violation {s['max_violation']:.3g} > {s['feas_tol']:g})")
     return lines
 

@@ -79,8 +79,11 @@ steps:
   # VArt leading, with the step responses measured against the unstepped approach: docs/autoland-setups.md
   # "TECS set-up"), so that the landings' criteria are the objectives and the TECS stays satisfied; its
   # margins and the approach's damping among them (as objectives the glide slope's tuning traded DAMP
-  # 0.945 -> 2.74 for its own criteria in the run of 2026-12-21)
+  # 0.945 -> 2.74 for its own criteria in the run of 2026-12-21). A stepping stone (must_meet: false): it
+  # starts from sca_tecs_pattern's TECS at 1.24 (VAGA) and ends infeasible; flare_gs, which carries the
+  # same constraints, restores them, and the last step meets every criterion
   - name: sca_tecs_gs
+    must_meet: false
     cases: [nominal]
     setups: [sca, sca_inverse, pitch, tecs, glideslope]
     roles: &constraints

@@ -47,7 +47,7 @@ from scipy.signal import lfilter
 
 from criteria.types import SampleSet, TimeResponse
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel
-from models.laws.autoland import autoland_landing_model
+from models.laws.autoland import NO_STEP_T, autoland_landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
@@ -323,8 +323,9 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
 
 
 def _unstepped(params: Mapping[str, float]) -> dict[str, float]:
-    """The approach simulation's parameters without its command step (``ap_step_t`` left at its default)."""
-    return {k: v for k, v in params.items() if k != "ap_step_t"}
+    """The approach simulation's parameters with its command steps never reached (``ap_step_t`` at
+    :data:`~models.laws.autoland.NO_STEP_T`)."""
+    return {**params, "ap_step_t": NO_STEP_T}
 
 
 @batched

@@ -58,6 +58,18 @@ def test_infeasible_step_exits_1_naming_the_step(toy_run, tmp_path):
     assert [s["feasible"] for s in summary["steps"]] == [True, False] and summary["unmet"][0].startswith("step two")
 
 
+def test_infeasible_stepping_stone_is_shown_and_recorded_but_does_not_fail_the_run(toy_run, tmp_path):
+    """``must_meet: false`` on an infeasible step: exit 0, the step shown INFEASIBLE and recorded as such."""
+    text = TOY_RUN.replace('demands: {"first.*": 5.0}', 'demands: {"first.*": 0.01}')
+    two = text.index("  - {name: two")
+    stone = toy_run(text[:two] + text[two:].replace("{name: two,", "{name: two, must_meet: false,", 1))
+    p = _cli("run", str(stone), "--out", str(tmp_path / "out"), "--no-report")
+    assert p.returncode == 0, p.stderr
+    assert "INFEASIBLE (must_meet: false)" in p.stdout and "not met" not in p.stderr
+    two_result = json.loads((tmp_path / "out" / "result.json").read_text())["steps"][1]
+    assert two_result["feasible"] is False and two_result["must_meet"] is False
+
+
 def test_start_point_failure_stops_with_traceback_and_exit_2(toy_run, tmp_path):
     text = TOY_RUN.replace('pt: {function: "toy_setup:point"}', 'pt: {function: "toy_setup:point", args: {fail_above: 1.0}}')
     p = _cli("run", str(toy_run(text)), "--out", str(tmp_path / "out"), "--no-report")

@@ -38,15 +38,17 @@ from models.laws import flare, glideslope, localiser, sca, tecs
 from models.laws.frame import frame_step
 from models.parameters import Parameter, ParameterSet
 
-__all__ = ["PARAMETERS", "STATE_NAMES", "CONTINUOUS_STATES", "DISCRETE_STATES", "MEASUREMENTS", "law", "step",
-           "initial_state", "autoland_landing_model"]
+__all__ = ["PARAMETERS", "STATE_NAMES", "CONTINUOUS_STATES", "DISCRETE_STATES", "MEASUREMENTS", "NO_STEP_T", "law",
+           "step", "initial_state", "autoland_landing_model"]
 
 _OFFSETS = ("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR")
+NO_STEP_T = 1.0e6
+"""``ap_step_t`` [s] of an approach without command steps (the parameter's default and upper bound)."""
 _SC = "scenario definition of the TECS set-up (docs/autoland-setups.md, Table 6.3: path and speed steps)"
 STEP_PARAMETERS = ParameterSet([
     Parameter("ap_gs_engaged", 1.0, "1", "known", _SC, 0.0, 1.0,
               "glide slope mode (1) or flight-path angle hold on the nominal glide path angle (0)"),
-    Parameter("ap_step_t", 1.0e6, "s", "known", _SC, 0.0, 1.0e6,
+    Parameter("ap_step_t", NO_STEP_T, "s", "known", _SC, 0.0, NO_STEP_T,
               "time of the path, speed and glide-path offset command steps"),
     Parameter("ap_step_gamma", 0.0, "rad", "known", _SC, -0.1, 0.1, "flight-path angle command step (hold mode)"),
     Parameter("ap_step_V", 0.0, "m/s", "known", _SC, -20.0, 20.0, "calibrated airspeed command step"),
