@@ -18,6 +18,10 @@ FORMS = {
     "example.yaml": ("setups.example", ["linear_loop", "step_response"]),
     "flutter_damping.yaml": ("setups.flutter", ["closed_loop", "alpha0_step"]),
 }
+BUDGETS = {  # shorter steps for the test (both solvers, several NOMAD blocks and SQP starts stay)
+    "flutter_damping.yaml": {"max_evals: 300, options: {starts: 4}": "max_evals: 80, options: {starts: 2}",
+                             "max_evals: 500": "max_evals: 80"},
+}
 
 
 def _variant(name: str, batched: bool) -> str:
@@ -28,6 +32,9 @@ def _variant(name: str, batched: bool) -> str:
         assert text.count(old) == 1, old
         text = text.replace(old, f'function: "batched_forms:{fn}", batched: true' if batched
                             else f'{old}, cost: expensive')
+    for old, short in BUDGETS.get(name, {}).items():
+        assert text.count(old) == 1, old
+        text = text.replace(old, short)
     old = "modules: ["
     assert text.count(old) == 1
     return text.replace(old, "modules: [batched_forms, ")
