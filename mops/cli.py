@@ -75,8 +75,9 @@ def _cmd_run(a: argparse.Namespace) -> int:
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
                      scheduler=a.scheduler, report=not a.no_report, cache_mb=a.cache_mb,
                      live_report_every=None if a.no_live_report else a.live_report_every)
-    summary = {"run": result["run"], "steps": [{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
-                                                                   "success", "message")}
+    summary = {"run": result["run"], "steps": [{**{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
+                                                                      "success", "message")},
+                                                "must_meet": s.get("must_meet", True)}
                                               for s in result["steps"]],
                "tunables": result["steps"][-1]["tunables"], "unmet": unmet(result)}
     if a.json:
@@ -84,7 +85,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
     else:
         for s in result["steps"]:
             mm = "-" if s["minmax"] is None else f"{s['minmax']:.4g}"
-            state = ("feasible" if s["feasible"] else
+            state = ("FAILED" if s.get("failed_criteria") else "feasible" if s["feasible"] else
                      "INFEASIBLE" + ("" if s.get("must_meet", True) else " (must_meet: false)"))
             print(f"step {s['name']:<16} {s['solver']:<8} min-max {mm}  {state}  {s['nfev']} evaluations  "
                   f"({s['message']})")

@@ -242,7 +242,8 @@ class StepConfig(_Strict):
     analyses: dict[str, StepAnalysisConfig] = Field(default_factory=dict)
     solver: SolverConfig = Field(default_factory=SolverConfig)
     worst_case: WorstCaseConfig | None = None
-    must_meet: bool = True
+    must_meet: bool = Field(True, description="false: a stepping stone that later steps carry on from; ending "
+                                              "infeasible does not make the run unmet (failed criteria do)")
 
 
 class ReportConfig(_Strict):
@@ -734,6 +735,9 @@ def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, 
             for pat in getattr(step, field):
                 if not any(_matches(pat, p) for p in patterns):
                     yield ["steps", i, field, pat], f"{pat!r} matches no criterion (criteria are named 'setup.criterion')"
+        if not step.must_meet and i == len(cfg.steps) - 1:
+            yield ["steps", i, "must_meet"], ("the last step's result is the run's result: it must be met "
+                                              "(must_meet: false is for a step that later steps carry on from)")
         yield from _check_solver(step.solver, ["steps", i, "solver"])
         roles = []
         for sname in (s for s in step.setups if s in cfg.setups):

@@ -8,7 +8,8 @@ already catch them so, from the matching built-in type). Model errors keep their
 Exit codes of the ``mops`` command (README, "Exit codes"):
 
 * 0 - every step ended feasible with no failed criterion;
-* 1 - the run completed, but a step ended infeasible or with failed criteria (the last line says which);
+* 1 - the run completed, but a step ended infeasible (unless marked ``must_meet: false``) or with failed
+  criteria (the last line says which);
 * 2 - bad input or a refused run: run file, command line, run folder, record, plug-in, start point;
 * 130 / 143 - interrupted by SIGINT / SIGTERM (evaluations so far kept; ``--resume`` continues).
 """

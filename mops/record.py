@@ -117,7 +117,7 @@ class Step:
 
     ``status`` is the recorded one where the run wrote it; otherwise ``failed`` (a criterion failed at
     the result), ``infeasible`` or ``feasible``. ``starts``, ``added_cases`` and ``timings`` are None
-    where the run did not record them. ``data`` holds the whole entry (keys may grow).
+    where the run did not record them; ``must_meet`` is the step's run-file key (True where not recorded). ``data`` holds the whole entry (keys may grow).
     """
 
     index: int
@@ -138,6 +138,7 @@ class Step:
     starts: list[Any] | None = None
     added_cases: dict[str, dict[str, float]] | None = None
     timings: Mapping[str, Any] | None = None
+    must_meet: bool = True
     data: Mapping[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -386,4 +387,5 @@ class RunFolder:
         return Step(index, d["name"], d["solver"], status, d.get("minmax"), d.get("max_violation"),
                     bool(d.get("feasible")), float(d.get("feas_tol", 1e-6)), int(d.get("nfev", 0)),
                     bool(d.get("success")), str(d.get("message", "")), list(d.get("setups", [])),
-                    list(d.get("cases", [])), tun, criteria, d.get("starts"), d.get("added_cases"), d.get("timings"), d)
+                    list(d.get("cases", [])), tun, criteria, d.get("starts"), d.get("added_cases"), d.get("timings"),
+                    bool(d.get("must_meet", True)), d)

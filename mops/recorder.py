@@ -90,24 +90,28 @@ def _jsonable(x: Any) -> Any:
     return json.loads(json.dumps(x, sort_keys=True, default=repr))
 
 
+_VERDICT_ONLY = {"must_meet"}  # step keys that change no evaluation, only how the run is judged
+
+
 def content_hash(run: LoadedRun) -> str:
     """SHA-256 of the run file's parsed content (canonical JSON): a resume compares this, so that
-    comments, blank lines and layout are not a change."""
-    return hashlib.sha256(json.dumps(run.config.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()
+    comments, blank lines and layout are not a change, nor the steps' verdict-only keys (``must_meet``)."""
+    content = run.config.model_dump(mode="json", exclude={"steps": {"__all__": _VERDICT_ONLY}})
+    return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
 
 
 def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float]) -> str:
     """Everything that enters the evaluations and the path of a step, as canonical JSON.
 
     The step's own configuration (set-ups, cases, overrides, solver and its options, and whatever
-    step options later come), the configuration of its free tunables, the physical start values of
-    all tunables, its criteria with their effective role, demand, target and scaling, the analyses
-    they use and the cases' parameters, and the run's modules. Parsed values only: comments and
+    step options later come, except the verdict-only ``must_meet``), the configuration of its free
+    tunables, the physical start values of all tunables, its criteria with their effective role,
+    demand, target and scaling, the analyses they use and the cases' parameters, and the run's modules. Parsed values only: comments and
     layout of the run file do not count.
     """
     cfg = run.config
     return json.dumps({
-        "step": problem.config.model_dump(mode="json"),
+        "step": problem.config.model_dump(mode="json", exclude=_VERDICT_ONLY),
         "tunables": {n: cfg.tunables[n].model_dump(mode="json", exclude={"description"}) for n in problem.space.names},
         "start": {k: float(v) for k, v in start.items()},
         "criteria": [[c.key, c.case, c.analysis, c.unit, c.role, c.demand, c.target, _criterion_definition(problem, c)]

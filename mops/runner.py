@@ -280,6 +280,7 @@ def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Gu
             definition = step_definition(with_added, problem, current)
             done = None if rerun else recorder.step_result(index, definition)
             if done is not None:
+                done["must_meet"] = problem.config.must_meet  # verdict only: the run file's value now
                 steps.append(done)
                 current.update(done["tunables"])
                 added.update(done.get("added_cases") or {})

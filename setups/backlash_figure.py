@@ -19,12 +19,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
-
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 import numpy as np  # noqa: E402
 
 from criteria.landing import activity  # noqa: E402
@@ -50,6 +49,7 @@ class Plant:
 
     @property
     def label(self) -> str:
+        """The row's title, e.g. ``dead band 0.3 deg, turbulence``."""
         return f"dead band {self.band_deg:g} deg, {'turbulence' if self.sim == 'turbulence' else 'calm air'}"
 
 
@@ -80,7 +80,7 @@ def tracking(r: TimeResponse, after: float) -> tuple[float, float]:
 
 
 def backlash_view(plants: Sequence[Plant], flights: Sequence[tuple[TimeResponse, TimeResponse]], *,
-                  after: float) -> Any:
+                  after: float) -> Figure:
     """Figure: per plant, height above the beam and throttle over the distance to the threshold, the
     compensated approach solid, the uncompensated dotted (as the thesis's Fig. 6.16)."""
     fig, axes = plt.subplots(len(plants), 2, figsize=(10.0, 2.8 * len(plants)), squeeze=False, layout="constrained")

@@ -1,7 +1,8 @@
 # The repository's regression suite (docs/regress.md): `mops regress setups/regress.yaml`, run by
-# .ci/run after the tests. Each entry re-evaluates a run file's last step at its tuned design (the
-# committed *.result.json written by `mops run`) and compares every criterion on every case with the
-# baseline; `--update` rewrites the baselines after an intended change. Add every new application here.
+# .ci/run after the tests. Each entry re-evaluates a run file's last step (unless `step:` names another)
+# at its tuned design (the committed *.result.json written by `mops run`) and compares every criterion
+# on every case with the baseline; `--update` rewrites the baselines after an intended change. Add every
+# new application here.
 suite: mops
 entries:
   example:
@@ -42,8 +43,7 @@ entries:
       "*": {abs: 1.0e-9, rel: 1.0e-6}
   # the autoland set-ups (issues 15, 16): landings are fixed-step simulations (tolerances as sca.*); the
   # Monte Carlo criteria fly the step's landings of seed 1 (common random numbers: the same draws at every
-  # evaluation). One re-evaluation takes about 3 s (TECS), 4 s (glide slope, 100 landings), 6 s (flare,
-  # 400 landings) and 10 s (autoland, 400 landings and the SCA's analyses) with a warm compile cache.
+  # evaluation). The whole suite took 19 s with a warm compile cache and 46 s with a cold one (2026-12-21).
   tecs:
     run: tecs.yaml
     designs:

@@ -58,16 +58,70 @@ def test_infeasible_step_exits_1_naming_the_step(toy_run, tmp_path):
     assert [s["feasible"] for s in summary["steps"]] == [True, False] and summary["unmet"][0].startswith("step two")
 
 
+_STEP_TWO = """  - {name: two, setups: [first, second], roles: {"first.*": inequality}, demands: {"first.*": 5.0},
+     solver: {method: sqp}}
+"""
+
+
+def _with_stone(text: str = TOY_RUN, demand: str = "0.01") -> str:
+    """The toy run with step two an infeasible stepping stone (demand ``demand``, ``must_meet: false``)
+    and a step three that carries on from it with step two's original, met demand."""
+    assert text.endswith(_STEP_TWO)
+    stone = _STEP_TWO.replace("{name: two,", "{name: two, must_meet: false,").replace('5.0}', f'{demand}}}')
+    return text[: -len(_STEP_TWO)] + stone + _STEP_TWO.replace("{name: two,", "{name: three,")
+
+
 def test_infeasible_stepping_stone_is_shown_and_recorded_but_does_not_fail_the_run(toy_run, tmp_path):
-    """``must_meet: false`` on an infeasible step: exit 0, the step shown INFEASIBLE and recorded as such."""
-    text = TOY_RUN.replace('demands: {"first.*": 5.0}', 'demands: {"first.*": 0.01}')
-    two = text.index("  - {name: two")
-    stone = toy_run(text[:two] + text[two:].replace("{name: two,", "{name: two, must_meet: false,", 1))
-    p = _cli("run", str(stone), "--out", str(tmp_path / "out"), "--no-report")
+    """``must_meet: false`` on an infeasible intermediate step, a met step after it: exit 0, the stone
+    shown INFEASIBLE (must_meet: false) and recorded so, in result.json, the --json line and the record."""
+    from mops.record import RunFolder
+
+    p = _cli("run", str(toy_run(_with_stone())), "--out", str(tmp_path / "out"), "--no-report")
     assert p.returncode == 0, p.stderr
     assert "INFEASIBLE (must_meet: false)" in p.stdout and "not met" not in p.stderr
-    two_result = json.loads((tmp_path / "out" / "result.json").read_text())["steps"][1]
-    assert two_result["feasible"] is False and two_result["must_meet"] is False
+    steps = json.loads((tmp_path / "out" / "result.json").read_text())["steps"]
+    assert [(s["feasible"], s["must_meet"]) for s in steps] == [(True, True), (False, False), (True, True)]
+    assert [s.must_meet for s in RunFolder(tmp_path / "out").steps] == [True, False, True]
+    # the same run file without the key: step two makes the run unmet
+    plain = _cli("run", str(toy_run(_with_stone().replace(" must_meet: false,", ""), "plain.yaml")),
+                 "--out", str(tmp_path / "plain"), "--no-report", "--json")
+    assert plain.returncode == EXIT_UNMET and json.loads(plain.stdout)["unmet"][0].startswith("step two")
+    assert [s["must_meet"] for s in json.loads(plain.stdout)["steps"]] == [True, True, True]
+
+
+def test_stepping_stone_with_failed_criteria_still_fails_the_run(toy_run, tmp_path):
+    """Failed criteria always count: a stone whose result has them exits 1 and is shown FAILED."""
+    text = TOY_RUN.replace('      right: {analysis: pt', '      low: {analysis: pt, function: "toy_setup:fails_below", '
+                           'args: {name: a, limit: 0.5}, unit: "-", role: passive}\n      right: {analysis: pt')
+    text = text.replace("{name: one,", "{name: one, must_meet: false,")
+    after = "  - {name: two, setups: [second], solver: {method: sqp}}\n"  # without the failing criterion
+    p = _cli("run", str(toy_run(text[:text.index("  - {name: two")] + after)), "--out", str(tmp_path / "out"),
+             "--no-report")
+    assert p.returncode == EXIT_UNMET, p.stderr
+    assert "step one: 1 failed criteria" in p.stderr.strip().splitlines()[-1]
+    assert any(line.startswith("step one") and "FAILED" in line for line in p.stdout.splitlines())
+
+
+def test_stepping_stone_key_on_the_last_step_is_refused_with_its_line(toy_run):
+    text = TOY_RUN.replace("{name: two,", "{name: two, must_meet: false,")
+    with pytest.raises(ConfigError, match=r"toy.yaml:\d+: steps\[1\]\.must_meet: the last step's result"):
+        load_run(toy_run(text))
+
+
+def test_resume_takes_a_switched_stepping_stone_key_without_solving_again(toy_run, tmp_path):
+    """``must_meet`` changes no evaluation: a finished run resumes with it switched (no new evaluation,
+    the same numbers) and the verdict follows the run file now."""
+    from mops.record import RunFolder
+
+    out = tmp_path / "out"
+    first = _cli("run", str(toy_run(_with_stone().replace(" must_meet: false,", ""))), "--out", str(out),
+                 "--no-report")
+    assert first.returncode == EXIT_UNMET, first.stderr
+    n_before = len(RunFolder(out).evaluations)
+    again = _cli("run", str(toy_run(_with_stone())), "--out", str(out), "--resume", "--no-report")
+    assert again.returncode == 0, again.stderr
+    folder = RunFolder(out)
+    assert len(folder.evaluations) == n_before and [s.must_meet for s in folder.steps] == [True, False, True]
 
 
 def test_start_point_failure_stops_with_traceback_and_exit_2(toy_run, tmp_path):
