@@ -117,7 +117,8 @@ class Step:
 
     ``status`` is the recorded one where the run wrote it; otherwise ``failed`` (a criterion failed at
     the result), ``infeasible`` or ``feasible``. ``starts``, ``added_cases`` and ``timings`` are None
-    where the run did not record them; ``must_meet`` is the step's run-file key (True where not recorded). ``data`` holds the whole entry (keys may grow).
+    where the run did not record them; ``must_meet`` is the step's run-file key (True where not
+    recorded). ``data`` holds the whole entry (keys may grow).
     """
 
     index: int

@@ -106,8 +106,8 @@ def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float
     The step's own configuration (set-ups, cases, overrides, solver and its options, and whatever
     step options later come, except the verdict-only ``must_meet``), the configuration of its free
     tunables, the physical start values of all tunables, its criteria with their effective role,
-    demand, target and scaling, the analyses they use and the cases' parameters, and the run's modules. Parsed values only: comments and
-    layout of the run file do not count.
+    demand, target and scaling, the analyses they use and the cases' parameters, and the run's modules.
+    Parsed values only: comments and layout of the run file do not count.
     """
     cfg = run.config
     return json.dumps({

@@ -56,7 +56,8 @@ from mops.record import result_tunables
 from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",
-           "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK", "MC_CHUNK"]
+           "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK",
+           "MC_CHUNK"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -300,7 +301,6 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
     points = with_fixed_tunables(points, fixed_from)
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
-    actuator_rows = [model.parameters.names.index(n) for n in ("tau_surface", "rate_dT")]
     for pairs in _by_case(cases):
         flown = _checked(model, points, cases, pairs, out)
         batch = model.prepare_designs([dict(cases[pairs[0]].params)], [points[k] for k in flown], duration,
@@ -310,13 +310,14 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
                                                                    n_threads=analysis_threads())
         res = model.result(raw, batch.trim_failed)
         t = np.arange(batch.n_frames) * model.dt
+        pd = dict(zip(model.parameters.names, batch.params))
         for j, k in enumerate(flown):
             L = {s: v[j] for s, v in raw.logs.items()}
             failed = bool(res.failed[j])
             meta = {"XTDnom": float(res.touchdown["x_td"][j]), "VZTDnom": float(res.touchdown["vz_td"][j]),
                     "failed": float(failed)}
-            actuator = (float(batch.params[actuator_rows[0]][j]), float(batch.params[actuator_rows[1]][j]))
-            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt, *actuator) if not failed
+            meta.update(_nominal_measures(L, t, float(res.touchdown["t_td"][j]), model.dt, float(pd["tau_surface"][j]),
+                                          float(pd["rate_dT"][j])) if not failed
                         else dict.fromkeys(("THgrad", "dHgrad", "DEdot"), np.nan))
             out[k] = TimeResponse(t, L, meta)
     return out
