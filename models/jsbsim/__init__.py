@@ -1,0 +1,1 @@
+"""JSBSim aircraft definitions imported as CasADi symbolic models (docs/models/jsbsim.md)."""

@@ -1,0 +1,155 @@
+"""The JSBSim importer: tables as JSBSim interpolates, refusal of what it cannot import, mass
+properties as JSBSim computes them, and the ``mops trim jsbsim:NAME`` plug-in."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import casadi as ca
+import numpy as np
+import pytest
+from scipy.interpolate import RegularGridInterpolator
+
+from models.jsbsim.definition import aircraft_file, default_root, load
+from models.jsbsim.model import JSBSimModel
+from models.jsbsim.tables import table_expression
+from models.jsbsim.xmldoc import SLUG, UnsupportedElement, parse
+from models.environment.units import FT
+
+ROWS, COLS, LAYERS = [-0.2, 0.0, 0.23, 0.46], [0.0, 0.4, 0.8], [-1.0, 2.0]
+rng = np.random.default_rng(28)
+DATA = rng.normal(size=(len(LAYERS), len(ROWS), len(COLS)))
+
+
+def _table_file(tmp_path, dims: int):
+    rows = "\n".join(f"{r} " + " ".join(f"{float(v)!r}" for v in DATA[0][i]) for i, r in enumerate(ROWS))
+    if dims == 1:
+        body = "\n".join(f"{r} {float(DATA[0][i][0])!r}" for i, r in enumerate(ROWS))
+        xml = f"<table><independentVar>a</independentVar><tableData>{body}</tableData></table>"
+    elif dims == 2:
+        xml = (f"<table><independentVar lookup='row'>a</independentVar><independentVar lookup='column'>b</independentVar>"
+               f"<tableData>{' '.join(map(str, COLS))}\n{rows}</tableData></table>")
+    else:
+        layers = ""
+        for k, layer in enumerate(LAYERS):
+            body = "\n".join(f"{r} " + " ".join(f"{float(v)!r}" for v in DATA[k][i]) for i, r in enumerate(ROWS))
+            layers += f"<tableData breakPoint='{layer}'>{' '.join(map(str, COLS))}\n{body}</tableData>"
+        xml = (f"<table><independentVar lookup='row'>a</independentVar><independentVar lookup='column'>b</independentVar>"
+               f"<independentVar lookup='table'>c</independentVar>{layers}</table>")
+    path = tmp_path / "table.xml"
+    path.write_text(xml)
+    keys = {n: ca.SX.sym(n) for n in "abc"}
+    expr = table_expression(parse(path), lambda name, node: keys[name])
+    return ca.Function("table", [keys["a"], keys["b"], keys["c"]], [expr])
+
+
+KEYS = np.column_stack([rng.uniform(-0.5, 0.7, 200), rng.uniform(-0.3, 1.2, 200), rng.uniform(-2.0, 3.0, 200)])
+
+
+def test_one_dimensional_table_is_linear_with_held_ends(tmp_path):
+    f = _table_file(tmp_path, 1)
+    got = np.array([float(f(a, 0, 0)) for a in KEYS[:, 0]])
+    np.testing.assert_allclose(got, np.interp(KEYS[:, 0], ROWS, DATA[0][:, 0]), rtol=0, atol=1e-14)
+    assert float(f(ROWS[1], 0, 0)) == DATA[0][1, 0]  # a breakpoint gives its value
+
+
+@pytest.mark.parametrize("dims", [2, 3])
+def test_two_and_three_dimensional_tables_are_multilinear_with_held_ends(tmp_path, dims):
+    f = _table_file(tmp_path, dims)
+    clipped = np.column_stack([np.clip(KEYS[:, 0], ROWS[0], ROWS[-1]), np.clip(KEYS[:, 1], COLS[0], COLS[-1]),
+                               np.clip(KEYS[:, 2], LAYERS[0], LAYERS[-1])])
+    if dims == 2:
+        want = RegularGridInterpolator((ROWS, COLS), DATA[0])(clipped[:, :2])
+    else:
+        want = RegularGridInterpolator((LAYERS, ROWS, COLS), DATA)(clipped[:, [2, 0, 1]])
+    got = np.array([float(f(*k)) for k in KEYS])
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-13)
+
+
+def test_tables_have_the_active_segments_slope(tmp_path):
+    a = ca.SX.sym("a")
+    f = _table_file(tmp_path, 1)
+    slope = ca.Function("slope", [a], [ca.jacobian(f(a, 0, 0), a)])
+    seg = np.diff(DATA[0][:, 0]) / np.diff(ROWS)
+    assert float(slope(0.1)) == pytest.approx(seg[1], rel=1e-12)
+    assert float(slope(0.9)) == 0.0  # held beyond the last breakpoint
+
+
+def _copy(tmp_path, name: str, old: str, new: str):
+    """A copied aircraft folder with ``old`` replaced once by ``new``; returns (file, line of ``new``)."""
+    root = tmp_path / "root"
+    (root / "aircraft" / name).mkdir(parents=True)
+    shutil.copytree(default_root() / "engine", root / "engine")
+    text = aircraft_file(name).read_text()
+    assert text.count(old) >= 1
+    text = text.replace(old, new, 1)
+    path = root / "aircraft" / name / f"{name}.xml"
+    path.write_text(text)
+    return path, text[: text.index(new)].count("\n") + 1, root
+
+
+def test_an_unsupported_function_element_is_refused_with_file_line_and_element(tmp_path):
+    path, line, root = _copy(tmp_path, "737", "<value>-0.6</value>", "<fmod><value>-0.6</value><value>1</value></fmod>")
+    with pytest.raises(UnsupportedElement) as err:
+        JSBSimModel(load("737", root)).aircraft_function()
+    assert (err.value.file, err.value.line, err.value.element) == (str(path), line, "fmod")
+    assert f"{path}:{line}: <fmod>" in str(err.value)
+
+
+def test_an_unknown_property_is_refused(tmp_path):
+    path, line, root = _copy(tmp_path, "737", "<property>aero/alpha-rad</property>",
+                             "<property>aero/mystery-rad</property>")
+    with pytest.raises(UnsupportedElement, match=f"{path}:{line}: <property> reads property 'aero/mystery-rad'"):
+        JSBSimModel(load("737", root)).aircraft_function()
+
+
+def test_cl_squared_read_by_the_lift_is_refused_as_an_algebraic_loop(tmp_path):
+    _, line, root = _copy(tmp_path, "737", "<property>fcs/flap-pos-norm</property>\n                    <property>aero/function/kCLge",
+                          "<property>aero/cl-squared</property>\n                    <property>aero/function/kCLge")
+    with pytest.raises(UnsupportedElement, match=f":{line}: <property> aero/cl-squared .* algebraic loop"):
+        JSBSimModel(load("737", root)).aircraft_function()
+
+
+def test_an_unknown_section_is_refused(tmp_path):
+    path, line, root = _copy(tmp_path, "737", "<metrics>", "<buoyant_forces/>\n    <metrics>")
+    with pytest.raises(UnsupportedElement, match=f"{path}:{line}: <buoyant_forces>"):
+        load("737", root)
+
+
+@pytest.mark.parametrize("name", ["737", "787-8"])
+def test_mass_cg_and_inertia_are_jsbsims(name):
+    import jsbsim
+
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model(name)
+    fdm.run_ic()
+    d = load(name)
+    assert d.mass == pytest.approx(fdm["inertia/mass-slugs"] * SLUG, rel=1e-6)
+    for i, a in enumerate("xyz"):
+        assert d.cg[i] == pytest.approx(fdm[f"inertia/cg-{a}-in"] * FT / 12, abs=1e-5)
+    for (i, j), k in {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 2): "ixz"}.items():
+        assert d.inertia[i, j] == pytest.approx(fdm[f"inertia/{k}-slugs_ft2"] * SLUG * FT**2, rel=1e-6)
+
+
+def test_the_model_offers_the_signals_the_laws_read():
+    m = JSBSimModel(load("737"))
+    assert m.STATE_NAMES[:12] == ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "h")
+    assert {"Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2",
+            "x_gear", "y_gear", "h_gear", "h_dot_gear"} <= set(m.OUTPUT_NAMES)
+    for p in m.PARAMETERS:
+        assert p.unit and p.source, p.name
+
+
+def test_mops_trim_jsbsim_prints_one_json_line(capsys):
+    from mops.cli import main
+
+    code = main(["trim", "jsbsim:787-8", "--airspeed", "80", "--gamma", "-3", "--altitude", "300",
+                 "--flaps", "1", "--gear", "1", "--json"])
+    out = capsys.readouterr().out.strip().splitlines()
+    assert code == 0 and len(out) == 1
+    values = json.loads(out[0])
+    assert values["Vtas"] == pytest.approx(80.0) and values["gamma"] == pytest.approx(np.radians(-3.0))
+    assert 0.0 < values["throttle"] < 1.0 and values["throttle"] == values["throttle1"]
+    assert values["elevator"] < 0.0 < values["alpha"]  # nose-up elevator (JSBSim's sign) at positive alpha
