@@ -1,10 +1,9 @@
 """The imported 737 and 787-8 against JSBSim itself: trims and 30 s doublet responses.
 
-JSBSim's model has more than the import; the reference (models/jsbsim/reference.py) and these tests
-handle each difference so:
+JSBSim's model has more than the import; the reference and these tests handle each difference so:
 
 * earth rotation, curvature and WGS84 gravity: not in the import (flat, non-rotating earth); the
-  reference flies a copied file over a non-rotating sphere of 1e9 m radius with inverse-square
+  reference (tests/test_jsbsim_reference.py) flies a copied file over a non-rotating sphere of 1e9 m radius with inverse-square
   gravity, and the model's ``planet_radius`` is set to the same radius;
 * the 737's and 787-8's yaw dampers (JSBSim's own flight control feedback): not imported (the
   model's inputs are surface positions); the response reference is a copy of the file without the
@@ -26,8 +25,8 @@ import pytest
 from models.jsbsim.definition import load
 from models.jsbsim.model import JSBSimModel
 from models.jsbsim.operating_point import trim_flight
-from models.jsbsim.reference import REFERENCE_RADIUS, JSBSimReference, reference_root
 from models.jsbsim.response import respond
+from test_jsbsim_reference import REFERENCE_RADIUS, JSBSimReference, reference_root
 
 # (true airspeed m/s, gamma deg, altitude m, flaps, gear): three approaches, two clean
 CONDITIONS = {

@@ -17,6 +17,7 @@ the symbolic model (each is named in the data sheets); any other top-level eleme
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,10 +41,11 @@ LEFT_OUT = {
 
 
 def default_root() -> Path:
-    """The aircraft data folder of the installed ``jsbsim`` package."""
-    import jsbsim
-
-    return Path(jsbsim.get_default_root_dir())
+    """The data folder of the installed ``jsbsim`` package (found without loading its extension)."""
+    spec = importlib.util.find_spec("jsbsim")
+    if spec is None or not spec.submodule_search_locations:
+        raise FileNotFoundError("the jsbsim package is not installed: no default aircraft folder")
+    return Path(next(iter(spec.submodule_search_locations)))
 
 
 def aircraft_file(name: str, root: str | Path | None = None) -> Path:

@@ -1,4 +1,6 @@
-"""JSBSim itself as the reference of an imported aircraft: its trim and its simulation, in SI units.
+"""JSBSim itself as the reference of an imported aircraft (its trim and its simulation, in SI units),
+and the tests that the reference is what it says. tests/test_jsbsim_validation.py compares the
+import with it.
 
 The reference flies a copy of the aircraft file (written into a folder the caller gives) whose only
 changes are
@@ -24,13 +26,14 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import jsbsim
 import numpy as np
+import pytest
 
 from models.environment import atmosphere
 from models.environment.units import FT
 from models.jsbsim.definition import aircraft_file, default_root
 
-__all__ = ["reference_root", "JSBSimReference", "ReferenceTrim", "REFERENCE_RADIUS"]
 
 REFERENCE_RADIUS = 1e9  # m, assumption: a planet large enough to be flat over a 30 s flight
 
@@ -85,8 +88,6 @@ class JSBSimReference:
 
     def __init__(self, name: str, root: str | Path, dt: float = 1.0 / 480.0,
                  planet_radius: float = REFERENCE_RADIUS, integrator: int = 4):
-        import jsbsim
-
         self.fdm = jsbsim.FGFDMExec(str(root))
         self.fdm.set_debug_level(0)
         self.fdm.load_model(name)
@@ -148,3 +149,33 @@ class JSBSimReference:
                 for k, v in self.states().items():
                     states.setdefault(k, []).append(v)
         return ({k: np.array(v) for k, v in states.items()}, {k: np.array(v) for k, v in surfaces.items()})
+
+
+def test_the_reference_copy_changes_only_the_planet_and_the_yaw_damper(tmp_path):
+    original = aircraft_file("737").read_text()
+    copy = (reference_root("737", tmp_path, yaw_damper=False) / "aircraft" / "737" / "737.xml").read_text()
+    start, end = copy.index("<planet"), copy.index("</planet>") + len("</planet>\n")
+    assert '<rotation_rate unit="RAD/SEC">0</rotation_rate>' in copy[start:end]
+    assert copy[:start] + copy[end:] == original.replace(YAW_DAMPER_INPUT, "", 1)
+
+
+@pytest.mark.parametrize("damper", [True, False])
+def test_without_the_yaw_damper_the_rudder_is_the_scaled_command(tmp_path, damper):
+    """The 737's rudder: 0.35 rad per unit command (its FCS file); the yaw damper adds r feedback."""
+    ref = JSBSimReference("737", reference_root("737", tmp_path, yaw_damper=damper))
+    ref.trim(72.0, np.radians(-3.0), 300.0, 1.0, 1.0)
+    _, positions = ref.run({"rudder": np.full(480, 0.1)})
+    states = ref.states()
+    assert abs(states["r"]) > 1e-3  # the aircraft yaws
+    feedback = np.max(np.abs(positions["rudder"] - 0.35 * 0.1))
+    assert (feedback > 1e-3) if damper else (feedback < 1e-12)
+
+
+def test_the_reference_planet_neither_turns_nor_curves(tmp_path):
+    """Trimmed level flight for 20 s keeps its pitch attitude and heading to 1e-5 rad (on the
+    rotating WGS84 earth the local vertical and north turn under the aircraft)."""
+    ref = JSBSimReference("737", reference_root("737", tmp_path))
+    trimmed = ref.trim(150.0, 0.0, 3000.0)
+    states, _ = ref.run({"elevator": np.zeros(2400)}, every=4)
+    assert np.max(np.abs(states["theta"] - trimmed.states["theta"])) < 1e-5
+    assert np.max(np.abs(states["psi"])) < 1e-5
