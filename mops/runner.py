@@ -137,10 +137,12 @@ def _check_parallel(backend: str, scheduler: str | None) -> None:
 
 
 def _check_start(problem: StepProblem, ev: Evaluation) -> None:
-    """Stop the run if a criterion failed on every case at the step's start point (failure rule)."""
+    """Stop the run if a criterion the solver uses failed on every case at the step's start point (failure
+    rule); a passive criterion's failures are only recorded and listed."""
     by_key: dict[str, list[str | None]] = {}
     for c, e in zip(problem.criteria, ev.errors, strict=True):
-        by_key.setdefault(c.key, []).append(e)
+        if c.role != "passive":
+            by_key.setdefault(c.key, []).append(e)
     for key, errors in by_key.items():
         if all(e is not None for e in errors):
             first = errors[0] or ""

@@ -132,6 +132,17 @@ def test_start_point_failure_stops_with_traceback_and_exit_2(toy_run, tmp_path):
     assert p.stderr.strip().splitlines()[-1].startswith("mops: [one] first.left failed on every case (1)")
 
 
+def test_passive_criterion_failing_on_every_case_at_the_start_does_not_stop_the_run(toy_run, tmp_path):
+    # fails wherever a < 2, the start a = 1.5 included: shown and listed, but nothing the solver uses
+    text = TOY_RUN.replace('      right: {analysis: pt', '      low: {analysis: pt, function: "toy_setup:fails_below", '
+                           'args: {name: a, limit: 2.0}, unit: "-", role: passive}\n      right: {analysis: pt')
+    # (step one alone: step two makes every criterion of "first" an inequality, which must stop)
+    result = run(toy_run(text[:text.index("  - {name: two")]), tmp_path / "out", report=False, progress=None)
+    one = result["steps"][0]
+    assert one["failed_criteria"] == ["first.low on nominal"] and one["feasible"] is False
+    assert one["tunables"]["a"] == pytest.approx(0.0, abs=1e-4)  # the objectives were still min-maxed
+
+
 def test_unknown_name_in_a_criterion_is_reported_with_the_names_the_result_has(toy_run, tmp_path):
     text = TOY_RUN.replace('  other: {function: "toy_setup:other"}', '  other: {function: "toy_setup:other"}\n'
                            '  mc: {function: "toy_setup:samples"}')
