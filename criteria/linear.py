@@ -6,8 +6,9 @@ plant input (actuator) or fed-back plant output (sensor); the loop is broken the
 loop closed (:mod:`criteria.loops`), giving the SISO loop gain L in negative-feedback convention.
 A SISO ``control.StateSpace`` is taken as L itself (``break_at=None``).
 
-Rules for the margins (L on a dense frequency grid, crossings refined by brentq; see
-:mod:`criteria._frequency`):
+Rules for the margins (L on a dense frequency grid, crossings refined by brentq; tangencies and
+close pairs of crossings counted by the deterministic rule of :mod:`criteria._frequency`, so that a
+rounding-level change of the loop cannot flip which crossings exist):
 
 * Gain margin: the gain factors k_i = 1 / |L(jw_i)| at every crossing of the negative real axis
   (w = 0 and w -> inf included) are where closed-loop poles cross the imaginary axis. The margin that

@@ -69,7 +69,8 @@ def test_changed_scaling_fails(tmp_path):
     out = regress(_suite(tmp_path, "example", changed))
     bad = [c for c in out.checks if not c.passed]
     assert bad and {c.key for c in bad} == {"loop.DAMP"}
-    assert all(c.now == c.base and c.now_scaled != c.base_scaled for c in bad)   # raw equal, scaled moved
+    # raw equal (to rounding: the baseline may come from another machine), scaled moved
+    assert all(c.now == pytest.approx(c.base, rel=1e-12) and c.now_scaled != c.base_scaled for c in bad)
 
 
 def test_new_violation_fails_even_within_tolerance(tmp_path):
