@@ -1,0 +1,300 @@
+"""Rare-event probabilities by subset simulation in the standard-normal space (docs/rare-events.md).
+
+Subset simulation (Au & Beck 2001, docs/references.md) writes a small probability P(g(U) <= 0), U
+standard normal in d dimensions, as a product of conditional probabilities of nested levels
+g <= b_1 > ... > b_m = 0, each about ``p0``: level 0 is crude Monte Carlo of ``n_per_level``
+samples; the ``p0 n_per_level`` samples with the smallest g seed Markov chains that fill the next
+level with samples conditional on g <= b_j. The chains move by Au & Beck's modified Metropolis
+algorithm: each component takes a uniform step, kept with the ratio of the standard normal densities,
+and the candidate is accepted when g <= b_j. Its cost is linear in d, so it serves a landing's
+~45 000 inputs as well as the 100-dimensional test problems.
+
+All chains advance together: every step is one batch of ``p0 n_per_level`` points for the limit
+state (the compiled simulator's batch). Memory holds the chains' states only (O(p0 n d)), never a
+level's samples. Coefficient of variation: Au & Beck's eq. (independent levels), each level's term
+(1 - p_j) / (p_j N) (1 + gamma_j), gamma_j from the chains' indicator correlation.
+
+Reproducibility: every batch's normals come from ``numpy.random.default_rng([seed, level, step])``
+and every limit-state value goes through ``record`` (a mapping from "level:step" to the batch's g
+values, e.g. :class:`NpyRecord` on disk): run again with the same seed and record, and the recorded
+batches are read instead of evaluated (resume), and :func:`regenerate` rebuilds any sample's vector
+from the seed and the record without evaluating anything (replay).
+
+Why written here, not taken from a library (measured, docs/rare-events.md): OpenTURNS'
+``SubsetSampling`` (1.28) keeps dense d x d matrices (5.2 GB at d = 10 000; a landing has d ~ 45 000);
+UQpy 4.2 installs PyTorch with CUDA libraries. OpenTURNS' estimator is run beside this one on the
+100-dimensional problems of ``mops bench rare`` (:mod:`criteria.bench_rare`).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator, MutableMapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import norm
+
+__all__ = ["SubsetResult", "Level", "subset_simulation", "regenerate", "NpyRecord", "upper_bound",
+           "PROPOSAL_WIDTH", "Z95"]
+
+PROPOSAL_WIDTH = 2.0
+"""Width of the uniform component steps of the chains (Au & Beck 2001 use a unit spread; OpenTURNS'
+``SubsetSampling`` default proposal range is 2)."""
+MAX_LEVELS = 30
+"""Most levels of one run (p0^30 = 1e-30 at p0 = 0.1): a limit state that never reaches 0 stops there, bounded."""
+Z95 = float(norm.ppf(0.95))
+"""One-sided 95 % standard-normal quantile (1.645)."""
+
+LimitState = Callable[[np.ndarray], np.ndarray]
+"""g(U (n, d)) -> (n,): failure where g <= 0; NaN counts as failure (module doc of :func:`subset_simulation`)."""
+
+
+@dataclass(frozen=True)
+class Level:
+    """One level: its threshold ``b`` (the next level's samples have g <= b; 0 on the last),
+    conditional probability ``p`` of g <= b among this level's samples, ``gamma`` (chain correlation
+    factor), ``acceptance`` (mean acceptance of its chain steps, None on level 0) and ``evaluations``."""
+
+    b: float
+    p: float
+    gamma: float
+    acceptance: float | None
+    evaluations: int
+
+
+@dataclass
+class SubsetResult:
+    """Outcome of :func:`subset_simulation`.
+
+    ``probability``: the estimate of P(g <= 0), None when it was only bounded (``bounded``);
+    ``cov``: its coefficient of variation (None when bounded); ``upper95``: one-sided 95 % upper
+    bound; ``evaluations``; ``levels``; ``bounded``: True when the run stopped before reaching g <= 0
+    (the ``floor`` was passed or the budget spent), then ``upper95`` bounds P(g <= b) at the last
+    threshold reached, an upper bound of P(g <= 0); ``lowest``: the smallest g values of the last
+    level with their vectors (``lowest_u``, rows) and their addresses (level, step, chain) for
+    :func:`regenerate`."""
+
+    probability: float | None
+    cov: float | None
+    upper95: float
+    evaluations: int
+    levels: list[Level]
+    bounded: bool
+    seed: int
+    n_per_level: int
+    p0: float
+    lowest: list[tuple[float, tuple[int, int, int]]] = field(default_factory=list)
+    lowest_u: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
+
+
+def upper_bound(p: float, cov: float) -> float:
+    """One-sided 95 % upper bound of a probability estimate ``p`` with coefficient of variation ``cov``,
+    the estimate taken as log-normal (a product of level estimates): p exp(1.645 sqrt(ln(1 + cov^2)))."""
+    return float(p * np.exp(Z95 * np.sqrt(np.log1p(cov * cov))))
+
+
+class NpyRecord(MutableMapping[str, np.ndarray]):
+    """A record of limit-state batches on disk: one ``.npy`` per key in ``folder`` (written to a
+    temporary name and renamed, so a killed run leaves whole batches only)."""
+
+    def __init__(self, folder: str | Path):
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def _path(self, key: str) -> Path:
+        return self.folder / f"{key.replace(':', '_')}.npy"
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        path = self._path(key)
+        if not path.exists():
+            raise KeyError(key)
+        return np.load(path)
+
+    def __setitem__(self, key: str, value: np.ndarray) -> None:
+        tmp = self.folder / f".{key.replace(':', '_')}.tmp.npy"
+        np.save(tmp, np.asarray(value))
+        os.replace(tmp, self._path(key))
+
+    def __delitem__(self, key: str) -> None:
+        self._path(key).unlink()
+
+    def __iter__(self) -> Iterator[str]:
+        return (p.stem.replace("_", ":") for p in sorted(self.folder.glob("*.npy")) if not p.name.startswith("."))
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
+def _normals(seed: int, level: int, step: int, shape: tuple[int, int]) -> np.ndarray:
+    return np.random.default_rng([int(seed), int(level), int(step)]).standard_normal(shape)
+
+
+def _candidates(u: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Modified Metropolis candidates (Au & Beck 2001) of the chain states ``u`` (Nc, d): per component a
+    uniform step of width :data:`PROPOSAL_WIDTH`, kept with probability min(1, phi(new) / phi(old))."""
+    step = rng.uniform(-0.5 * PROPOSAL_WIDTH, 0.5 * PROPOSAL_WIDTH, u.shape)
+    cand = u + step
+    keep = rng.random(u.shape) < np.exp(0.5 * (u * u - cand * cand))
+    return np.where(keep, cand, u)
+
+
+class _Evaluator:
+    """The limit state through the record: a recorded batch is read, a new one evaluated and recorded."""
+
+    def __init__(self, g: LimitState | None, record: MutableMapping[str, np.ndarray] | None):
+        self.g, self.record, self.evaluations = g, record, 0
+
+    def __call__(self, key: str, u: np.ndarray) -> np.ndarray:
+        self.evaluations += len(u)
+        if self.record is not None and key in self.record:
+            values = np.asarray(self.record[key], dtype=float)
+            if values.shape != (len(u),):
+                raise ValueError(f"recorded batch {key} has {values.shape} values, the run asks for {len(u)}")
+            return values
+        if self.g is None:
+            raise KeyError(f"batch {key} is not in the record (regenerate needs a complete record)")
+        values = np.asarray(self.g(u), dtype=float).reshape(len(u))
+        values = np.where(np.isnan(values), -np.inf, values)  # a failed evaluation counts as failure
+        if self.record is not None:
+            self.record[key] = values
+        return values
+
+
+def _gamma(indicator: np.ndarray, p: float) -> float:
+    """Au & Beck (2001) eq. 29: correlation factor of a level's estimate from the indicators (Nc, Ns) of
+    its chains (row: one chain, column: its step), p the level's conditional probability."""
+    nc, ns = indicator.shape
+    r0 = p * (1.0 - p)
+    if ns < 2 or r0 <= 0.0:
+        return 0.0
+    n = nc * ns
+    x = indicator.astype(float)
+    gamma = 0.0
+    for tau in range(1, ns):
+        r = float(np.sum(x[:, :-tau] * x[:, tau:])) / (n - tau * nc) - p * p
+        gamma += 2.0 * (1.0 - tau * nc / n) * r / r0
+    return max(gamma, 0.0)
+
+
+def _keep(u: np.ndarray, g: np.ndarray, addr: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The k samples of smallest g (stable order)."""
+    order = np.argsort(g, kind="stable")[:k]
+    return u[order], g[order], addr[order]
+
+
+def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: float, max_evaluations: int | None,
+         floor: float | None, keep: int, stop_at: tuple[int, int] | None = None):
+    nc = int(round(p0 * n_per_level))
+    ns = n_per_level // nc
+    if nc < 1 or ns * nc != n_per_level:
+        raise ValueError(f"n_per_level {n_per_level} must be a multiple of 1 / p0 = {1 / p0:g}")
+    # level 0: crude Monte Carlo in batches of nc; keep the nc smallest
+    seeds_u, seeds_g, seeds_a = np.zeros((0, dimension)), np.zeros(0), np.zeros((0, 3), dtype=int)
+    all_g = np.empty((nc, ns))
+    for step in range(ns):
+        u = _normals(seed, 0, step, (nc, dimension))
+        if stop_at == (0, step):
+            return u
+        g = evaluate(f"0:{step}", u)
+        all_g[:, step] = g
+        addr = np.column_stack([np.zeros(nc, int), np.full(nc, step), np.arange(nc)])
+        seeds_u, seeds_g, seeds_a = _keep(np.vstack([seeds_u, u]), np.concatenate([seeds_g, g]),
+                                          np.vstack([seeds_a, addr]), nc)
+    levels: list[Level] = []
+    log_p, cov2, level, acceptance = 0.0, 0.0, 0, None
+    while True:
+        flat = np.sort(all_g.ravel())
+        failures = int(np.sum(flat <= 0.0))
+        last = failures >= nc
+        b = 0.0 if last else float(flat[nc - 1])
+        p = failures / n_per_level if last else nc / n_per_level
+        indicator = all_g <= b
+        gamma = 0.0 if level == 0 else _gamma(indicator, p)
+        if p > 0:
+            cov2 += (1.0 - p) / (p * n_per_level) * (1.0 + gamma)
+            log_p += np.log(p)
+        levels.append(Level(b, p, gamma, acceptance, n_per_level if level == 0 else n_per_level - nc))
+        spent = sum(lv.evaluations for lv in levels)
+        lowest = [(float(g), tuple(int(x) for x in a)) for g, a in zip(seeds_g[:keep], seeds_a[:keep])]
+        if last:
+            prob, cov = float(np.exp(log_p)), float(np.sqrt(cov2))
+            return SubsetResult(prob, cov, upper_bound(prob, cov), spent, levels, False, seed, n_per_level, p0, lowest,
+                                seeds_u[:keep])
+        reached = float(np.exp(log_p))  # P(g <= b): an upper bound of P(g <= 0) while b > 0
+        bound = upper_bound(reached, float(np.sqrt(cov2)))
+        if ((floor is not None and bound < floor) or len(levels) >= MAX_LEVELS
+                or (max_evaluations is not None and spent + n_per_level - nc > max_evaluations)):
+            return SubsetResult(None, None, bound, spent, levels, True, seed, n_per_level, p0, lowest, seeds_u[:keep])
+        level += 1
+        # chains from the nc seeds, all advancing one step per batch (modified Metropolis)
+        accepted = []
+        state_u, state_g = seeds_u.copy(), seeds_g.copy()
+        all_g = np.empty((nc, ns))
+        all_g[:, 0] = state_g
+        if stop_at == (level, 0):
+            return state_u
+        new_u, new_g, new_a = seeds_u, seeds_g, np.column_stack([np.full(nc, level), np.zeros(nc, int), np.arange(nc)])
+        for step in range(1, ns):
+            cand = _candidates(state_u, np.random.default_rng([seed, level, step]))
+            g = evaluate(f"{level}:{step}", cand)
+            ok = g <= b
+            state_u[ok], state_g[ok] = cand[ok], g[ok]
+            if stop_at == (level, step):
+                return state_u
+            all_g[:, step] = state_g
+            accepted.append(float(np.mean(ok)))
+            addr = np.column_stack([np.full(nc, level), np.full(nc, step), np.arange(nc)])
+            new_u, new_g, new_a = _keep(np.vstack([new_u, state_u]), np.concatenate([new_g, state_g]),
+                                        np.vstack([new_a, addr]), nc)
+        seeds_u, seeds_g, seeds_a = new_u, new_g, new_a
+        acceptance = float(np.mean(accepted)) if accepted else None
+
+
+def subset_simulation(limit_state: LimitState, dimension: int, *, seed: int, n_per_level: int = 3000,
+                      p0: float = 0.1, max_evaluations: int | None = None, floor: float | None = None,
+                      keep: int = 5, record: MutableMapping[str, np.ndarray] | None = None) -> SubsetResult:
+    """P(g(U) <= 0) for U standard normal in ``dimension`` dimensions by subset simulation (module doc).
+
+    Parameters
+    ----------
+    limit_state
+        g(U (n, d)) -> (n,), called with batches of ``p0 n_per_level`` points; failure where g <= 0.
+        A NaN value counts as a failure (g = -inf): for a landing that diverged, conservative.
+    dimension
+        d, the number of independent standard normal inputs.
+    seed
+        Seeds every batch's normals (module doc).
+    n_per_level
+        Samples per level N (a multiple of 1 / p0); 3000 gives a coefficient of variation of about
+        0.25 at 1e-6 (docs/rare-events.md).
+    p0
+        Conditional probability of each level.
+    max_evaluations
+        Budget: no level is started that would pass it (the result is then ``bounded``).
+    floor
+        Stop as soon as the 95 % bound of the level reached is below ``floor`` (e.g. 1e-9): the result
+        is then "P below ``upper95`` at 95 %" (``bounded``).
+    keep
+        How many of the last level's smallest-g samples to return with their vectors.
+    record
+        Mapping "level:step" -> g values of each batch (resume and replay); None: not recorded.
+
+    Returns
+    -------
+    SubsetResult
+    """
+    return _run(_Evaluator(limit_state, record), int(dimension), int(seed), int(n_per_level), float(p0),
+                max_evaluations, floor, int(keep))
+
+
+def regenerate(record: MutableMapping[str, np.ndarray], dimension: int, *, seed: int, address: tuple[int, int, int],
+               n_per_level: int = 3000, p0: float = 0.1) -> np.ndarray:
+    """The vector (d,) of the sample at ``address`` (level, step, chain) of a run of
+    :func:`subset_simulation` with the same ``seed``, ``n_per_level`` and ``p0``, rebuilt from the
+    seed and the run's ``record`` without evaluating the limit state."""
+    level, step, chain = (int(a) for a in address)
+    states = _run(_Evaluator(None, record), int(dimension), int(seed), int(n_per_level), float(p0), None, None, 0,
+                  stop_at=(level, step))
+    return states[chain]

@@ -1,0 +1,98 @@
+"""Subset simulation (criteria.rare): known answers, reproducibility, resume and replay from the record."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.stats import chi2, norm
+
+from criteria.bench_rare import _passes, problems, summarise
+from criteria.rare import NpyRecord, regenerate, subset_simulation, upper_bound
+
+D = 20
+
+
+def linear(beta: float, d: int = D):
+    return lambda u: beta - u.sum(axis=1) / np.sqrt(d)
+
+
+def test_linear_1e5_over_seeds_within_its_reported_error():
+    p_true = 1e-5
+    runs = [subset_simulation(linear(-norm.ppf(p_true)), D, seed=s, n_per_level=1000) for s in range(12)]
+    p = np.array([r.probability for r in runs])
+    cov = np.median([r.cov for r in runs])
+    assert 0.6 < np.median(p) / p_true < 1.6
+    assert 0.2 < cov < 0.5
+    assert all(r.evaluations <= 1000 + 5 * 900 for r in runs)  # at most 6 levels
+
+
+def test_chi_square_tail():
+    c = chi2.isf(1e-4, D)
+    runs = [subset_simulation(lambda u: c - (u * u).sum(axis=1), D, seed=s, n_per_level=1000) for s in range(10)]
+    assert 0.5 < np.median([r.probability for r in runs]) / 1e-4 < 2.0
+
+
+def test_same_seed_same_numbers_and_other_seed_other_numbers():
+    g = linear(3.0)
+    a, b, c = (subset_simulation(g, D, seed=s, n_per_level=500) for s in (7, 7, 8))
+    assert a.probability == b.probability and a.cov == b.cov
+    assert a.probability != c.probability
+
+
+def test_failed_evaluations_count_as_failures():
+    """A NaN limit state (a diverged landing) is a failure: P(NaN) = 1 here."""
+    r = subset_simulation(lambda u: np.full(len(u), np.nan), 3, seed=0, n_per_level=100)
+    assert r.probability == 1.0
+
+
+def test_floor_gives_a_bound_below_it():
+    r = subset_simulation(linear(8.0), D, seed=1, n_per_level=500, floor=1e-6)
+    assert r.bounded and r.probability is None and r.cov is None
+    assert r.upper95 < 1e-6
+    assert r.upper95 > norm.sf(8.0)  # a true bound
+
+
+def test_budget_stops_before_passing_it():
+    r = subset_simulation(linear(6.0), D, seed=1, n_per_level=500, max_evaluations=2000)
+    assert r.bounded and r.evaluations <= 2000
+
+
+def test_resume_reads_the_record_and_replay_regenerates_the_vectors(tmp_path):
+    calls = []
+
+    def g(u):
+        calls.append(len(u))
+        return 3.5 - u.sum(axis=1) / np.sqrt(D)
+
+    record = NpyRecord(tmp_path / "record")
+    first = subset_simulation(g, D, seed=3, n_per_level=500, record=record)
+    n_calls = len(calls)
+    again = subset_simulation(g, D, seed=3, n_per_level=500, record=NpyRecord(tmp_path / "record"))
+    assert len(calls) == n_calls  # nothing evaluated again
+    assert again.probability == first.probability
+    for (value, address), u in zip(first.lowest, first.lowest_u):
+        v = regenerate(record, D, seed=3, address=address, n_per_level=500)
+        np.testing.assert_array_equal(v, u)
+        assert g(v[None])[0] == value
+    assert len(calls) == n_calls + len(first.lowest)
+
+
+def test_upper_bound_above_the_estimate():
+    assert upper_bound(1e-6, 0.3) > 1e-6
+    assert upper_bound(1e-6, 0.3) == pytest.approx(1e-6 * np.exp(1.6449 * np.sqrt(np.log(1.09))), rel=1e-4)
+
+
+def test_bench_problems_exact_answers_and_pass_rule():
+    named = {n: (p, g) for n, p, g in problems(d=4)}
+    p, g = named["series_1e-04"]
+    assert p == pytest.approx(1e-4, rel=1e-9)
+    rng = np.random.default_rng(0)
+    u = rng.standard_normal((400_000, 4)) * 1.0
+    # a looser series problem checked by crude Monte Carlo: same formula at beta = 1
+    b = 1.0
+    mc = np.mean(np.minimum(b - u[:, :2].sum(1) / np.sqrt(2), b - u[:, 2:].sum(1) / np.sqrt(2)) <= 0)
+    assert mc == pytest.approx(1 - (1 - norm.sf(b)) ** 2, abs=3e-3)
+    good = summarise("x", 1e-6, np.array([1e-6, 1.2e-6, 0.8e-6]), np.array([0.2, 0.2, 0.2]), np.array([1, 1, 1]))
+    assert _passes(good, 20_000)
+    assert not _passes({**good, "p_median": 2e-6}, 20_000)
+    assert not _passes({**good, "evaluations": 25_000}, 20_000)
