@@ -153,3 +153,12 @@ def test_mops_trim_jsbsim_prints_one_json_line(capsys):
     assert values["Vtas"] == pytest.approx(80.0) and values["gamma"] == pytest.approx(np.radians(-3.0))
     assert 0.0 < values["throttle"] < 1.0 and values["throttle"] == values["throttle1"]
     assert values["elevator"] < 0.0 < values["alpha"]  # nose-up elevator (JSBSim's sign) at positive alpha
+
+
+@pytest.mark.parametrize("name", ["737", "787-8"])
+def test_the_data_sheet_lists_every_parameter(name):
+    from pathlib import Path
+
+    sheet = (Path(__file__).resolve().parents[1] / "docs" / "models" / f"{name}.md").read_text()
+    missing = [p.name for p in JSBSimModel(load(name)).PARAMETERS if f"| `{p.name}` |" not in sheet]
+    assert not missing
