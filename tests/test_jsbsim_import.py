@@ -162,3 +162,26 @@ def test_the_data_sheet_lists_every_parameter(name):
     sheet = (Path(__file__).resolve().parents[1] / "docs" / "models" / f"{name}.md").read_text()
     missing = [p.name for p in JSBSimModel(load(name)).PARAMETERS if f"| `{p.name}` |" not in sheet]
     assert not missing
+
+
+def test_a_trim_beyond_the_surface_and_throttle_limits_is_refused():
+    from models.jsbsim.operating_point import trim_flight
+    from models.trim import TrimError
+
+    model = JSBSimModel(load("787-8"))
+    assert model.input_limits()["elevator"] == (-0.35, 0.35)  # the file's elevator aerosurface_scale range
+    with pytest.raises(TrimError, match=r"throttle1 = .* outside \[0, 1\].*elevator = .* outside \[-0.35, 0.35\]"):
+        trim_flight(model, 30.0, 0.0, 300.0)
+
+
+def test_an_aircraft_from_a_users_folder(tmp_path, capsys):
+    """A copied 737 with 10 % more wing area in a folder of one's own trims at a lower alpha."""
+    from mops.cli import main
+
+    _, _, root = _copy(tmp_path, "737", "<wingarea unit=\"FT2\"> 1171.00 </wingarea>",
+                       "<wingarea unit=\"FT2\"> 1288.10 </wingarea>")
+    alphas = []
+    for extra in ([], ["--root", str(root)]):
+        assert main(["trim", "jsbsim:737", "--airspeed", "80", "--altitude", "300", "--flaps", "1", "--json", *extra]) == 0
+        alphas.append(json.loads(capsys.readouterr().out)["alpha"])
+    assert alphas[1] < alphas[0] - 0.005

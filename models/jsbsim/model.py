@@ -167,6 +167,18 @@ class JSBSimModel:
             out = ca.fmin(ca.fmax(out, clip.require("min").number()), clip.require("max").number())
         return out
 
+    def input_limits(self) -> dict[str, tuple[float, float]]:
+        """Position limits of the inputs [rad, 1]: a surface's from the ``<range>`` of the file's
+        ``aerosurface_scale`` that outputs its position (none if another component does), the
+        throttles 0 to 1 (above 1 JSBSim's turbine augments, which is not imported)."""
+        limits = {f"throttle{i + 1}": (0.0, 1.0) for i in range(self.engine_count)}
+        for name, prop in SURFACES.items():
+            comp = self.fcs_outputs.get(prop)
+            if comp is not None and comp.tag == "aerosurface_scale" and comp.find("range") is not None:
+                rng = comp.find("range")
+                limits[name] = (rng.require("min").number(), rng.require("max").number())
+        return limits
+
     # -- the model -------------------------------------------------------------------------------
     def rhs(self, x: ca.SX, u: ca.SX, wind: ca.SX, p: Mapping[str, ca.SX],
             h_ground: ca.SX | float = 0.0) -> tuple[ca.SX, dict[str, ca.SX]]:

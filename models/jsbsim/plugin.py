@@ -16,7 +16,6 @@ name ``jsbsim:737`` and ``jsbsim:787-8``; any other aircraft registers with
 from __future__ import annotations
 
 import argparse
-from functools import cached_property
 
 import numpy as np
 
@@ -34,16 +33,19 @@ class AircraftPlugin:
 
     def __init__(self, name: str, root: str | None = None):
         self.name, self.root = name, root
+        self._models: dict[str | None, JSBSimModel] = {}
 
-    @cached_property
-    def model(self) -> JSBSimModel:
-        """The imported model (read on first use)."""
-        return JSBSimModel(load(self.name, self.root))
+    def model(self, root: str | None = None) -> JSBSimModel:
+        """The imported model from ``root`` (default: the plug-in's own), read on first use."""
+        root = root if root is not None else self.root
+        if root not in self._models:
+            self._models[root] = JSBSimModel(load(self.name, root))
+        return self._models[root]
 
     @property
     def parameters(self):
         """The model's parameter table."""
-        return self.model.PARAMETERS
+        return self.model().PARAMETERS
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         """Declare the trim and linearisation options on ``parser``."""
@@ -59,11 +61,8 @@ class AircraftPlugin:
         parser.add_argument("--outputs", type=_names, default=None, help="linearize: comma list of outputs/states")
 
     def _trim(self, args: argparse.Namespace):
-        if args.root is not None and args.root != self.root:
-            self.__dict__.pop("model", None)
-            self.root = args.root
         params = {"flaps": args.flaps, "gear": float(args.gear), **dict(args.param)}
-        return trim_flight(self.model, args.airspeed, np.radians(args.gamma), args.altitude, params=params)
+        return trim_flight(self.model(args.root), args.airspeed, np.radians(args.gamma), args.altitude, params=params)
 
     def trim(self, args: argparse.Namespace) -> dict:
         """Trimmed states, inputs and outputs by name (SI, rad), with alpha, elevator and throttle."""
