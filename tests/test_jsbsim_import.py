@@ -185,3 +185,23 @@ def test_an_aircraft_from_a_users_folder(tmp_path, capsys):
         assert main(["trim", "jsbsim:737", "--airspeed", "80", "--altitude", "300", "--flaps", "1", "--json", *extra]) == 0
         alphas.append(json.loads(capsys.readouterr().out)["alpha"])
     assert alphas[1] < alphas[0] - 0.005
+
+
+def test_the_compiled_batch_simulator_runs_the_imported_model(tmp_path):
+    """The tables' selects compile with the rest of the frame (models.simulation.Simulator, C code
+    through gcc) and give the virtual machine's response to the last bit."""
+    from models.jsbsim.operating_point import trim_flight
+    from models.jsbsim.response import frame_model, respond
+    from models.simulation import Simulator
+
+    model = JSBSimModel(load("737"))
+    _, point = trim_flight(model, 72.0, np.radians(-3.0), 300.0, params={"flaps": 1.0, "gear": 1.0})
+    inputs = np.tile(point.u, (600, 1))
+    inputs[60:180, 0] += 0.02
+    inputs[180:300, 0] -= 0.02
+    sim = Simulator(frame_model(model), log=["theta", "n2_1"], n_frames=600, cache_dir=tmp_path)
+    compiled = sim.run(np.tile(point.x[:, None], (1, 2)), np.tile(point.p[:, None], (1, 2)),
+                       np.tile(inputs[None], (2, 1, 1)))
+    vm = respond(model, point.x, inputs, point.p)
+    assert np.ptp(vm["theta"]) > 0.005  # the doublet moves the pitch attitude by about 0.01 rad
+    np.testing.assert_array_equal(compiled.logs["theta"][1, 1:], vm["theta"][:-1])
