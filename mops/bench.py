@@ -81,27 +81,36 @@ def engine_overhead_ms(n_evals: int = 300, repeats: int = 5) -> dict[str, float]
 
 
 def minmax(argv: list[str]) -> dict[str, Any]:
-    """Benchmark ``mops bench minmax``: solver comparison and engine overhead; prints a table on stderr."""
-    from mops.testproblems import compare_solvers
+    """Benchmark ``mops bench minmax``: solver comparison and engine overhead; prints a table on stderr.
+
+    The ``--json`` line holds per method (``sqp``, ``pattern``, ``baseline`` = plain SciPy SLSQP on the
+    epigraph form) ``solved``, ``problems`` and ``evaluations``, whether sqp solves every problem the
+    baseline solves (``sqp_covers_baseline``) in fewer evaluations in total, the problems' sources and
+    the per-problem rows.
+    """
+    from mops.testproblems import SOURCES, compare_solvers
 
     p = argparse.ArgumentParser(prog="mops bench minmax")
     p.add_argument("--skip-overhead", action="store_true")
     a = p.parse_args(argv)
     cmp = compare_solvers()
     err = sys.stderr
-    err.write(f"{'problem':<14}{'n':>3} {'f*':>10} | {'sqp err':>9} {'calls':>6} | {'pattern err':>11} {'calls':>6} | "
+    err.write(f"{'problem':<16}{'n':>3} {'f*':>11} | {'sqp err':>9} {'calls':>6} | {'pattern err':>11} {'calls':>6} | "
               f"{'SLSQP err':>9} {'calls':>6}\n")
     for r in cmp["rows"]:
-        err.write(f"{r['problem']:<14}{r['n']:>3} {r['fstar']:>10.5g} | {r['sqp_error']:>9.2e} {r['sqp_calls']:>6} | "
+        err.write(f"{r['problem']:<16}{r['n']:>3} {r['fstar']:>11.5g} | {r['sqp_error']:>9.2e} {r['sqp_calls']:>6} | "
                   f"{r['pattern_error']:>11.2e} {r['pattern_calls']:>6} | {r['baseline_error']:>9.2e} {r['baseline_calls']:>6}\n")
-    err.write(f"solved: sqp {cmp['sqp_solved']}/{cmp['problems']} in {cmp['sqp_calls']} calls; "
-              f"pattern {cmp['pattern_solved']} in {cmp['pattern_calls']}; "
-              f"SLSQP baseline {cmp['baseline_solved']} in {cmp['baseline_calls']}\n")
-    out = {k: v for k, v in cmp.items() if k != "rows"}
-    out["sqp_beats_baseline"] = bool(cmp["sqp_solved"] >= cmp["baseline_solved"] and cmp["sqp_calls"] < cmp["baseline_calls"])
+    m = cmp["methods"]
+    err.write("solved: " + "; ".join(f"{k} {v['solved']}/{v['problems']} in {v['evaluations']} calls"
+                                     for k, v in m.items()) + " (baseline: plain SLSQP on the epigraph form)\n")
+    missed = [r["problem"] for r in cmp["rows"] if r["baseline_solved"] and not r["sqp_solved"]]
+    out: dict[str, Any] = {"methods": m, "problems": cmp["problems"], "sqp_covers_baseline": not missed,
+                           "sqp_missed": missed,
+                           "sqp_fewer_evaluations": m["sqp"]["evaluations"] < m["baseline"]["evaluations"]}
     if not a.skip_overhead:
         out.update(engine_overhead_ms())
         err.write(f"engine overhead: {out['overhead_ms']:.3f} ms per evaluation "
                   f"({out['overhead_criteria']} criteria, in-process, on-disk recorder; target < 1 ms)\n")
+    out["sources"] = SOURCES
     out["rows"] = cmp["rows"]
     return out

@@ -1,43 +1,37 @@
-"""Standard minimax test problems of Luksan and Vlcek, for checking :func:`mops.solve_minmax`.
+"""Minimax test problems of the published collections, for checking :func:`mops.solve_minmax`.
 
-Source: L. Luksan, J. Vlcek, "Test Problems for Nonsmooth Unconstrained and Linearly Constrained
-Optimization", Technical Report No. 798, Institute of Computer Science, Academy of Sciences of the
-Czech Republic, January 2000, and its Fortran subroutines TEST19 (TFFU19: nonsmooth unconstrained,
-problems 3 to 8 and 11 below), TEST06 (TAFU06: unconstrained minimax, Wong 1) and TEST22 (TILD22 and
-TAFU22: linearly constrained minimax, MAD1 and MAD4). Each problem is ``min_x max_i f_i(x)``; here
-``fun(x)`` returns the vector of the component functions f_i (the "partial functions" of the report).
-
-Start points are the report's standard ones; ``fstar`` is the published optimal value (the report's
-tables; Wong 1 from HS100), ``xstar`` the published minimiser where the report (or the
-Hock-Schittkowski collection for Wong 1 = HS100) gives one (rounded to the printed digits).
-``box`` is NOT from the source: a finite search box for derivative-free methods (an assumption of this
-module, chosen to contain ``x0`` and the optimum, intersected with the problem's own bounds).
-
-Notes on the definitions:
-
-* CB2, CB3, DEM, QL, LQ, Mifflin 1 (Makela and Neittaanmaki, "Nonsmooth Optimization", 1992) as in
-  TEST19; Mifflin 1, ``-x1 + 20 max(x1^2 + x2^2 - 1, 0)``, is written as the max of two components.
-* Rosen-Suzuki as in TAFU06/TEST19: the fourth component has ``x1^2`` where the original constraint
-  (Rosen and Suzuki 1965, HS43) has ``2 x1^2``; both have the optimum -44 at (0, 1, 2, -1).
-* Wong 1 is HS100 (Hock and Schittkowski 1981) in minimax form: ``f1`` and ``f1 + 10 g_k``.
-* MAD1 and MAD4 (Madsen) carry their linear constraints as ``ineq(x) <= 0``; MAD4 also the bound
-  ``x2 >= 0.01`` of TILD22 (``-log(x2)`` needs x2 > 0).
+The problems are data (``mops/minimax_problems.json``): per problem its source (Luksan and Vlcek,
+TR 798, sections 2, 3 and 5; Hock and Schittkowski for the two Wong problems), the standard start
+point ``x0``, the published optimal value ``fstar`` and, where printed, the minimiser ``xstar``; each
+component function as a numpy expression in ``x1 .. xn``. A problem is ``min_x max_i f_i(x)``, or
+``min_x max_i |f_i(x)|`` where the source says so (``abs``: the components and their negatives);
+``fun(x)`` returns the vector of the components. ``box`` is NOT from the sources: a finite search box
+for derivative-free methods, ``[-half_width, half_width]^n`` (default 5, an assumption) within the
+problem's own bounds.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize
 
 from mops.minmax import solve_minmax
 
-__all__ = ["MinimaxProblem", "PROBLEMS", "compare_solvers", "baseline_slsqp", "relative_error"]
+__all__ = ["MinimaxProblem", "PROBLEMS", "SOURCES", "load_problems", "compare_solvers", "baseline_slsqp",
+           "relative_error"]
 
 Bounds = tuple[tuple[float, float], ...]
 INF = np.inf
+DATA_FILE = Path(__file__).with_name("minimax_problems.json")
+# the names an expression of the data file may use besides x1..xn, its data and its let names
+_NUMPY = {name: getattr(np, name) for name in ("exp", "log", "sin", "cos", "sinh", "cosh", "tan", "arctan",
+                                               "sqrt", "abs", "minimum", "maximum", "arange", "pi")}
 
 
 @dataclass(frozen=True)
@@ -53,93 +47,31 @@ class MinimaxProblem:
     ineq: Callable[[np.ndarray], np.ndarray] | None = None
     xstar: np.ndarray | None = None
     box: Bounds = field(default=())
+    source: str = ""
 
     def value(self, x: np.ndarray) -> float:
         """The minimax value max_i f_i(x)."""
         return float(np.max(self.fun(np.asarray(x, dtype=float))))
 
 
-def cb2(x: np.ndarray) -> np.ndarray:
-    """CB2 (Charalambous/Bandler), TR 798 problem 3.3."""
-    x1, x2 = x
-    return np.array([x1**2 + x2**4, (2 - x1) ** 2 + (2 - x2) ** 2, 2 * np.exp(x2 - x1)])
+class _Components:
+    """The vector of a problem's component expressions at x (a picklable callable)."""
 
+    def __init__(self, n: int, exprs: list[str], let: dict[str, str], data: dict[str, Any], absolute: bool):
+        self.n, self.absolute = n, absolute
+        self.exprs = [compile(e, "<minimax>", "eval") for e in exprs]
+        self.let = [(k, compile(e, "<minimax>", "eval")) for k, e in let.items()]
+        self.scope = dict(_NUMPY)
+        for k, v in data.items():  # constants, in order (a later entry may use an earlier one)
+            self.scope[k] = eval(v, {"__builtins__": {}}, self.scope) if isinstance(v, str) else np.asarray(v, float)
 
-def cb3(x: np.ndarray) -> np.ndarray:
-    """CB3 (Charalambous/Bandler), TR 798 problem 3.4."""
-    x1, x2 = x
-    return np.array([x1**4 + x2**2, (2 - x1) ** 2 + (2 - x2) ** 2, 2 * np.exp(x2 - x1)])
-
-
-def dem(x: np.ndarray) -> np.ndarray:
-    """DEM (Demyanov/Malozemov), TR 798 problem 3.5."""
-    x1, x2 = x
-    return np.array([5 * x1 + x2, -5 * x1 + x2, x1**2 + x2**2 + 4 * x2])
-
-
-def ql(x: np.ndarray) -> np.ndarray:
-    """QL, TR 798 problem 3.6."""
-    x1, x2 = x
-    q = x1**2 + x2**2
-    return np.array([q, q + 10 * (-4 * x1 - x2 + 4), q + 10 * (-x1 - 2 * x2 + 6)])
-
-
-def lq(x: np.ndarray) -> np.ndarray:
-    """LQ, TR 798 problem 3.7."""
-    x1, x2 = x
-    return np.array([-x1 - x2, -x1 - x2 + (x1**2 + x2**2 - 1)])
-
-
-def mifflin1(x: np.ndarray) -> np.ndarray:
-    """Mifflin 1, TR 798 problem 3.8, as max(-x1, -x1 + 20 (x1^2 + x2^2 - 1))."""
-    x1, x2 = x
-    return np.array([-x1, -x1 + 20 * (x1**2 + x2**2 - 1)])
-
-
-def rosen_suzuki(x: np.ndarray) -> np.ndarray:
-    """Rosen-Suzuki, TR 798 problem 3.11 (TAFU06 problem 5)."""
-    x1, x2, x3, x4 = x
-    f1 = x1**2 + x2**2 + 2 * x3**2 + x4**2 - 5 * x1 - 5 * x2 - 21 * x3 + 7 * x4
-    g2 = x1**2 + x2**2 + x3**2 + x4**2 + x1 - x2 + x3 - x4 - 8
-    g3 = x1**2 + 2 * x2**2 + x3**2 + 2 * x4**2 - x1 - x4 - 10
-    g4 = x1**2 + x2**2 + x3**2 + 2 * x1 - x2 - x4 - 5
-    return np.array([f1, f1 + 10 * g2, f1 + 10 * g3, f1 + 10 * g4])
-
-
-def wong1(x: np.ndarray) -> np.ndarray:
-    """Wong 1 (HS100 in minimax form), TAFU06 problem 19."""
-    x1, x2, x3, x4, x5, x6, x7 = x
-    f1 = ((x1 - 10) ** 2 + 5 * (x2 - 12) ** 2 + x3**4 + 3 * (x4 - 11) ** 2 + 10 * x5**6
-          + 7 * x6**2 + x7**4 - 4 * x6 * x7 - 10 * x6 - 8 * x7)
-    g = np.array([
-        2 * x1**2 + 3 * x2**4 + x3 + 4 * x4**2 + 5 * x5 - 127,
-        7 * x1 + 3 * x2 + 10 * x3**2 + x4 - x5 - 282,
-        23 * x1 + x2**2 + 6 * x6**2 - 8 * x7 - 196,
-        4 * x1**2 + x2**2 - 3 * x1 * x2 + 2 * x3**2 + 5 * x6 - 11 * x7,
-    ])
-    return np.concatenate(([f1], f1 + 10 * g))
-
-
-def mad1(x: np.ndarray) -> np.ndarray:
-    """MAD1 (Madsen), TAFU22 problem 1."""
-    x1, x2 = x
-    return np.array([x1**2 + x2**2 + x1 * x2 - 1, np.sin(x1), -np.cos(x2)])
-
-
-def mad1_ineq(x: np.ndarray) -> np.ndarray:
-    """MAD1 linear constraint x1 + x2 >= 0.5, as 0.5 - x1 - x2 <= 0."""
-    return np.array([0.5 - x[0] - x[1]])
-
-
-def mad4(x: np.ndarray) -> np.ndarray:
-    """MAD4 (Madsen), TAFU22 problem 3."""
-    x1, x2 = x
-    return np.array([-np.exp(x1 - x2), np.sinh(x1 - 1) - 1, -np.log(x2) - 1])
-
-
-def mad4_ineq(x: np.ndarray) -> np.ndarray:
-    """MAD4 linear constraint 0.05 x1 - x2 >= -0.5, as x2 - 0.05 x1 - 0.5 <= 0."""
-    return np.array([x[1] - 0.05 * x[0] - 0.5])
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        scope = self.scope | {f"x{j + 1}": x[j] for j in range(self.n)}
+        with np.errstate(divide="ignore", invalid="ignore"):  # a pole of a rational component: inf or nan
+            for k, code in self.let:
+                scope[k] = eval(code, {"__builtins__": {}}, scope)
+            f = np.concatenate([np.atleast_1d(eval(code, {"__builtins__": {}}, scope)) for code in self.exprs])
+        return np.concatenate((f, -f)) if self.absolute else f
 
 
 def _box(n: int, half_width: float, bounds: Bounds | None = None) -> Bounds:
@@ -148,36 +80,28 @@ def _box(n: int, half_width: float, bounds: Bounds | None = None) -> Bounds:
     return tuple((max(-half_width, lo), min(half_width, hi)) for lo, hi in bounds)
 
 
-def _problem(name: str, fun: Callable[[np.ndarray], np.ndarray], x0: Sequence[float], fstar: float, *,
-             bounds: Bounds | None = None, ineq: Callable[[np.ndarray], np.ndarray] | None = None,
-             xstar: Sequence[float] | None = None, half_width: float = 5.0) -> MinimaxProblem:
-    x0 = np.asarray(x0, dtype=float)
+def _problem(spec: dict[str, Any]) -> MinimaxProblem:
+    x0 = np.asarray(spec["x0"], dtype=float)
+    n = x0.size
+    bounds = None if "bounds" not in spec else tuple(
+        (-INF if lo is None else float(lo), INF if hi is None else float(hi)) for lo, hi in spec["bounds"])
+    let, data = spec.get("let", {}), spec.get("data", {})
+    ineq = _Components(n, spec["ineq"], let, data, False) if "ineq" in spec else None
     return MinimaxProblem(
-        name=name, n=x0.size, fun=fun, x0=x0, fstar=float(fstar), bounds=bounds, ineq=ineq,
-        xstar=None if xstar is None else np.asarray(xstar, dtype=float),
-        box=_box(x0.size, half_width, bounds),
+        name=spec["name"], n=n, fun=_Components(n, spec["f"], let, data, bool(spec.get("abs", False))), x0=x0,
+        fstar=float(spec["fstar"]), bounds=bounds, ineq=ineq,
+        xstar=None if "xstar" not in spec else np.asarray(spec["xstar"], dtype=float),
+        box=_box(n, float(spec.get("half_width", 5.0)), bounds), source=spec["source"],
     )
 
 
-_MAD4_BOUNDS: Bounds = ((-INF, INF), (0.01, INF))
+def load_problems(path: Path = DATA_FILE) -> tuple[dict[str, MinimaxProblem], dict[str, str]]:
+    """The problems of a data file in the format of ``minimax_problems.json``, and its sources."""
+    spec = json.loads(Path(path).read_text())
+    return {p["name"]: _problem(p) for p in spec["problems"]}, spec["sources"]
 
-PROBLEMS: dict[str, MinimaxProblem] = {
-    p.name: p
-    for p in (
-        _problem("CB2", cb2, [1.0, -0.1], 1.9522245, xstar=[1.139286, 0.899365]),
-        _problem("CB3", cb3, [2.0, 2.0], 2.0, xstar=[1.0, 1.0]),
-        _problem("DEM", dem, [1.0, 1.0], -3.0, xstar=[0.0, -3.0]),
-        _problem("QL", ql, [-1.0, 5.0], 7.2, xstar=[1.2, 2.4]),
-        _problem("LQ", lq, [-0.5, -0.5], -np.sqrt(2.0), xstar=[1 / np.sqrt(2.0), 1 / np.sqrt(2.0)]),
-        _problem("Mifflin1", mifflin1, [0.8, 0.6], -1.0, xstar=[1.0, 0.0]),
-        _problem("Rosen-Suzuki", rosen_suzuki, [0.0, 0.0, 0.0, 0.0], -44.0,
-                 xstar=[0.0, 1.0, 2.0, -1.0]),
-        _problem("Wong1", wong1, [1.0, 2.0, 0.0, 4.0, 0.0, 1.0, 1.0], 680.6300573,
-                 xstar=[2.330499, 1.951372, -0.4775414, 4.365726, -0.6244870, 1.038131, 1.594227]),
-        _problem("MAD1", mad1, [1.0, 2.0], -0.38965952, ineq=mad1_ineq),
-        _problem("MAD4", mad4, [-1.0, 0.01], -0.44891079, bounds=_MAD4_BOUNDS, ineq=mad4_ineq),
-    )
-}
+
+PROBLEMS, SOURCES = load_problems()
 
 
 # -- solver comparison (the `mops bench minmax` figures) --------------------------------------------
@@ -215,18 +139,21 @@ def baseline_slsqp(problem: MinimaxProblem) -> tuple[np.ndarray, int]:
     return res.x[:n], fun.calls
 
 
+METHODS = ("sqp", "pattern", "baseline")  # baseline: plain SciPy SLSQP on the epigraph form
+
+
 def compare_solvers(problems: dict[str, MinimaxProblem] | None = None) -> dict:
     """Run mops sqp, mops pattern (on ``box``) and the plain-SLSQP baseline over the problems.
 
-    Returns per-problem ``rows`` (relative error to f*, calls of the objectives counted by a wrapper)
-    and totals ``{sqp,pattern,baseline}_{solved,calls}`` and ``problems``; "solved" means relative
-    error <= 1e-4 for sqp and the baseline, <= 1e-2 for pattern search (all feasible to 1e-6).
+    Returns per-problem ``rows`` (relative error to f*, calls of the objectives counted by a wrapper,
+    solved or not) and per method in ``methods`` its ``solved``, ``problems`` and ``evaluations``
+    (calls in total); "solved" means relative error <= 1e-4 for sqp and the baseline, <= 1e-2 for
+    pattern search (all feasible to 1e-6).
     """
     problems = PROBLEMS if problems is None else problems
     rows = []
-    totals = {f"{k}_{v}": 0 for k in ("sqp", "pattern", "baseline") for v in ("solved", "calls")}
     for p in problems.values():
-        row: dict = {"problem": p.name, "n": p.n, "fstar": p.fstar}
+        row: dict = {"problem": p.name, "n": p.n, "fstar": p.fstar, "source": p.source}
         for method, tol, bounds in (("sqp", SQP_TOL, p.bounds), ("pattern", PATTERN_TOL, p.box)):
             fun = _Counted(p.fun)
             res = solve_minmax(fun, p.x0, bounds=bounds, ineq=p.ineq, method=method)
@@ -237,8 +164,7 @@ def compare_solvers(problems: dict[str, MinimaxProblem] | None = None) -> dict:
         feasible = p.ineq is None or float(np.max(p.ineq(x_end))) <= 1e-6
         row.update(baseline_error=relative_error(p, p.value(x_end)), baseline_calls=calls)
         row["baseline_solved"] = bool(row["baseline_error"] <= SQP_TOL and feasible)
-        for k in ("sqp", "pattern", "baseline"):
-            totals[f"{k}_solved"] += row[f"{k}_solved"]
-            totals[f"{k}_calls"] += row[f"{k}_calls"]
         rows.append(row)
-    return {**totals, "problems": len(rows), "rows": rows}
+    methods = {m: {"solved": sum(r[f"{m}_solved"] for r in rows), "problems": len(rows),
+                   "evaluations": sum(r[f"{m}_calls"] for r in rows)} for m in METHODS}
+    return {"methods": methods, "problems": len(rows), "rows": rows}

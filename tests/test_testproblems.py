@@ -1,14 +1,19 @@
-"""The Luksan-Vlcek minimax problems of mops.testproblems against published numbers and against an
+"""The minimax problems of mops.testproblems (the data file) against published numbers and against an
 independent reference: CasADi re-implementations written from the Fortran forms (TAFU06, TFFU19,
-TAFU22 of TR 798) solved by IPOPT with exact derivatives."""
+TAFU22 of TR 798) solved by IPOPT with exact derivatives, for the TEST19 and TEST22 problems; every
+problem's published optimum reached by SciPy's SLSQP from the standard start."""
 
 from __future__ import annotations
+
+import json
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from mops.testproblems import PROBLEMS, compare_solvers, relative_error
+from scipy.optimize import minimize
+
+from mops.testproblems import PROBLEMS, SOURCES, compare_solvers, load_problems, relative_error
 
 # f(x0) printed in TR 798 for the TEST19 problems (standard start points)
 PUBLISHED_START_VALUES = {"CB2": 5.41, "CB3": 20.0, "DEM": 6.0, "QL": 56.0, "LQ": 1.0, "Mifflin1": -0.8,
@@ -53,6 +58,8 @@ def reference_components(name: str, x: ca.SX) -> list:
     raise KeyError(name)
 
 
+REFERENCED = ["CB2", "CB3", "DEM", "QL", "LQ", "Mifflin1", "Rosen-Suzuki", "Wong1", "MAD1", "MAD4"]
+
 # TILD22's linear constraints as (row a, lower bound on a.x)
 REFERENCE_LINEAR = {"MAD1": ([1.0, 1.0], 0.5), "MAD4": ([0.05, -1.0], -0.5)}
 
@@ -92,7 +99,7 @@ def test_published_minimiser_gives_fstar(name):
     assert relative_error(p, p.value(p.xstar)) <= 1e-6
 
 
-@pytest.mark.parametrize("name", list(PROBLEMS))
+@pytest.mark.parametrize("name", REFERENCED)
 def test_components_agree_with_the_reference_transcription(name):
     p = PROBLEMS[name]
     x = ca.SX.sym("x", p.n)
@@ -105,7 +112,7 @@ def test_components_agree_with_the_reference_transcription(name):
         assert p.fun(point) == pytest.approx(np.array(reference(point)).ravel(), rel=1e-12, abs=1e-12)
 
 
-@pytest.mark.parametrize("name", list(PROBLEMS))
+@pytest.mark.parametrize("name", REFERENCED)
 def test_fstar_is_the_reference_optimum_and_the_box_holds_it(name):
     p = PROBLEMS[name]
     x_ref, f_ref = reference_solution(name)
@@ -121,12 +128,42 @@ def test_fstar_is_the_reference_optimum_and_the_box_holds_it(name):
         assert np.all((bl <= lower) & (upper <= bu))  # the box lies inside the problem's bounds
 
 
+@pytest.mark.parametrize("name", list(PROBLEMS))
+def test_published_optimum_is_reached_from_the_standard_start(name):
+    # a transcription error in a component would move the optimum off the published value
+    p = PROBLEMS[name]
+    cons = [{"type": "ineq", "fun": lambda z: z[-1] - p.fun(z[:-1])}]
+    if p.ineq is not None:
+        cons.append({"type": "ineq", "fun": lambda z: -p.ineq(z[:-1])})
+    bounds = None if p.bounds is None else [*p.bounds, (None, None)]
+    res = minimize(lambda z: z[-1], np.append(p.x0, p.value(p.x0)), method="SLSQP", bounds=bounds,
+                   constraints=cons, options={"ftol": 1e-14, "maxiter": 2000})
+    assert relative_error(p, p.value(res.x[:-1])) <= 2e-7, (p.value(res.x[:-1]), p.fstar)
+    lower, upper = np.array(p.box).T
+    assert np.all((lower <= p.x0) & (p.x0 <= upper)) and np.all((lower <= res.x[:-1]) & (res.x[:-1] <= upper))
+    assert p.source.split()[0] in SOURCES
+
+
+def test_absolute_value_problems_take_both_signs(tmp_path):
+    spec = {"sources": {"S": "a source"}, "problems": [
+        {"name": "line", "source": "S", "x0": [1.0], "fstar": 0.0, "abs": True, "data": {"t": [0.0, 2.0]},
+         "f": ["x1 - t"]},
+        {"name": "plain", "source": "S", "x0": [1.0], "fstar": 0.0, "data": {"t": [0.0, 2.0]}, "f": ["x1 - t"]}]}
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(spec))
+    problems, sources = load_problems(path)
+    assert sources == {"S": "a source"}
+    assert problems["line"].fun(np.array([0.5])).tolist() == [0.5, -1.5, -0.5, 1.5]
+    assert problems["line"].value(np.array([0.5])) == 1.5 and problems["plain"].value(np.array([0.5])) == 0.5
+
+
 def test_compare_solvers_rows_and_totals():
     subset = {k: PROBLEMS[k] for k in ("CB2", "MAD1")}
     out = compare_solvers(subset)
     assert out["problems"] == 2 and [r["problem"] for r in out["rows"]] == ["CB2", "MAD1"]
     for k in ("sqp", "pattern", "baseline"):
-        assert out[f"{k}_calls"] == sum(r[f"{k}_calls"] for r in out["rows"])
-        assert out[f"{k}_solved"] == sum(r[f"{k}_solved"] for r in out["rows"])
+        assert out["methods"][k]["problems"] == 2
+        assert out["methods"][k]["evaluations"] == sum(r[f"{k}_calls"] for r in out["rows"])
+        assert out["methods"][k]["solved"] == sum(r[f"{k}_solved"] for r in out["rows"])
     assert all(r["sqp_solved"] and r["sqp_error"] <= 1e-4 for r in out["rows"])
     assert all(r["baseline_calls"] > 0 for r in out["rows"])

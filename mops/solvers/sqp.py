@@ -122,8 +122,9 @@ class SQP:
 
     @staticmethod
     def default_max_evals(n: int) -> int:
-        """100 (n + 1) calls, restarts included."""
-        return 100 * (n + 1)
+        """200 (n + 1) calls, restarts included: two SLSQP runs of SciPy's default 100 iterations with
+        forward differences (the SPIRAL problem of ``mops bench minmax`` takes 342 calls at n = 2)."""
+        return 200 * (n + 1)
 
     def solve(self, ev: PointEvaluator, x0: Vector, opts: Mapping[str, Any]) -> Outcome:
         """SLSQP runs from x0, restarted from the best point (module docstring)."""
@@ -182,8 +183,8 @@ class SQP:
             end, best = ev.one(res.x[:n]), ev.best(feas_tol, since_start=True)
             on_edge = np.isfinite(radius) and bool(np.any((np.isclose(end.x, lower) & (lower > ev.lower))
                                                           | (np.isclose(end.x, upper) & (upper < ev.upper))))
-            if converged and on_edge and best is end and end is not start:  # stopped by the box, not by the problem
-                start, radius = end, 2 * radius
+            if converged and on_edge and (end.x != start.x).any():  # stopped by the box, not by the problem
+                start, radius = best, 2 * radius  # best: the end, or a difference point beyond the box's edge
                 continue
             if (best.x == start.x).all():  # no progress since the last start
                 break
