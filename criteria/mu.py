@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 import scipy.optimize
 
 __all__ = ["UncertainLoop", "BoundaryLine", "mu_upper_ab13md", "mu_upper_dg", "dg_certifies", "boundary_matrix",
@@ -37,6 +38,7 @@ __all__ = ["UncertainLoop", "BoundaryLine", "mu_upper_ab13md", "mu_upper_dg", "d
            "guaranteed_max_real_part", "max_real_part_of", "worst_max_real_part", "stability_margin", "RobustBound"]
 
 MAX_SPLITS = 10  # halvings of a line interval before the certificate is refused
+COUPLING_TOL = 1e-6  # relative size below which a coupling counts as none (trim residuals, rounding)
 LEVEL_MARGIN = 1e-9  # certified: interval bound below 1 - LEVEL_MARGIN
 
 
@@ -76,10 +78,12 @@ class UncertainLoop:
 
     def coupled_to(self, names: Sequence[str]) -> UncertainLoop:
         """The subsystem of the states that both reach and are reached from one of the named states in the
-        loop's graph (the pattern of a and of b c): the others form blocks of a triangular form whose poles
+        loop's graph (the entries of |a| + |b| |c|, balanced by a diagonal similarity, above COUPLING_TOL of
+        the largest): the others form blocks of a triangular form whose poles
         do not depend on delta and whose modes have no participation in the named states."""
         n = self.a.shape[0]
-        adj = (np.abs(self.a) + np.abs(self.b) @ np.abs(self.c)) > 0
+        coupling, _ = scipy.linalg.matrix_balance(np.abs(self.a) + np.abs(self.b) @ np.abs(self.c), permute=False)
+        adj = coupling > COUPLING_TOL * coupling.max()
         seeds = [self.states.index(s) for s in names if s in self.states]
         if not seeds:
             raise ValueError(f"none of the states {list(names)} is in the loop")

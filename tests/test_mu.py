@@ -72,7 +72,7 @@ def test_interval_polynomial_stability_margin_matches_kharitonov():
     assert 0.5 < exact < 5.0
     loop = loop_of(companion, np.zeros(4), RADII)
     assert loop.sizes == (1, 1, 1, 1)
-    k, cert = stability_margin(loop, tol=5e-3, highest=5.0)
+    k, cert = stability_margin(loop, tol=5e-3, highest=5.0, points=20)
     assert cert.certified
     assert 0.98 * exact <= k <= exact * (1 + 1e-6)
     # lower end: the search finds an unstable member just beyond the exact margin, none just inside

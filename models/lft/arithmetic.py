@@ -79,9 +79,19 @@ class LFT:
         Dinv = np.linalg.inv(self.D)
         return LFT(self.A - self.B @ Dinv @ self.C, self.B @ Dinv, -Dinv @ self.C, Dinv, self.channels)
 
+    def balanced(self) -> LFT:
+        """The same LFT with each channel scaled so that its row of [A B] and its column of [A; C] have
+        equal norms (a diagonal scaling commutes with Delta)."""
+        if not self.channels:
+            return self
+        rows = np.linalg.norm(np.hstack([self.A, self.B]), axis=1)
+        cols = np.linalg.norm(np.vstack([self.A, self.C]), axis=0)
+        t = np.where((rows > 0) & (cols > 0), np.sqrt(rows / np.where(cols > 0, cols, 1.0)), 1.0)
+        return LFT(self.A * (t[None, :] / t[:, None]), self.B / t[:, None], self.C * t[None, :], self.D, self.channels)
+
     def reduced(self) -> LFT:
         """An equivalent LFT without unreachable or unobservable channels (module doc)."""
-        lft = self
+        lft = self.balanced()
         while True:
             before = len(lft.channels)
             for k in sorted(set(lft.channels)):
@@ -131,7 +141,7 @@ def stack(entries: Sequence[Sequence[LFT | None]]) -> LFT:
 
 def _orth(X: np.ndarray, scale: float) -> np.ndarray:
     """Orthonormal basis of the range of X (singular values above RANK_TOL * scale)."""
-    if X.size == 0:
+    if X.size == 0 or scale <= 0.0:
         return np.zeros((X.shape[0], 0))
     U, s, _ = np.linalg.svd(X, full_matrices=False)
     return U[:, s > RANK_TOL * scale]
@@ -147,13 +157,15 @@ def _restrict(lft: LFT, k: int, observe: bool) -> LFT:
         return _transpose(_restrict(lft_t, k, observe=False))
     A_kk = lft.A[np.ix_(own, own)]
     drive = np.hstack([lft.A[np.ix_(own, rest)], lft.B[own]])
-    scale = max(np.abs(lft.A).max(initial=0.0), np.abs(lft.B).max(initial=0.0), np.abs(lft.C).max(initial=0.0), 1e-300)
-    basis = _orth(drive, scale)
-    while True:  # Krylov subspace of (A_kk, drive)
-        grown = _orth(np.hstack([basis, A_kk @ basis]), scale)
-        if grown.shape[1] == basis.shape[1]:
+    # rank decisions relative to the block's own signals (entries of a Jacobian span many decades)
+    basis = _orth(drive, np.linalg.norm(drive, 2) if drive.size else 0.0)
+    while basis.shape[1] and np.any(A_kk):  # Krylov subspace of (A_kk, drive)
+        new = A_kk @ basis
+        new -= basis @ (basis.T @ new)
+        extra = _orth(new, np.linalg.norm(A_kk @ basis, 2))
+        if not extra.shape[1]:
             break
-        basis = grown
+        basis = _orth(np.hstack([basis, extra]), 1.0)
     if basis.shape[1] == len(own):
         return lft
     K = basis
