@@ -1,10 +1,21 @@
-"""``mops bench sim``: the compiled batch of Monte Carlo landings against a per-sample solve_ivp path.
+"""``mops bench sim``: the compiled batch of Monte Carlo landings, vectorised and scalar, and a solve_ivp path.
 
 The production landing model (:mod:`models.scenarios.landing`: RCAM with actuators, engines with backlash,
 ground effect; sensors with delay, noise, bias and quantisation; Dryden turbulence, wind and shear;
 ILS and radio altimeter) with the autoland laws (``--laws autoland``, the default:
 :mod:`models.laws.autoland`, SCA + TECS + glide slope + flare) or the stand-in autopilot
 (``--laws standin``), N landings of the autoland Monte Carlo set, each with its own parameters and disturbances, 100 Hz RK4 plant integration and 50 Hz control.
+The batch runs on the vectorised simulator (``backend="vector"``, the default of every batched
+analysis; ``--math`` and ``--target`` choose its math functions and instruction set) and, interleaved
+with it so that both see the same load, on the scalar compiled path it replaced (``backend="casadi"``,
+the reference, with its own flags): ``batch_s`` and ``vector_s`` are the median vector time, ``scalar_s``
+the median scalar time, ``speedup`` their ratio. One more run of both logs the signals compared and the
+discrete ones: ``max_dev`` is the largest deviation of a logged signal at any frame or of a touchdown
+quantity, relative to that quantity's largest magnitude over the batch, over the landings without a
+flip; ``flips`` counts the landings where a mode latch (touchdown, flare, retard) or a sensor reading
+the law sees (after quantisation) differs by more than that tolerance (:data:`MAX_DEV`) at some frame
+(``max_dev_all`` includes them). ``ops_per_cycle_core`` = ``frame_instructions`` x frames x landings /
+(``vector_s`` x threads x ``clock_hz``): SX instructions per clock cycle and core.
 In the same run the first ``--n-ref`` landings go through the per-sample path that integrates the
 same plant right-hand side with SciPy's RK45 (rtol 1e-6) between the 20 ms controller samples.
 Peak memory is the resident high-water mark (VmHWM) of a fresh subprocess that runs the batch once, as it
@@ -27,12 +38,17 @@ import numpy as np
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.laws.autoland import autoland_landing_model
 from models.montecarlo import draw
-from models.simulation import default_cache_dir, simulate_reference
+from models.simulation import SimulationResult, default_cache_dir, simulate_reference
+from models.vectorsim.build import TARGETS
+from models.vectorsim.driver import MATH_MODES
 
 __all__ = ["main", "peak_resident_mb"]
 
 LOG = ("h", "x", "true_Vcas", "theta", "cmd_dT_c")  # signals compared with the reference path
 LIMITS = {"batch_s": 4.0, "ratio": 100.0, "peak_mem_mb": 1024.0}  # pass: batch below, ratio above, memory below
+MAX_DEV = 1e-9  # vector_pass: max_dev at most this, speedup at least VECTOR_SPEEDUP
+VECTOR_SPEEDUP = 2.5
+LATCHES = ("touched", "ctrl_flare", "ctrl_retard")  # mode latches of the landing's signals
 PEAK_LINE = "vmhwm_kb="  # the child's report of its own peak memory on stdout
 _MODELS = {"standin": landing_model, "autoland": autoland_landing_model}  # --laws: the landing model's builder
 
@@ -47,6 +63,11 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--cache-dir", type=Path, default=None, help="compiled-simulator cache (default ~/.cache/mops)")
     ap.add_argument("--laws", choices=sorted(_MODELS), default="autoland",
                     help="controller of the landing model (default autoland)")
+    ap.add_argument("--math", choices=MATH_MODES, default="vector",
+                    help="math functions of the vectorised simulator: vector (libmvec, the default) or scalar "
+                         "(the C library per lane)")
+    ap.add_argument("--target", choices=sorted(TARGETS), default=None,
+                    help="instruction set of the vectorised simulator (default: the host's)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)  # the memory-measuring subprocess
     return ap
 
@@ -70,7 +91,9 @@ def _peak_memory_mb(args: argparse.Namespace) -> float:
     """Peak resident memory [MB] of a fresh interpreter that prepares and runs the batch once
     (:func:`peak_resident_mb` of it), read from its ``PEAK_LINE`` on stdout."""
     cmd = [sys.executable, "-m", "models.bench_sim", "--child", "--n", str(args.n), "--duration",
-           str(args.duration), "--seed", str(args.seed), "--laws", args.laws]
+           str(args.duration), "--seed", str(args.seed), "--laws", args.laws, "--math", args.math]
+    if args.target:
+        cmd += ["--target", args.target]
     if args.cache_dir:
         cmd += ["--cache-dir", str(args.cache_dir)]
     out = subprocess.run(cmd, check=True, env=dict(os.environ), stdout=subprocess.PIPE, text=True).stdout
@@ -84,9 +107,46 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
+def clock_hz() -> float | None:
+    """The processor clock [Hz]: the first ``cpu MHz`` of ``/proc/cpuinfo`` (None where there is none)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            return 1e6 * float(next(line.split(":")[1] for line in f if line.startswith("cpu MHz")))
+    except (OSError, StopIteration, ValueError):
+        return None
+
+
+def deviation(got: SimulationResult, ref: SimulationResult, td_got: dict, td_ref: dict, discrete: tuple[str, ...],
+              tolerance: float = MAX_DEV) -> dict:
+    """``got`` against ``ref`` (same landings): per logged signal and touchdown quantity the largest deviation
+    relative to its largest magnitude in ``ref``, over the landings without a flip (a ``discrete`` signal
+    deviating by more than ``tolerance`` at some frame); the flipped landings' indices; the bit-identical count."""
+    flipped = np.zeros(len(got.failed), dtype=bool)
+    for s in discrete:
+        scale = np.max(np.abs(ref.logs[s])) or 1.0
+        flipped |= np.any(np.abs(got.logs[s] - ref.logs[s]) > tolerance * scale, axis=1)
+    keep = ~flipped
+    quantities = {**{s: (got.logs[s], ref.logs[s]) for s in got.logs if s not in discrete},
+                  **{f"td_{n}": (td_got[n], td_ref[n]) for n in td_ref}}
+    dev, dev_all = {}, {}
+    for name, (a, b) in quantities.items():
+        scale = np.nanmax(np.abs(b)) if np.any(np.isfinite(b)) else 1.0
+        err = np.abs(a - b) / (scale or 1.0)
+        err = np.where(np.isnan(a) & np.isnan(b), 0.0, np.where(np.isnan(a) | np.isnan(b), np.inf, err))
+        dev_all[name] = float(np.nanmax(err)) if err.size else 0.0
+        dev[name] = float(np.nanmax(err[keep])) if err[keep].size else 0.0
+    identical = np.all(got.x_final == ref.x_final, axis=0)
+    for v in got.logs:
+        identical &= np.all(got.logs[v] == ref.logs[v], axis=1)
+    return {"by_signal": dev, "max_dev": max(dev.values()), "max_dev_all": max(dev_all.values()),
+            "flipped": np.flatnonzero(flipped).tolist(), "identical": int(identical.sum())}
+
+
 def main(argv: list[str]) -> dict:
     """Run the benchmark; returns laws (the ``--laws`` choice), batch_s, compile_s, ref_per_landing_s, ratio,
-    ref_deviation, peak_mem_mb, n and pass (see the module docstring), plus the detail figures named in the table."""
+    ref_deviation, peak_mem_mb, n and pass, the vector path's figures (scalar_s, scalar_flags, vector_s,
+    speedup, max_dev, flips, lanes, frame_instructions, clock_hz, ops_per_cycle_core, vector_pass; see the
+    module docstring), plus the detail figures named in the table."""
     args = _parser().parse_args(argv)
     model = _MODELS[args.laws]()
     cache_dir = args.cache_dir or default_cache_dir()
@@ -94,54 +154,84 @@ def main(argv: list[str]) -> dict:
     samples = draw(AUTOLAND_MONTE_CARLO, args.n, args.seed, parameters=model.parameters)
     b = model.prepare(samples, args.duration, seed=args.seed)
     setup_s = time.perf_counter() - t0
-    sim = model.simulator(LOG, b.n_frames, cache_dir)
+    vector_opts = {"math": args.math, "target": args.target}
+    sim = model.simulator(LOG, b.n_frames, cache_dir, **vector_opts)
     if args.child:
         sim.run(b.x0, b.params, b.disturbances)
         print(f"{PEAK_LINE}{peak_resident_mb() * 1024.0:.0f}", flush=True)
         return {}
-    _log(f"{args.n} landings of {args.duration:g} s: trim and disturbances {setup_s:.2f} s, "
-         f"compile/load {sim.compile_s:.2f} s")
-    times = []
-    for k in range(args.repeats):
+    scalar = model.simulator(LOG, b.n_frames, cache_dir, backend="casadi")
+    _log(f"{args.n} landings of {args.duration:g} s: trim and disturbances {setup_s:.2f} s, compile/load "
+         f"{sim.compile_s:.2f} s vector ({sim.lanes} lanes, {args.math} math, {' '.join(sim.flags)}), "
+         f"{scalar.compile_s:.2f} s scalar ({' '.join(scalar.flags)})")
+    times, scalar_times = [], []
+    for k in range(args.repeats):  # interleaved: both paths see the same load
         t0 = time.perf_counter()
         raw = sim.run(b.x0, b.params, b.disturbances)
         times.append(time.perf_counter() - t0)
-        _log(f"  batch run {k + 1}: {times[-1]:.2f} s")
-    batch_s = float(np.median(times))
+        t0 = time.perf_counter()
+        scalar.run(b.x0, b.params, b.disturbances)
+        scalar_times.append(time.perf_counter() - t0)
+        _log(f"  run {k + 1}: vector {times[-1]:.2f} s, scalar {scalar_times[-1]:.2f} s")
+    batch_s, scalar_s = float(np.median(times)), float(np.median(scalar_times))
     batch = model.result(raw, b.trim_failed)
+
+    names = model.frame_model.signal_names
+    discrete = (*[n for n in names if n.startswith("meas_")], *[n for n in LATCHES if n in names])
+    compared = (*LOG, *discrete)
+    got = model.simulator(compared, b.n_frames, cache_dir, **vector_opts).run(b.x0, b.params, b.disturbances)
+    ref = model.simulator(compared, b.n_frames, cache_dir, backend="casadi").run(b.x0, b.params, b.disturbances)
+    vs = deviation(got, ref, model.result(got, b.trim_failed).touchdown, model.result(ref, b.trim_failed).touchdown,
+                   discrete)
 
     m = min(args.n_ref, args.n)
     t0 = time.perf_counter()
     ref_raw = simulate_reference(model.frame_model, LOG, b.n_frames, b.x0[:, :m], b.params[:, :m],
                                  b.disturbances[:m], integrator="solve_ivp")
     ref_per_landing_s = (time.perf_counter() - t0) / m
-    ref = model.result(ref_raw, b.trim_failed[:m])
+    ref_ivp = model.result(ref_raw, b.trim_failed[:m])
     by_signal = {s: float(np.max(np.abs(raw.logs[s][:m] - ref_raw.logs[s])) / (np.max(np.abs(ref_raw.logs[s])) + 1e-12))
                  for s in LOG}  # max deviation relative to the signal's largest magnitude
-    deviation = max(by_signal.values())
-    dx_td = float(np.nanmax(np.abs(batch.touchdown["x_td"][:m] - ref.touchdown["x_td"])))
-    dvz_td = float(np.nanmax(np.abs(batch.touchdown["vz_td"][:m] - ref.touchdown["vz_td"])))
+    ref_dev = max(by_signal.values())
+    dx_td = float(np.nanmax(np.abs(batch.touchdown["x_td"][:m] - ref_ivp.touchdown["x_td"])))
+    dvz_td = float(np.nanmax(np.abs(batch.touchdown["vz_td"][:m] - ref_ivp.touchdown["vz_td"])))
     peak_mb = _peak_memory_mb(args)
 
     per_landing = batch_s / args.n
     ratio = ref_per_landing_s / per_landing
+    hz, threads = clock_hz(), sim.n_threads
+    ops = sim.frame_instructions * b.n_frames * args.n
     result = {"laws": args.laws, "batch_s": batch_s, "compile_s": sim.compile_s, "ref_per_landing_s": ref_per_landing_s,
-              "ratio": ratio, "ref_deviation": deviation, "peak_mem_mb": peak_mb, "n": args.n,
+              "ratio": ratio, "ref_deviation": ref_dev, "peak_mem_mb": peak_mb, "n": args.n,
               "batch_per_landing_s": per_landing, "setup_s": setup_s, "batch_runs_s": times,
               "ref_n": m, "ref_dev_by_signal": by_signal, "ref_dev_x_td_m": dx_td, "ref_dev_vz_td_mps": dvz_td,
-              "failed": int(batch.failed.sum()), "load_avg_1min": os.getloadavg()[0]}
+              "failed": int(batch.failed.sum()), "load_avg_1min": os.getloadavg()[0],
+              "scalar_s": scalar_s, "scalar_flags": list(scalar.flags), "scalar_runs_s": scalar_times,
+              "vector_s": batch_s, "vector_flags": list(sim.flags), "math": args.math, "speedup": scalar_s / batch_s,
+              "max_dev": vs["max_dev"], "max_dev_all": vs["max_dev_all"], "dev_by_signal": vs["by_signal"],
+              "flips": len(vs["flipped"]), "flipped_landings": vs["flipped"], "identical_landings": vs["identical"],
+              "lanes": sim.lanes, "frame_instructions": sim.frame_instructions, "threads": threads, "clock_hz": hz,
+              "ops_per_cycle_core": ops / (batch_s * threads * hz) if hz else None}
     result["pass"] = bool(batch_s < LIMITS["batch_s"] and ratio >= LIMITS["ratio"]
                           and peak_mb < LIMITS["peak_mem_mb"])
+    result["vector_pass"] = bool(result["speedup"] >= VECTOR_SPEEDUP and result["max_dev"] <= MAX_DEV)
     _log(f"batch (median of {args.repeats}) {batch_s:.2f} s = {1e3 * per_landing:.2f} ms/landing "
-         f"(limit {LIMITS['batch_s']:g} s); compile/load {sim.compile_s:.2f} s")
+         f"(limit {LIMITS['batch_s']:g} s); scalar compiled path {scalar_s:.2f} s: speedup {result['speedup']:.2f} "
+         f"(at least {VECTOR_SPEEDUP:g})")
+    _log(f"vector against scalar: max deviation {vs['max_dev']:.1e} (at most {MAX_DEV:g}; "
+         f"{vs['max_dev_all']:.1e} with the flipped landings), {result['flips']} landings with a flip, "
+         f"{vs['identical']} of {args.n} bit for bit")
+    _log(f"{sim.frame_instructions} SX instructions per frame, {sim.lanes} lanes: "
+         + (f"{result['ops_per_cycle_core']:.2f} per cycle and core at {hz / 1e9:.2f} GHz on {threads} threads"
+            if hz else "no clock rate known"))
     _log(f"solve_ivp RK45 path: {ref_per_landing_s:.2f} s/landing over {m}; ratio {ratio:.0f}x "
          f"(limit {LIMITS['ratio']:g}x)")
-    _log(f"deviation from the solve_ivp path: logged signals {deviation:.2e} relative "
+    _log(f"deviation from the solve_ivp path: logged signals {ref_dev:.2e} relative "
          f"({', '.join(f'{s} {v:.1e}' for s, v in by_signal.items())}), touchdown x {dx_td:.3f} m, "
          f"sink rate {dvz_td:.4f} m/s")
     _log(f"peak memory of a fresh batch process {peak_mb:.0f} MB (limit {LIMITS['peak_mem_mb']:g} MB); "
          f"failed landings {result['failed']}; load average {result['load_avg_1min']:.1f}")
-    _log("PASS" if result["pass"] else "FAIL")
+    _log(("PASS" if result["pass"] else "FAIL") + "; vector path " + ("PASS" if result["vector_pass"] else "FAIL"))
     return result
 
 

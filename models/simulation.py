@@ -8,11 +8,15 @@ the plant inputs, which are then held while the plant is integrated with classic
 
 :class:`Simulator` compiles the whole batched simulation (docs/stack.md): the frame step is built from SX,
 the parts that depend on the parameters alone are hoisted out of the time loop and common
-subexpressions merged, the time loop is a nested ``mapaccum`` on MX in chunks, the single-sample
-simulator is generated as C and compiled with the machine's C compiler into a shared library cached
-on disk under a name derived from the model hash, and the batch runs that library in blocks of
-``map(block, 'thread', n_threads)``, with per-sample parameters passed as one column per sample and
-arrays handed over without copies.
+subexpressions merged, and the result is compiled with the machine's C compiler into a shared library
+cached on disk under a name derived from the model hash. Two compiled forms of the same SX frame:
+
+* ``backend="vector"`` (the default, :mod:`models.vectorsim`): C generated from the frame's instruction
+  list with the sample index innermost, one vector register of samples per block, branches as selects,
+  the time loop and the blocks in C, the blocks shared by threads;
+* ``backend="casadi"`` (the reference): CasADi's own C of a nested ``mapaccum`` on MX in chunks for one
+  sample, run in blocks of ``map(block, 'thread', n_threads)`` with per-sample parameters passed as one
+  column per sample and arrays handed over without copies.
 
 :func:`simulate_reference` evaluates the same plant right-hand side and the same discrete part per
 sample and per frame from Python: with ``integrator="rk4"`` it is the numpy oracle for the compiled
@@ -34,7 +38,10 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-__all__ = ["FrameModel", "SimulationResult", "Simulator", "simulate_reference", "SimulationError"]
+from models.vectorsim.driver import Kernels
+from models.vectorsim.simulator import VectorBatch
+
+__all__ = ["FrameModel", "SimulationResult", "Simulator", "simulate_reference", "SimulationError", "BACKENDS"]
 
 
 class SimulationError(ValueError):
@@ -188,33 +195,54 @@ def default_cache_dir() -> Path:
     return Path(os.environ.get("MOPS_CACHE_DIR", Path.home() / ".cache" / "mops")) / "sim"
 
 
+BACKENDS = ("vector", "casadi")
+
+
 class Simulator:
     """Compiled batched simulation of ``model`` over ``n_frames`` frames, logging ``log`` signals.
 
     The shared library is built on first use and cached in ``cache_dir`` by a hash of the model, the
     logged signals, the frame count and the compiler flags; ``compile_s`` is the time spent building
-    (or loading) it [s]. The time loop runs in chunks of ``chunk`` frames (the last one shorter when
-    ``chunk`` does not divide ``n_frames``). The batch runs in blocks of ``block`` samples, each shared
-    by ``n_threads`` threads (CasADi ``map(block, 'thread', n_threads)``; one map over all N samples
-    would allocate the work memory of every sample at once).
+    (or loading) it [s]; ``flags`` are the compiler flags it was built with.
+
+    ``backend="vector"`` (module doc): ``target`` is the instruction set
+    (:data:`models.vectorsim.build.TARGETS`; None: the host's default), ``math`` the math functions
+    (``"vector"``: glibc's libmvec, within a few units in the last place of the C library's;
+    ``"scalar"``: the C library lane by lane, the reference's numbers bit for bit); ``lanes`` is the samples per block. ``frame_instructions`` is the SX frame's instruction
+    count (either backend).
+
+    ``backend="casadi"``: the time loop runs in chunks of ``chunk`` frames (the last one shorter when
+    ``chunk`` does not divide ``n_frames``), compiled with ``flags``; the batch runs in blocks of ``block``
+    samples, each shared by ``n_threads`` threads (CasADi ``map(block, 'thread', n_threads)``; one map
+    over all N samples would allocate the work memory of every sample at once).
     """
 
     def __init__(self, model: FrameModel, log: Sequence[str], n_frames: int, *, cache_dir: Path | None = None,
                  n_threads: int = 2, chunk: int = 100, flags: Sequence[str] = ("-O2",), cse: bool = True,
-                 block: int = 8):
+                 block: int = 8, backend: str = "vector", target: str | None = None, math: str = "vector"):
         if n_frames < 1 or chunk < 1:
             raise SimulationError("n_frames and chunk must be positive")
+        if backend not in BACKENDS:
+            raise SimulationError(f"backend must be one of {BACKENDS}, not {backend!r}")
         self.model, self.log, self.n_frames = model, tuple(log), int(n_frames)
-        self.n_threads, self.block = n_threads, block
-        frame, derive = _compiled_frame(model, self.log, cse)
-        c = min(int(chunk), self.n_frames)
-        identity = [frame.serialize(), derive.serialize(), str(self.n_frames), str(c), " ".join(flags), ca.__version__]
-        key = hashlib.sha256("|".join(identity).encode()).hexdigest()[:20]
-        self.name = f"mops_sim_{key}"
+        self.n_threads, self.block, self.backend = n_threads, block, backend
+        cache = Path(cache_dir or default_cache_dir())
+        kernels = _kernels(model, self.log, cse)
+        self.frame_instructions = kernels.frame.n_instructions()
         t0 = time.perf_counter()
-        self._one = _compiled(self._single(frame, derive, c), Path(cache_dir or default_cache_dir()), flags)
+        if backend == "vector":
+            self._vector = VectorBatch(kernels, len(self.log), self.n_frames, cache, target=target, math=math)
+            self.name, self.flags, self.lanes = self._vector.build.path.stem, self._vector.build.flags, self._vector.lanes
+        else:
+            frame, derive = _compiled_frame(kernels, model)
+            c = min(int(chunk), self.n_frames)
+            identity = [frame.serialize(), derive.serialize(), str(self.n_frames), str(c), " ".join(flags),
+                        ca.__version__]
+            key = hashlib.sha256("|".join(identity).encode()).hexdigest()[:20]
+            self.name, self.flags, self.lanes = f"mops_sim_{key}", tuple(flags), 1
+            self._one = _compiled(self._single(frame, derive, c), cache, self.flags)
+            self._batches: dict[tuple[int, int], tuple] = {}  # (block size, threads) -> (function, buffer, evaluate)
         self.compile_s = time.perf_counter() - t0
-        self._batches: dict[tuple[int, int], tuple] = {}  # (block size, threads) -> (function, buffer, evaluate)
 
     def _single(self, frame: ca.Function, derive: ca.Function, c: int) -> ca.Function:
         """MX simulator of one sample: (x0, D (nd x n_frames), p) -> (x_final, Y (nlog x n_frames)).
@@ -242,9 +270,9 @@ class Simulator:
         None (zeros). So M designs x S Monte Carlo samples hold S samples' disturbances, not M S.
         ``n_threads`` overrides the simulator's thread count for this call.
 
-        Arrays go to the compiled code through CasADi's zero-copy buffer interface (its column-major
-        layout is numpy's C order of the transposed shapes); a block whose columns read consecutive
-        rows reads them in place, any other block copies its rows.
+        The vector backend reads the arrays in place. The CasADi backend hands them over through CasADi's
+        zero-copy buffer interface (its column-major layout is numpy's C order of the transposed shapes); a
+        block whose columns read consecutive rows reads them in place, any other block copies its rows.
         """
         x0, params, d, sample = _check_inputs(self.model, x0, params, disturbances, self.n_frames, sample)
         n = x0.shape[1]
@@ -252,6 +280,16 @@ class Simulator:
         x0_t, p_t, d = np.ascontiguousarray(x0.T), np.ascontiguousarray(params.T), np.ascontiguousarray(d)
         xf = np.empty((n, x0.shape[0]))
         y = np.empty((n, self.n_frames, len(self.log)))
+        if self.backend == "vector":
+            self._vector.run(x0_t, p_t, d, sample, threads, xf, y)
+        else:
+            self._run_casadi(x0_t, p_t, d, sample, threads, xf, y)
+        return SimulationResult({name: y[:, :, i] for i, name in enumerate(self.log)}, xf.T)
+
+    def _run_casadi(self, x0_t: np.ndarray, p_t: np.ndarray, d: np.ndarray, sample: np.ndarray, threads: int,
+                    xf: np.ndarray, y: np.ndarray) -> None:
+        """The CasADi backend's blocks (arguments as :meth:`VectorBatch.run`)."""
+        n = x0_t.shape[0]
         for start in range(0, n, self.block):
             rows = slice(start, min(start + self.block, n))
             idx = sample[rows]
@@ -263,7 +301,6 @@ class Simulator:
             buf.set_res(0, memoryview(xf[rows]))
             buf.set_res(1, memoryview(y[rows]))
             evaluate()
-        return SimulationResult({name: y[:, :, i] for i, name in enumerate(self.log)}, xf.T)
 
     def _batch(self, k: int, threads: int):
         """(buffer, evaluate) of the compiled simulator mapped over k samples on ``threads`` threads."""
@@ -289,17 +326,28 @@ def _hoist_parameters(f: ca.Function, cse: bool) -> tuple[ca.Function, ca.Functi
     return f_q, ca.Function("derive", [args[-1]], [ca.vertcat(args[-1], *values)])
 
 
-def _compiled_frame(model: FrameModel, log: Sequence[str], cse: bool) -> tuple[ca.Function, ca.Function]:
-    """The frame ``(x, d, *q) -> (x_next, y_log)`` the simulator compiles, and ``derive(p) -> q``.
+def _kernels(model: FrameModel, log: Sequence[str], cse: bool) -> Kernels:
+    """The hoisted SX forms of the frame (and, with a frozen state, of the discrete part) that both backends
+    compile."""
+    full, derive_full = _hoist_parameters(model.frame(log), cse)
+    if model.frozen_state is None:
+        return Kernels(full, derive_full, model.sizes["nxc"])
+    disc, derive_disc = _hoist_parameters(model.discrete_part(log), cse)
+    return Kernels(full, derive_full, model.sizes["nxc"], disc, derive_disc, model.sizes["nxc"] + model.frozen_state)
+
+
+def _compiled_frame(k: Kernels, model: FrameModel) -> tuple[ca.Function, ca.Function]:
+    """The frame ``(x, d, *q) -> (x_next, y_log)`` the CasADi backend compiles from ``k`` (:func:`_kernels`),
+    and ``derive(p) -> q``.
 
     Without a frozen state, the hoisted SX frame; with one, a switch that runs only the discrete part
     (skipping the integration) in frames that start frozen. Each branch gets its own q input, so that
     no frame copies or slices the parameters."""
-    full, derive_full = _hoist_parameters(model.frame(log), cse)
-    if model.frozen_state is None:
+    full, derive_full = k.frame, k.derive
+    if k.discrete is None:
         return full, derive_full
     s = model.sizes
-    disc, derive_disc = _hoist_parameters(model.discrete_part(log), cse)
+    disc, derive_disc = k.discrete, k.derive_discrete
     x, d = ca.MX.sym("x", s["nxc"] + s["nxd"]), ca.MX.sym("d", s["nd"])
     q_full, q_disc = ca.MX.sym("q_full", full.size1_in(2)), ca.MX.sym("q_disc", disc.size1_in(2))
     xd_next, _, y = disc(x, d, q_disc)
