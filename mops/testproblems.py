@@ -58,12 +58,16 @@ class _Components:
     """The vector of a problem's component expressions at x (a picklable callable)."""
 
     def __init__(self, n: int, exprs: list[str], let: dict[str, str], data: dict[str, Any], absolute: bool):
+        self.args = (n, exprs, let, data, absolute)
         self.n, self.absolute = n, absolute
         self.exprs = [compile(e, "<minimax>", "eval") for e in exprs]
         self.let = [(k, compile(e, "<minimax>", "eval")) for k, e in let.items()]
         self.scope = dict(_NUMPY)
         for k, v in data.items():  # constants, in order (a later entry may use an earlier one)
             self.scope[k] = eval(v, {"__builtins__": {}}, self.scope) if isinstance(v, str) else np.asarray(v, float)
+
+    def __reduce__(self) -> tuple:
+        return _Components, self.args  # pickled as its text, compiled again where it is loaded
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         scope = self.scope | {f"x{j + 1}": x[j] for j in range(self.n)}

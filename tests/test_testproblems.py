@@ -6,6 +6,7 @@ problem's published optimum reached by SciPy's SLSQP from the standard start."""
 from __future__ import annotations
 
 import json
+import pickle
 
 import casadi as ca
 import numpy as np
@@ -155,6 +156,12 @@ def test_absolute_value_problems_take_both_signs(tmp_path):
     assert sources == {"S": "a source"}
     assert problems["line"].fun(np.array([0.5])).tolist() == [0.5, -1.5, -0.5, 1.5]
     assert problems["line"].value(np.array([0.5])) == 1.5 and problems["plain"].value(np.array([0.5])) == 0.5
+
+
+def test_problems_pickle_for_worker_processes():
+    for p in PROBLEMS.values():
+        again = pickle.loads(pickle.dumps(p.fun))
+        assert np.array_equal(again(p.x0 + 0.1), p.fun(p.x0 + 0.1))
 
 
 def test_compare_solvers_rows_and_totals():
