@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-import textwrap
+import os
+
+# The analyses multiply small matrices (an 8 x 8 expm per flutter step response): OpenBLAS's own threads
+# made that 10.6 ms instead of 16 us on this 2-core host under load. The suite's parallel level is
+# pytest-xdist's workers; set before numpy is first imported, inherited by the workers and subprocesses.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import textwrap  # noqa: E402
 from pathlib import Path
 
 import pytest
@@ -59,9 +66,15 @@ def toy_run(tmp_path: Path):
 
 
 @pytest.fixture(scope="session")
-def compiled_cache(tmp_path_factory) -> Path:
-    """One folder for the compiled simulators of the whole session (never the user's cache)."""
-    return tmp_path_factory.mktemp("compiled")
+def compiled_cache(tmp_path_factory, worker_id: str) -> Path:
+    """One folder for the compiled simulators of the whole session (never the user's cache), shared by
+    the pytest-xdist workers: a library is written to a temporary name and renamed into place
+    (``models.simulation``), so a worker sees a whole library or none and builds it then itself."""
+    if worker_id == "master":
+        return tmp_path_factory.mktemp("compiled")
+    shared = tmp_path_factory.getbasetemp().parent / "compiled"
+    shared.mkdir(exist_ok=True)
+    return shared
 
 
 def pytest_configure(config: pytest.Config) -> None:

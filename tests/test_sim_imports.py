@@ -1,4 +1,5 @@
-"""Layout (docs/architecture.md): ``models/`` imports only casadi, numpy, scipy, control, itself and the standard library."""
+"""Layout (docs/architecture.md): ``models/`` imports only casadi, numpy, scipy, control, jsbsim (the
+aircraft import), itself and the standard library."""
 
 import ast
 import sys
@@ -6,7 +7,7 @@ from pathlib import Path
 
 import models
 
-ALLOWED = {"casadi", "numpy", "scipy", "control", "models"} | set(sys.stdlib_module_names)
+ALLOWED = {"casadi", "numpy", "scipy", "control", "jsbsim", "models"} | set(sys.stdlib_module_names)
 
 
 def imported_roots(path: Path) -> set[str]:
