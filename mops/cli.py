@@ -210,8 +210,19 @@ def _jobs(text: str) -> int:
     return n
 
 
+def _version() -> str:
+    """The installed distribution's version (``pip install -e .`` records it from pyproject.toml)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mops-flightcontrol")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="mops", description="multi-objective min-max tuning of control laws")
+    p.add_argument("--version", action="version", version=f"mops {_version()}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a YAML run file into a run folder")
     r.add_argument("file")

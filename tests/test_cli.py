@@ -73,3 +73,12 @@ def test_unknown_plugin_is_a_clear_error(capsys):
     assert "no benchmark named 'nosuchbench'" in capsys.readouterr().err
     with pytest.raises(registry.UnknownPlugin):
         registry.get("models", "nosuchmodel")
+
+
+def test_version_is_the_installed_distributions(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"mops {version('mops-flightcontrol')}"
