@@ -66,11 +66,11 @@ def toy_run(tmp_path: Path):
 
 
 @pytest.fixture(scope="session")
-def compiled_cache(tmp_path_factory, worker_id: str) -> Path:
+def compiled_cache(tmp_path_factory) -> Path:
     """One folder for the compiled simulators of the whole session (never the user's cache), shared by
     the pytest-xdist workers: a library is written to a temporary name and renamed into place
     (``models.simulation``), so a worker sees a whole library or none and builds it then itself."""
-    if worker_id == "master":
+    if "PYTEST_XDIST_WORKER" not in os.environ:
         return tmp_path_factory.mktemp("compiled")
     shared = tmp_path_factory.getbasetemp().parent / "compiled"
     shared.mkdir(exist_ok=True)
