@@ -49,6 +49,7 @@ LIMITS = {"batch_s": 4.0, "ratio": 100.0, "peak_mem_mb": 1024.0}  # pass: batch 
 MAX_DEV = 1e-9  # vector_pass: max_dev at most this, speedup at least VECTOR_SPEEDUP
 VECTOR_SPEEDUP = 2.5
 LATCHES = ("touched", "ctrl_flare", "ctrl_retard")  # mode latches of the landing's signals
+COMPARE_CHUNK = 100  # landings per comparison run of the vector and scalar paths
 PEAK_LINE = "vmhwm_kb="  # the child's report of its own peak memory on stdout
 _MODELS = {"standin": landing_model, "autoland": autoland_landing_model}  # --laws: the landing model's builder
 
@@ -116,28 +117,43 @@ def clock_hz() -> float | None:
         return None
 
 
-def deviation(got: SimulationResult, ref: SimulationResult, td_got: dict, td_ref: dict, discrete: tuple[str, ...],
-              tolerance: float = MAX_DEV) -> dict:
-    """``got`` against ``ref`` (same landings): per logged signal and touchdown quantity the largest deviation
-    relative to its largest magnitude in ``ref``, over the landings without a flip (a ``discrete`` signal
-    deviating by more than ``tolerance`` at some frame); the flipped landings' indices; the bit-identical count."""
-    flipped = np.zeros(len(got.failed), dtype=bool)
-    for s in discrete:
-        scale = np.max(np.abs(ref.logs[s])) or 1.0
-        flipped |= np.any(np.abs(got.logs[s] - ref.logs[s]) > tolerance * scale, axis=1)
-    keep = ~flipped
-    quantities = {**{s: (got.logs[s], ref.logs[s]) for s in got.logs if s not in discrete},
-                  **{f"td_{n}": (td_got[n], td_ref[n]) for n in td_ref}}
-    dev, dev_all = {}, {}
-    for name, (a, b) in quantities.items():
-        scale = np.nanmax(np.abs(b)) if np.any(np.isfinite(b)) else 1.0
-        err = np.abs(a - b) / (scale or 1.0)
-        err = np.where(np.isnan(a) & np.isnan(b), 0.0, np.where(np.isnan(a) | np.isnan(b), np.inf, err))
-        dev_all[name] = float(np.nanmax(err)) if err.size else 0.0
-        dev[name] = float(np.nanmax(err[keep])) if err[keep].size else 0.0
+def _per_landing(got: SimulationResult, ref: SimulationResult, td_got: dict, td_ref: dict,
+                 discrete: tuple[str, ...]) -> dict:
+    """Per landing of ``got`` against ``ref``: the largest absolute deviation and the largest magnitude in
+    ``ref`` of every logged signal and touchdown quantity (``td_<name>``; NaN on one side only is an infinite
+    deviation), and whether it is bit for bit the same."""
+    pairs = {**{s: (got.logs[s], ref.logs[s]) for s in got.logs},
+             **{f"td_{n}": (td_got[n][:, None], td_ref[n][:, None]) for n in td_ref}}
+    out = {}
+    with np.errstate(invalid="ignore"):
+        for name, (a, b) in pairs.items():
+            err = np.where(np.isnan(a) & np.isnan(b), 0.0, np.where(np.isnan(a) | np.isnan(b), np.inf, np.abs(a - b)))
+            out[name] = (np.max(err, axis=1), np.nanmax(np.abs(b), axis=1, initial=0.0))
     identical = np.all(got.x_final == ref.x_final, axis=0)
     for v in got.logs:
         identical &= np.all(got.logs[v] == ref.logs[v], axis=1)
+    return {"signals": out, "identical": identical}
+
+
+def deviation(chunks: list[dict], discrete: tuple[str, ...], tolerance: float = MAX_DEV) -> dict:
+    """The batch's deviation from per-landing figures (:func:`_per_landing` of consecutive chunks): per signal
+    and touchdown quantity the largest deviation relative to its largest magnitude over the batch, over the
+    landings without a flip (a ``discrete`` signal deviating by more than ``tolerance`` of its magnitude at some
+    frame) and over all; the flipped landings' indices; the count of bit-identical landings."""
+    signals = {name: tuple(np.concatenate([c["signals"][name][i] for c in chunks]) for i in range(2))
+               for name in chunks[0]["signals"]}
+    flipped = np.zeros(len(next(iter(signals.values()))[0]), dtype=bool)
+    for name in discrete:
+        err, mag = signals[name]
+        flipped |= err > tolerance * (np.max(mag) or 1.0)
+    dev, dev_all = {}, {}
+    for name, (err, mag) in signals.items():
+        if name in discrete:
+            continue
+        scale = np.max(mag) or 1.0
+        dev_all[name] = float(np.max(err) / scale)
+        dev[name] = float(np.max(err[~flipped], initial=0.0) / scale)
+    identical = np.concatenate([c["identical"] for c in chunks])
     return {"by_signal": dev, "max_dev": max(dev.values()), "max_dev_all": max(dev_all.values()),
             "flipped": np.flatnonzero(flipped).tolist(), "identical": int(identical.sum())}
 
@@ -179,10 +195,16 @@ def main(argv: list[str]) -> dict:
     names = model.frame_model.signal_names
     discrete = (*[n for n in names if n.startswith("meas_")], *[n for n in LATCHES if n in names])
     compared = (*LOG, *discrete)
-    got = model.simulator(compared, b.n_frames, cache_dir, **vector_opts).run(b.x0, b.params, b.disturbances)
-    ref = model.simulator(compared, b.n_frames, cache_dir, backend="casadi").run(b.x0, b.params, b.disturbances)
-    vs = deviation(got, ref, model.result(got, b.trim_failed).touchdown, model.result(ref, b.trim_failed).touchdown,
-                   discrete)
+    paths = [model.simulator(compared, b.n_frames, cache_dir, **vector_opts),
+             model.simulator(compared, b.n_frames, cache_dir, backend="casadi")]
+    chunks = []
+    for first in range(0, args.n, COMPARE_CHUNK):  # chunks of landings: the logs of all 400 would take GB
+        cols = slice(first, first + COMPARE_CHUNK)
+        got, ref = (p.run(b.x0[:, cols], b.params[:, cols], b.disturbances[cols]) for p in paths)
+        fail = b.trim_failed[cols]
+        chunks.append(_per_landing(got, ref, model.result(got, fail).touchdown, model.result(ref, fail).touchdown,
+                                   discrete))
+    vs = deviation(chunks, discrete)
 
     m = min(args.n_ref, args.n)
     t0 = time.perf_counter()

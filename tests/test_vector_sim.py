@@ -138,10 +138,10 @@ def latched_fall() -> FrameModel:
     return FrameModel(plant, disc, ("height", "latched"), frozen_state=0)
 
 
-@pytest.mark.parametrize("target", [t for t in ("sse2", "generic", "avx512") if t in host_targets()])
+@pytest.mark.parametrize("target", host_targets()[1:])
 def test_other_instruction_sets_give_the_same_numbers(compiled_cache, target):
-    """The fallbacks (SSE2, every x86-64 host; generic C vectors) and AVX-512 where the host has it: the
-    default target's numbers bit for bit with scalar math, within a few ulp per step with vector math."""
+    """The narrower targets the host runs (down to SSE2, every x86-64 host, and generic C vectors, any host):
+    the default (widest) target's numbers bit for bit with scalar math, within 1e-12 with vector math."""
     model, n, frames = latched_fall(), 11, 200
     rng = np.random.default_rng(4)
     x0 = np.vstack([rng.uniform(1.0, 4.0, n), rng.uniform(-2.0, 0.0, n), np.zeros(n)])

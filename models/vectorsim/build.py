@@ -3,9 +3,9 @@
 Every build uses :data:`COMMON_FLAGS`: ``-ffp-contract=off`` (no fused multiply-add: each C operation
 is one IEEE operation, as in the scalar compiled path) and no ``-ffast-math`` (so no reassociation, no
 finite-math or reciprocal shortcuts); ``-fno-math-errno`` changes no value. The instruction set is the
-:class:`Target`'s: ``avx2`` (vectors of 4 doubles) where the host has it, else ``sse2`` (2, every
-x86-64), ``avx512`` (8) on request; ``generic`` off x86-64 (vectors of 2 that gcc lowers to what the
-machine has). The library is cached in the cache folder under a name derived from the source, the flags
+:class:`Target`'s, by default the widest the host runs: ``avx512`` (vectors of 8 doubles), ``avx2`` (4),
+``sse2`` (2, every x86-64 host), ``generic`` (vectors of 2 in portable C that gcc lowers to what the
+machine has; any host). The library is cached in the cache folder under a name derived from the source, the flags
 and the compiler version, so each host kind and flag set has its own.
 """
 
@@ -66,10 +66,9 @@ def host_targets() -> list[str]:
 
 
 def default_target() -> str:
-    """``avx2`` where the host has it (also on AVX-512 hosts: the same vector math, so the same numbers
-    on every AVX2 host), else the host's widest."""
-    available = host_targets()
-    return "avx2" if "avx2" in available else available[0]
+    """The widest target the host runs (vector math of another width differs in the last bits: about 1e-12
+    of a landing's signals, docs/stack.md)."""
+    return host_targets()[0]
 
 
 @functools.cache

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-__all__ = ["kernel_source", "MATH_FUNCTIONS", "op_counts", "CodegenError"]
+__all__ = ["kernel_source", "MATH_FUNCTIONS", "BINARY_MATH_FUNCTIONS", "op_counts", "CodegenError"]
 
 
 class CodegenError(ValueError):
@@ -42,6 +42,8 @@ MATH_FUNCTIONS = {
 The driver maps each name to a vector variant or to a per-lane call of the scalar one."""
 
 _BINARY_MATH = {ca.OP_ATAN2, ca.OP_POW, ca.OP_CONSTPOW, ca.OP_HYPOT, ca.OP_FMOD, ca.OP_REMAINDER}
+BINARY_MATH_FUNCTIONS = frozenset(MATH_FUNCTIONS[op] for op in _BINARY_MATH)
+"""The functions of :data:`MATH_FUNCTIONS` of two arguments."""
 
 _EXPRESSIONS = {  # operation -> C expression of the operand vectors {a}, {b} (CasADi's C, branches as selects)
     ca.OP_ADD: "{a} + {b}", ca.OP_SUB: "{a} - {b}", ca.OP_MUL: "{a} * {b}", ca.OP_DIV: "{a} / {b}", ca.OP_NEG: "-{a}",

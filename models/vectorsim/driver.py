@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from models.vectorsim.codegen import MATH_FUNCTIONS, kernel_source
+from models.vectorsim.codegen import BINARY_MATH_FUNCTIONS, MATH_FUNCTIONS, kernel_source
 
 __all__ = ["Kernels", "driver_source", "LIBMVEC_FUNCTIONS", "MATH_MODES"]
 
@@ -33,7 +33,6 @@ LIBMVEC_FUNCTIONS = frozenset({
 """Functions of :data:`MATH_FUNCTIONS` with vector variants in glibc's libmvec (glibc 2.35 and later; sin,
 cos, exp, log and pow since 2.22)."""
 
-_TWO_ARGS = {"atan2", "pow", "hypot", "fmod", "remainder"}
 _ISA_LETTER = {"sse2": "b", "avx2": "d", "avx512": "e"}  # x86-64 vector function ABI: the ISA of a variant
 
 _PRELUDE = r"""
@@ -99,7 +98,7 @@ class Kernels:
 def _math_definition(name: str, target: str, lanes: int, math: str) -> str:
     """``v_<name>``: the libmvec variant for ``target`` with ``math="vector"`` (where libmvec has one), else
     the scalar function lane by lane."""
-    two = name in _TWO_ARGS
+    two = name in BINARY_MATH_FUNCTIONS
     params, args = ("vd a, vd b", "a, b") if two else ("vd a", "a")
     if math == "vector" and name in LIBMVEC_FUNCTIONS and target in _ISA_LETTER:
         symbol = f"_ZGV{_ISA_LETTER[target]}N{lanes}{'vv' if two else 'v'}_{name}"
@@ -114,8 +113,7 @@ def driver_source(k: Kernels, n_log: int, target: str, lanes: int, math: str) ->
     if math not in MATH_MODES:
         raise ValueError(f"math must be one of {MATH_MODES}, not {math!r}")
     splat = ", ".join(["(c)"] * lanes)
-    nq = k.frame.size1_in(2)
-    sizes = {"NX": k.frame.size1_in(0), "ND": k.frame.size1_in(1), "NQ": nq, "NP": k.derive.size1_in(0),
+    sizes = {"NX": k.frame.size1_in(0), "ND": k.frame.size1_in(1), "NQ": k.frame.size1_in(2), "NP": k.derive.size1_in(0),
              "NXC": k.nxc, "NLOG": n_log, "FROZEN": -1 if k.frozen is None else k.frozen,
              "NQD": k.discrete.size1_in(2) if k.discrete is not None else 1,
              "NU": k.discrete.size1_out(1) if k.discrete is not None else 1}
