@@ -59,6 +59,8 @@ __all__ = [
     "poles_min_damping",
     "poles_max_real_part",
     "poles_max_modulus",
+    "poles_max_modulus_selected",
+    "damping_weight",
     "gain_margin_db",
     "phase_margin_deg",
     "nyquist_distance",
@@ -71,6 +73,7 @@ __all__ = [
     "min_damping",
     "max_real_part",
     "max_modulus",
+    "max_modulus_selected",
     "pole_region_distance",
     "h2_norm",
     "hinf_norm",
@@ -469,9 +472,44 @@ def _oscillatory(lam: np.ndarray, max_damping: float | None) -> np.ndarray:
     return moving & (np.abs(lam.imag) > 0.0) & (-lam.real < max_damping * np.where(moving, mod, 1.0))
 
 
-def poles_max_modulus(lam: np.ndarray, max_damping: float | None = None) -> np.ndarray:
+def damping_weight(zeta: np.ndarray, max_damping: float, width: float) -> np.ndarray:
+    """Weight [-] of a pole of damping ``zeta`` in :func:`max_modulus`: 1 below ``max_damping - width``,
+    0 above ``max_damping + width``, the cubic smoothstep 3 t^2 - 2 t^3 between (continuous with its
+    slope)."""
+    t = np.clip((max_damping + width - np.asarray(zeta)) / (2.0 * width), 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def poles_max_modulus(lam: np.ndarray, max_damping: float | None = None, width: float = 0.05) -> np.ndarray:
+    """max over poles of w(zeta) |lambda| [rad/s] over the last axis (:func:`max_modulus`): each pole's
+    modulus weighted by :func:`damping_weight` of its damping (real poles: zeta = +-1; integrators,
+    |lambda| <= 1e-8 rad/s, weigh 0); every pole with weight 1 when ``max_damping`` is None.
+
+    Parameters
+    ----------
+    lam : numpy.ndarray
+        Poles [rad/s], the last axis running over the poles of one system.
+    max_damping : float, optional
+        The damping line [-]: poles below it count, poles above it do not, with a smooth transition.
+    width : float, default 0.05
+        Half-width of the transition in damping [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        Weighted largest modulus per system [rad/s].
+    """
+    mod = np.abs(lam)
+    if max_damping is None:
+        return mod.max(axis=-1, initial=0.0)
+    moving = mod > ZERO_EIGENVALUE
+    zeta = -lam.real / np.where(moving, mod, 1.0)
+    return np.where(moving, damping_weight(zeta, max_damping, width) * mod, 0.0).max(axis=-1, initial=0.0)
+
+
+def poles_max_modulus_selected(lam: np.ndarray, max_damping: float | None = None) -> np.ndarray:
     """Largest |lambda| [rad/s] over the last axis, counting only complex poles with damping below
-    ``max_damping`` when it is given (:func:`max_modulus`); none qualifying: 0.
+    ``max_damping`` when it is given (:func:`max_modulus_selected`); none qualifying: 0.
 
     Parameters
     ----------
@@ -549,11 +587,38 @@ def max_real_part(sys: System, *, states: Sequence[str] | None = None, band: tup
 
 
 @unit("rad/s")
-def max_modulus(sys: System, *, max_damping: float | None = None) -> float:
-    """Largest |lambda| [rad/s] over the closed-loop eigenvalues (flutter OMEGA with ``max_damping=0.5``).
+def max_modulus(sys: System, *, max_damping: float | None = None, width: float = 0.05) -> float:
+    """Largest damping-weighted |lambda| [rad/s] of the closed-loop eigenvalues (flutter OMEGA with
+    ``max_damping=0.5``).
 
-    With ``max_damping`` only complex poles with damping below it count (the aeroelastic loop, not
-    the well-damped actuator poles). None qualifying: 0.
+    With ``max_damping``, each pole's modulus is weighted by a smooth step in its damping zeta
+    (:func:`damping_weight`: 1 below ``max_damping - width``, 0 above ``max_damping + width``), so that
+    the aeroelastic loop counts and the well-damped actuator poles do not, and the value moves
+    continuously when a pole crosses the damping line (the hard selection of
+    :func:`max_modulus_selected` jumps by the pole's modulus there). Without it: the largest |lambda|.
+
+    Parameters
+    ----------
+    sys : LinearLoop or control.StateSpace
+        A loop (its closed loop is taken) or a state-space system (its A matrix).
+    max_damping : float, optional
+        The damping line [-].
+    width : float, default 0.05
+        Half-width of the transition in damping [-].
+
+    Returns
+    -------
+    float
+        Weighted largest modulus [rad/s].
+    """
+    return float(poles_max_modulus(eigenvalues(sys), max_damping, width))
+
+
+@unit("rad/s")
+def max_modulus_selected(sys: System, *, max_damping: float | None = None) -> float:
+    """Largest |lambda| [rad/s] over the closed-loop eigenvalues, with ``max_damping`` only over the
+    complex poles with damping below it (the hard selection; :func:`max_modulus` is its continuous
+    form). None qualifying: 0.
 
     Parameters
     ----------
@@ -567,7 +632,7 @@ def max_modulus(sys: System, *, max_damping: float | None = None) -> float:
     float
         Largest modulus [rad/s].
     """
-    return float(poles_max_modulus(eigenvalues(sys), max_damping))
+    return float(poles_max_modulus_selected(eigenvalues(sys), max_damping))
 
 
 @unit("rad/s")

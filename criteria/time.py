@@ -592,10 +592,15 @@ def max_deviation(resp: TimeResponse, signal: str, *, about: float | str = "mean
     return float(np.max(np.abs(yw - centre)))
 
 
-def max_rate_after(resp: TimeResponse, signal: str, *, after: float, before: float | None = None) -> float:
+def max_rate_after(resp: TimeResponse, signal: str, *, after: float, before: float | None = None,
+                   span: float | None = None) -> float:
     """Largest |d signal / dt| in the window [signal unit / s], the slope of the interpolant.
 
-    Thesis dda, ddr (``max_{t > t_s + 0.2 s} |d delta / dt|``), DEdot. Always finite.
+    Thesis dda, ddr (``max_{t > t_s + 0.2 s} |d delta / dt|``), DEdot. Always finite. A command
+    computed at the FCC's frame rate from quantised sensors moves in steps: one step q of the command
+    in one frame reads as a rate q / frame time, whatever the response. With ``span`` [s] the rate is
+    the largest mean rate over any ``span`` inside the window, |y(t + span) - y(t)| / span: a step
+    reads q / span at most, a motion that keeps its rate for ``span`` reads that rate.
 
     Parameters
     ----------
@@ -607,6 +612,8 @@ def max_rate_after(resp: TimeResponse, signal: str, *, after: float, before: flo
         Start of the window [s, absolute time].
     before : float, optional
         End of the window [s, absolute time]; default the last sample.
+    span : float, optional
+        Time over which the rate is averaged [s], shorter than the window; None: between samples.
 
     Returns
     -------
@@ -615,7 +622,12 @@ def max_rate_after(resp: TimeResponse, signal: str, *, after: float, before: flo
     """
     t, y = _samples(resp, signal)
     tw, yw = _window(t, y, after, before)
-    return float(np.max(np.abs(np.diff(yw) / np.diff(tw))))
+    if span is None:
+        return float(np.max(np.abs(np.diff(yw) / np.diff(tw))))
+    if not 0.0 < span < tw[-1] - tw[0]:
+        raise ValueError(f"span {span} s must be > 0 and shorter than the window [{tw[0]}, {tw[-1]}] s")
+    start = np.union1d(tw[tw <= tw[-1] - span], tw[tw >= tw[0] + span] - span)  # every kink of the secant
+    return float(np.max(np.abs(np.interp(start + span, tw, yw) - np.interp(start, tw, yw))) / span)
 
 
 def mean_abs_error(resp: TimeResponse, signal: str, *, target: float | str = 0.0, after: float | None = None,

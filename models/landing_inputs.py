@@ -107,15 +107,8 @@ def prepare(model: LandingModel, inputs: LandingInputs, distributions: Mapping[s
     zp, zt, dist = inputs.split(z)
     samples = [{**s, **(fixed or {})} for s in parameter_values(distributions, zp)]
     params = model.parameter_matrix(samples)
-    x0, trim_failed = model.initial_state(params, x_start)  # the trim does not depend on the turbulence
     turb = np.column_stack([stationary_state(_Given(e)) for e in zt])
-    # the start's turbulence enters the filters' states and the sensors' first readings only
-    init = model._mapped("init", model._init_function, len(zp))
-    sampled = np.asarray(init(x0[:model.nxc], turb, params)[0])
-    s = model.xd_slices
-    discrete = x0[model.nxc:].copy()
-    fresh = model.initial_discrete(turb, sampled, discrete[s["controller"]], discrete[s["latches"]])
-    x0 = np.vstack([x0[:model.nxc], fresh])
+    x0, trim_failed = model.initial_state(params, x_start, turbulence=turb)
     return LandingBatch(params, x0, trim_failed, np.ascontiguousarray(dist), np.arange(len(zp)))
 
 

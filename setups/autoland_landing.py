@@ -304,7 +304,7 @@ def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, dur
     for pairs in _by_case(cases):
         flown = _checked(model, points, cases, pairs, out)
         batch = model.prepare_designs([dict(cases[pairs[0]].params)], [points[k] for k in flown], duration,
-                                      x_start=x_start)
+                                      x_start=x_start, calm=True)
         calm = np.zeros_like(batch.disturbances)
         raw = model.simulator(NOMINAL_SIGNALS, batch.n_frames).run(batch.x0, batch.params, calm, batch.sample,
                                                                    n_threads=analysis_threads())
@@ -351,7 +351,8 @@ def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, si
         designs = [{**points[k], **spec["params"]} for k in flown]
         if stepped:
             designs += [_unstepped({**points[k], **spec["params"]}) for k in flown]
-        batch = model.prepare_designs([dict(cases[pairs[0]].params)], designs, duration, seed=seed, x_start=x_start)
+        batch = model.prepare_designs([dict(cases[pairs[0]].params)], designs, duration, seed=seed, x_start=x_start,
+                                      calm=spec["calm"])
         dist = np.zeros_like(batch.disturbances) if spec["calm"] else batch.disturbances
         raw = model.simulator(APPROACH_SIGNALS, batch.n_frames).run(batch.x0, batch.params, dist, batch.sample,
                                                                     n_threads=analysis_threads())

@@ -31,7 +31,7 @@ setups:
                description: "largest real part over all seven poles (2 pi 0.18 Hz line)"}
       OMEGA:  {analysis: loop, function: "criteria.linear:max_modulus", args: {max_damping: 0.5}, unit: rad/s,
                good_high: 18.0, bad_high: 22.0,
-               description: "largest modulus of the oscillatory poles (damping < 0.5), 2 pi 3.5 Hz circle"}
+               description: "largest modulus of the poles below damping 0.5 (smooth step 0.45 .. 0.55), 2 pi 3.5 Hz circle"}
       # 1 deg alpha0 step at the case's airspeed: peak aileron rate [rad/s]. Step 2 level: c^ <= 1, i.e.
       # DZmax <= 1.75 rad/s (100 deg/s). Why: an exploratory global search (scipy differential
       # evolution within the tunable bounds, 30 cases; not part of this run) found no gains meeting

@@ -98,9 +98,13 @@ setups:
                good_high: 0.000872665, bad_high: 0.00174533, description: "max |psi' - g tan(phi_ref)/Vtas| after 15 s"}
       # the rate of the aileron command, not of the surface: the RCAM's 25 deg/s aileron is rate-limited
       # beyond t_s + 0.2 s by the initial jump of any design meeting phrt, so its rate would be a constant;
-      # 10 deg/s good, 20 deg/s bad: activity clear of the 25 deg/s rate limit (rcam.md sec. 6)
-      dda: {analysis: roll, function: "criteria.time:max_rate_after", args: {signal: dA_c, after: 1.2}, unit: "rad/s",
-               good_high: 0.174533, bad_high: 0.349066, description: "max aileron command rate after t_s + 0.2 s"}
+      # averaged over 0.1 s (5 FCC frames; assumption): between two frames, one quantisation step of the
+      # command (0.0067 rad from the quantised sensors) read 0.333 rad/s, the response's own rate being
+      # lower; over 0.1 s such a step reads 0.067 rad/s, below the good value, while the response keeps its rate.
+      # 10 deg/s good, 20 deg/s bad: activity clear of the 25 deg/s rate limit (docs/models/rcam.md sec. 6)
+      dda: {analysis: roll, function: "criteria.time:max_rate_after", args: {signal: dA_c, after: 1.2, span: 0.1},
+               unit: "rad/s", good_high: 0.174533, bad_high: 0.349066,
+               description: "max aileron command rate (mean over 0.1 s) after t_s + 0.2 s"}
       # heading capture of a small step within 4 to 6 s, typical of transport autopilots (assumption)
       psrt: {analysis: heading, function: "criteria.time:rise_time", args: {signal: psi}, unit: "s",
                good_high: 4.0, bad_high: 6.0, description: "rise time of psi"}
@@ -113,9 +117,10 @@ setups:
       # 0.1 deg good, 0.3 deg bad: the heading step by rudder leaves the wings level (assumption)
       pher: {analysis: heading, function: "criteria.time:mean_abs_error", args: {signal: phi, after: 0.0, before: 15.0}, unit: "rad",
                good_high: 0.00174533, bad_high: 0.00523599, description: "integral of |phi| over 15 s / 15 s (decoupling)"}
-      # as dda (the command's rate): clear of the 25 deg/s rudder rate limit
-      ddr: {analysis: heading, function: "criteria.time:max_rate_after", args: {signal: dR_c, after: 1.2}, unit: "rad/s",
-               good_high: 0.174533, bad_high: 0.349066, description: "max rudder command rate after t_s + 0.2 s"}
+      # as dda (the command's rate over 0.1 s): clear of the 25 deg/s rudder rate limit
+      ddr: {analysis: heading, function: "criteria.time:max_rate_after", args: {signal: dR_c, after: 1.2, span: 0.1},
+               unit: "rad/s", good_high: 0.174533, bad_high: 0.349066,
+               description: "max rudder command rate (mean over 0.1 s) after t_s + 0.2 s"}
       # 2 deg good, 4 deg bad: the 6 m/s step (not the thesis's 16 m/s: the RCAM's aileron cannot hold
       # its sideslip, see setups/sca_lateral.py SIMULATIONS) is 4.8 deg of sideslip; a bank upset below
       # 4 deg needs no pilot action (assumption)

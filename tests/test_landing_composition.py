@@ -35,7 +35,7 @@ def hand_wired(model: LandingModel) -> FrameModel:
     """The landing frame of ``model``'s controller, wired directly (module doc)."""
     nx, law = len(aircraft.STATE_NAMES), model.law
     meas = tuple(law.MEASUREMENTS)
-    n_buf, n_law, n_td = sensors.MAX_DELAY_FRAMES * len(meas), len(law.STATE_NAMES), 11
+    n_buf, n_law, n_td = sensors.MAX_DELAY_FRAMES * len(meas), len(law.STATE_NAMES), 13
     xc, xd = ca.SX.sym("xc", nx), ca.SX.sym("xd", N_STATES + n_buf + n_law + 1 + n_td)
     d = ca.SX.sym("d", N_NOISE + len(sensors.NOISY_CHANNELS))
     p_vec, p = model.parameters.symbols()
@@ -58,7 +58,7 @@ def hand_wired(model: LandingModel) -> FrameModel:
     xa = xd[N_STATES + n_buf:N_STATES + n_buf + n_law]
     cmd, xa_next, _ = law.step(dict(zip(meas, ca.vertsplit(seen))), xa, p, model.dt)
     td = dict(zip(("touched", "x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60", "htp60_set",
-                   "gear_clearance_prev", "x_gear_prev"), ca.vertsplit(xd[-n_td:])))
+                   "gear_clearance_prev", "x_gear_prev", "y_gear_prev", "phi_prev"), ca.vertsplit(xd[-n_td:])))
     td_next, _ = model._touchdown(s, td, out, t, p)
     discrete = ca.Function("hand_wired", [xc, xd, d, p_vec],
                            [ca.vertcat(z_next, buf_next, xa_next, t + model.dt, td_next),

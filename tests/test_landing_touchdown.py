@@ -36,11 +36,15 @@ class Approach:
     psi: float
     slope: float
     y_td: float = 3.0
+    roll_rate: float = 0.0  # [rad/s]: the bank changes linearly in time, phi at touchdown
 
-    @property
-    def dcm(self) -> np.ndarray:
-        """Body to runway frame (x along the runway, y right, z down): yaw, pitch, roll (3-2-1)."""
-        return Rotation.from_euler("ZYX", [self.psi, self.theta, self.phi]).as_matrix()
+    def phi_at(self, t: float) -> float:
+        """Bank [rad] at time t [s] after touchdown."""
+        return self.phi + self.roll_rate * t
+
+    def dcm(self, t: float = 0.0) -> np.ndarray:
+        """Body to runway frame (x along the runway, y right, z down) at time t [s]: yaw, pitch, roll (3-2-1)."""
+        return Rotation.from_euler("ZYX", [self.psi, self.theta, self.phi_at(t)]).as_matrix()
 
     @property
     def clearance_rate(self) -> float:
@@ -54,11 +58,12 @@ class Approach:
     def aircraft_state(self, t: float) -> np.ndarray:
         """The 19 aircraft states at time t [s] after touchdown (surfaces and engines at zero)."""
         xg, yg, c = self.gear_at(t)
-        gear_r = self.dcm @ GEAR_BODY  # runway frame, z down
+        dcm = self.dcm(t)
+        gear_r = dcm @ GEAR_BODY  # runway frame, z down
         cg = np.array([xg, yg, -(c + self.slope * xg)]) - gear_r
-        v_body = self.dcm.T @ np.array([self.vx, self.vy, self.vz])
+        v_body = dcm.T @ np.array([self.vx, self.vy, self.vz])  # the gear path is prescribed: body rates 0
         s = dict.fromkeys(aircraft.STATE_NAMES, 0.0)
-        s.update(u=v_body[0], v=v_body[1], w=v_body[2], phi=self.phi, theta=self.theta, psi=self.psi,
+        s.update(u=v_body[0], v=v_body[1], w=v_body[2], phi=self.phi_at(t), theta=self.theta, psi=self.psi,
                  x=cg[0], y=cg[1], h=-cg[2])
         return np.array([s[n] for n in aircraft.STATE_NAMES])
 
@@ -78,6 +83,8 @@ def fly(model, a: Approach, t_first: float, n_frames: int) -> dict[str, float]:
     td = s["touchdown"]
     xd[td.start + TOUCHDOWN_NAMES.index("gear_clearance_prev")] = c
     xd[td.start + TOUCHDOWN_NAMES.index("x_gear_prev")] = xg
+    xd[td.start + TOUCHDOWN_NAMES.index("y_gear_prev")] = a.gear_at(t_first - DT)[1]
+    xd[td.start + TOUCHDOWN_NAMES.index("phi_prev")] = a.phi_at(t_first - DT)
     noise = np.zeros(model.frame_model.discrete.size1_in(2))
     for k in range(n_frames):
         xc = a.aircraft_state(t_first + k * DT)
@@ -105,6 +112,10 @@ CASES = {
     # short: the gear meets the runway at 37.5 m, before 60 m (HTP60 extrapolated, negative)
     "short": Approach(x_td=37.5, vx=68.0, vy=0.0, vz=2.4, phi=0.0, theta=np.radians(3.0), psi=0.0,
                       slope=0.005, y_td=0.0),
+    # rolling right at 5 deg/s while drifting right: bank and lateral position change within the frame of
+    # the touchdown, and are interpolated to the touchdown point like its distance and time
+    "rolling": Approach(x_td=510.0, vx=69.0, vy=1.6, vz=1.4, phi=np.radians(1.5), theta=np.radians(3.5),
+                        psi=np.radians(1.0), slope=0.0, y_td=2.2, roll_rate=np.radians(5.0)),
 }
 
 
@@ -116,10 +127,8 @@ def test_touchdown_values_on_a_straight_path(model, name):
     t_first = DT * np.floor(t_first / DT) + 0.37 * DT  # touchdown between two frames, not on one
     n_frames = int(-t_first / DT) + 12  # and on past it: the latches must hold
     got, exp = fly(model, a, t_first, n_frames), expected(a, t_first)
-    for key in ("x_td", "t_td", "vz_td", "phi_td", "vgnd_td", "htp60"):
+    for key in ("x_td", "y_td", "t_td", "vz_td", "phi_td", "vgnd_td", "htp60"):
         assert got[key] == pytest.approx(exp[key], rel=1e-9, abs=1e-9), key
-    # the lateral position is latched at the first frame on the surface (not interpolated)
-    assert abs(got["y_td"] - exp["y_td"]) <= abs(a.vy) * DT + 1e-9
     if name == "short":
         assert got["htp60"] < 0.0 and got["x_td"] < 60.0
     else:
@@ -140,7 +149,7 @@ def test_gear_exactly_on_the_surface_is_a_touchdown(model):
     """Clearance exactly 0 at a frame (level runway, zero attitude: the gear 5.0 m below the CG) latches
     the touchdown at that frame, with the whole frame interpolated (fraction 1)."""
     a = Approach(x_td=200.0, vx=64.0, vy=0.0, vz=1.5, phi=0.0, theta=0.0, psi=0.0, slope=0.0, y_td=0.0)
-    assert np.allclose(a.dcm, np.eye(3)) and a.aircraft_state(0.0)[aircraft.STATE_NAMES.index("h")] == 5.0
+    assert np.allclose(a.dcm(), np.eye(3)) and a.aircraft_state(0.0)[aircraft.STATE_NAMES.index("h")] == 5.0
     got = fly(model, a, -4.0, 201)  # frame 200 is at t = 0, gear on the surface
     assert got["t_td"] == pytest.approx(4.0, abs=1e-9) and got["x_td"] == pytest.approx(200.0, abs=1e-9)
     assert got["vz_td"] == pytest.approx(1.5, rel=1e-12)

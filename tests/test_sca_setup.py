@@ -85,9 +85,13 @@ def test_report_figures_from_a_run_folder(tmp_path, monkeypatch):
     fresh, corner, refined, at_first = map(float, files[-1].read_text().splitlines()[-1].split("|")[2:6])
     assert 0.0 < fresh < 1.0
     assert refined <= corner and refined == at_first  # refined from the corner; one step: its own point
-    # the parallel coordinates re-evaluate the step on every case: its own cases give its recorded values
+    # the parallel coordinates re-evaluate the step on every case: its own cases give the values of the
+    # design's committed re-evaluation (the regress baseline; the run's record holds the values under the
+    # criterion definitions of its day, e.g. dda before it became the rate over 0.1 s)
     names, cases, table = sca_figures.case_criteria(sca_figures.RunFolder(run))
-    recorded = {(c["name"], c["case"]): c["scaled"] for c in result["steps"][0]["criteria"]}
+    baseline = json.loads((RESULT.parents[1] / "regress" / "sca_lateral.baseline.json").read_text())
+    assert baseline["designs"]["tuned"]["tunables"] == result["steps"][0]["tunables"]
+    recorded = {(c["key"].split(".")[-1], c["case"]): c["scaled"] for c in baseline["designs"]["tuned"]["criteria"]}
     values = table[result["steps"][0]["name"]]
     assert cases == ["nominal", "worst1", "worst2", "worst3"] and len(names) == len(TABLE_5_1)
     assert all(values[i, j] == pytest.approx(recorded[(n.split(".")[-1], k)], rel=1e-6, abs=1e-9)

@@ -132,14 +132,16 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
     return cmd, ca.vertcat(s_next, d_next), {"flare": flare_now, "retard": retard_now, **signals}
 
 
-def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
-    """States (n, N) at engagement from the trim values by name (aircraft states, ``V_ref`` [m/s]): law
-    states zero except the filtered speed (V_ref), the backlash compensation's play (trim throttle) and the mean pitch
-    (trim pitch); modes off, not engaged."""
+def initial_state(trim: Mapping[str, np.ndarray], measured: Mapping[str, np.ndarray]) -> np.ndarray:
+    """States (n, N) at engagement from the trim values by name (aircraft states, ``V_ref`` [m/s]) and the
+    readings then (:data:`MEASUREMENTS` by name): law states zero except the filtered speed (V_ref), the
+    backlash compensation's play (trim throttle), the mean pitch (trim pitch) and the SCA's alpha filter
+    (on the measured alpha, :func:`models.laws.sca.alpha_filter_start`); modes off, not engaged."""
     v_ref = np.asarray(trim["V_ref"], dtype=float)
     z = np.zeros_like(v_ref)
     theta = np.asarray(trim["theta"], dtype=float)
-    cont = {n: z for n in CONTINUOUS_STATES} | {"tecs_V_hat": v_ref, "tecs_bl_ref": trim["thr1"], "fl_theta0": theta}
+    cont = {n: z for n in CONTINUOUS_STATES} | {"tecs_V_hat": v_ref, "tecs_bl_ref": trim["thr1"], "fl_theta0": theta,
+                                               "alpha_filter": sca.alpha_filter_start(measured)}
     disc = {n: z for n in DISCRETE_STATES} | {"trim_dA": trim["dA"], "trim_dT": trim["dT"], "trim_dR": trim["dR"],
                                          "trim_thr": trim["thr1"], "V_ref": v_ref, "trim_theta": theta,
                                          "theta_ref_prev": theta}

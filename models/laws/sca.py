@@ -204,6 +204,14 @@ def engagement_parameters(x_trim: np.ndarray, p_vec: np.ndarray, tunables: Mappi
     return dict(zip(("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR"), offset.tolist()))
 
 
+def alpha_filter_start(measured: Mapping[str, np.ndarray]) -> np.ndarray:
+    """The alpha filter's state alpha^ - alpha_i [rad] at which alpha^ equals the measured alpha, from the
+    readings at engagement by name (``alpha``, ``theta`` [rad], ``h_dot``, ``Vtas`` [m/s]; alpha_i as the
+    law forms it): the filter starts on the vane, gust included, with no transient."""
+    alpha_i = np.asarray(measured["theta"]) - np.arcsin(np.asarray(measured["h_dot"]) / np.asarray(measured["Vtas"]))
+    return np.asarray(measured["alpha"]) - alpha_i
+
+
 def initial_state(alpha: float, theta: float, gamma: float) -> np.ndarray:
     """Law states at engagement in steady flight at angle of attack ``alpha``, pitch ``theta`` and air-path
     angle ``gamma`` [rad]: zero integrals and sideslip estimate, alpha^ = alpha (filter state alpha - alpha_i),

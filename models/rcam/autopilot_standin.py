@@ -117,8 +117,9 @@ def step(m: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX], dt: float) -
                           "h_dot_cmd": h_dot_cmd, "phi_cmd": phi_cmd}
 
 
-def initial_state(trim: Mapping[str, np.ndarray]) -> np.ndarray:
+def initial_state(trim: Mapping[str, np.ndarray], measured: Mapping[str, np.ndarray]) -> np.ndarray:
     """States (8, N) at engagement from the trim values by name (``V_ref`` [m/s, calibrated], the
-    aircraft states ``theta``, ``dT``, ``thr1`` [rad]): integrators zero, modes off, trim values held."""
+    aircraft states ``theta``, ``dT``, ``thr1`` [rad]): integrators zero, modes off, trim values held.
+    The readings at engagement (``measured``) are not needed: the stand-in has no filter to start."""
     z = np.zeros_like(np.asarray(trim["V_ref"], dtype=float))
     return np.vstack([z, z, z, z, trim["V_ref"], trim["theta"], trim["dT"], trim["thr1"]])

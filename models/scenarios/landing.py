@@ -7,9 +7,9 @@ ILS), the touchdown latches below, the logged signals of :meth:`LandingModel.sig
 channels are computed every frame (logged as ``true_<channel>``); the controller's are sampled.
 
 Touchdown: when the main-gear contact point reaches the runway surface (clearance <= 0) the latch is
-set, the touchdown distance and time are interpolated linearly between the two frames around the
-contact, and the sink rate relative to the sloped surface (VZTD, positive down), the lateral gear
-position and the bank angle are recorded; the aircraft is then frozen (ground contact is not modelled
+set, the touchdown distance, time, lateral gear position and bank angle are interpolated linearly
+between the two frames around the contact, and the sink rate relative to the sloped surface (VZTD,
+positive down) and the ground speed are recorded at the frame on the surface; the aircraft is then frozen (ground contact is not modelled
 beyond the touchdown). HTP60 is the main-gear height above the runway surface when the gear passes
 60 m past the threshold (interpolated); for a touchdown short of 60 m it is extrapolated along the
 last gear path (negative).
@@ -86,10 +86,10 @@ AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
 """The 16 operational parameters drawn per landing (thesis Ch. 6; docs/models/autoland.md sec. 5)."""
 
 TOUCHDOWN_NAMES = ("touched", "x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60", "htp60_set",
-                   "gear_clearance_prev", "x_gear_prev")
+                   "gear_clearance_prev", "x_gear_prev", "y_gear_prev", "phi_prev")
 """Latched states of the landing (after the autopilot's): flag, touchdown x [m], y [m], sink rate
 [m/s, positive down], time [s], bank [rad], ground speed [m/s], HTP60 [m] and its flag, and the
-previous frame's gear clearance [m] and gear x [m] for the interpolation."""
+previous frame's gear clearance [m], gear x [m], gear y [m] and bank [rad] for the interpolation."""
 
 _X60 = 60.0  # m past the threshold (docs/models/autoland.md sec. 1)
 # approach trim (besides x = x_start): on the centreline, at the approach speed, on the beam, track along
@@ -219,10 +219,11 @@ class LandingModel(Composition):
                    p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
         """Next touchdown latches (:data:`TOUCHDOWN_NAMES`) and the gear clearance [m] at this frame (time t [s])."""
         clearance = out["h_gear"] - surface_height(out["x_gear"], p)
-        c0, x0 = td["gear_clearance_prev"], td["x_gear_prev"]
+        c0, x0, y0, phi0 = td["gear_clearance_prev"], td["x_gear_prev"], td["y_gear_prev"], td["phi_prev"]
         now = ca.logic_and(td["touched"] < 0.5, clearance <= 0.0)
         frac = c0 / ca.fmax(c0 - clearance, 1e-9)  # where between the last frame and this one
         x_td = x0 + frac * (out["x_gear"] - x0)
+        y_td, phi_td = y0 + frac * (out["y_gear"] - y0), phi0 + frac * (xc["phi"] - phi0)
         clearance_per_m = (clearance - c0) / ca.fmax(out["x_gear"] - x0, 1e-6)
         crossing = ca.logic_and(ca.logic_and(td["htp60_set"] < 0.5, x0 < _X60), out["x_gear"] >= _X60)
         htp_cross = c0 + clearance_per_m * (_X60 - x0)
@@ -232,10 +233,10 @@ class LandingModel(Composition):
         sink = -(out["h_dot_gear"] - p["runway_slope"] * out["Vgnd"] * ca.cos(out["chi"]))
         keep = lambda name, new: ca.if_else(now, new, td[name])  # noqa: E731
         td_next = ca.vertcat(
-            ca.fmax(td["touched"], now), keep("x_td", x_td), keep("y_td", out["y_gear"]), keep("vz_td", sink),
-            keep("t_td", t - self.dt + frac * self.dt), keep("phi_td", xc["phi"]),
+            ca.fmax(td["touched"], now), keep("x_td", x_td), keep("y_td", y_td), keep("vz_td", sink),
+            keep("t_td", t - self.dt + frac * self.dt), keep("phi_td", phi_td),
             keep("vgnd_td", out["Vgnd"]), ca.if_else(set_htp, htp_now, td["htp60"]), ca.fmax(td["htp60_set"], set_htp),
-            clearance, out["x_gear"])
+            clearance, out["x_gear"], out["y_gear"], xc["phi"])
         return td_next, clearance
 
     # ---- numbers for a batch
@@ -271,12 +272,15 @@ class LandingModel(Composition):
                 equal=[("dth1_c", "dth2_c")], tol=1e-10, max_iter=60)
         return self._functions["approach_trim"]
 
-    def initial_state(self, params: np.ndarray, x_start: float = -3500.0,
-                      seed: int = 0, first: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    def initial_state(self, params: np.ndarray, x_start: float = -3500.0, seed: int = 0, first: int = 0, *,
+                      calm: bool = False, turbulence: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Trimmed start (nx, N) of every sample at runway x_start [m], and a mask of samples whose trim failed
         (those start from the guess).
 
-        Turbulence states are drawn from the turbulence-start stream of sample (seed, first + i)."""
+        Turbulence states (5, N) are ``turbulence`` where given, else drawn from the turbulence-start stream
+        of sample (seed, first + i), or zero where ``calm`` (calm air: no gust at the start either). The
+        controller is engaged at the noise-free readings of that start (its alpha filter at the measured
+        alpha, gust included)."""
         params = np.asarray(params, dtype=float)
         n = params.shape[1]
         pd = dict(zip(self.parameters.names, params))
@@ -294,14 +298,22 @@ class LandingModel(Composition):
             bad |= (x[state] < pd[low]) | (x[state] > pd[high])
         start = {**guess, "x": x_start}
         xc[:, bad] = np.vstack([np.broadcast_to(start.get(name, 0.0), (n,)) for name in aircraft.STATE_NAMES])[:, bad]
-        turb = np.column_stack([stationary_state(sample_generator(seed, first + i, TURBULENCE_START_STREAM))
-                                for i in range(n)])
+        if turbulence is not None:
+            turb = np.asarray(turbulence, dtype=float).reshape(N_TURB, n)
+        elif calm:
+            turb = np.zeros((N_TURB, n))
+        else:
+            turb = np.column_stack([stationary_state(sample_generator(seed, first + i, TURBULENCE_START_STREAM))
+                                    for i in range(n)])
         init = self._mapped("init", self._init_function, n)
-        sampled, clearance, x_gear, v_app = (np.asarray(v) for v in init(xc, turb, params))
-        ctrl = self.law.initial_state({**dict(zip(aircraft.STATE_NAMES, xc)), "V_ref": v_app.ravel()})
+        sampled, clearance, x_gear, y_gear, v_app = (np.asarray(v) for v in init(xc, turb, params))
+        ctrl = self.law.initial_state({**dict(zip(aircraft.STATE_NAMES, xc)), "V_ref": v_app.ravel()},
+                                      dict(zip(self.measurements, sampled)))
         td = np.zeros((len(TOUCHDOWN_NAMES), n))
         td[TOUCHDOWN_NAMES.index("gear_clearance_prev")] = clearance
         td[TOUCHDOWN_NAMES.index("x_gear_prev")] = x_gear
+        td[TOUCHDOWN_NAMES.index("y_gear_prev")] = y_gear
+        td[TOUCHDOWN_NAMES.index("phi_prev")] = xc[aircraft.STATE_NAMES.index("phi")]
         x0 = np.vstack([xc, self.initial_discrete(turb, sampled, ctrl, td)])
         return x0, bad
 
@@ -312,14 +324,16 @@ class LandingModel(Composition):
         return self._functions[kind, n]
 
     def _init_function(self) -> ca.Function:
-        """(xc, turbulence state, p) -> (noise-free sampled channels, gear clearance, gear x, approach speed)."""
+        """(xc, turbulence state, p) -> (noise-free sampled channels, gear clearance, gear x, gear y, approach
+        speed)."""
         xc, z_turb = ca.SX.sym("xc", self.nxc), ca.SX.sym("z", N_TURB)
         p_vec, p = self.parameters.symbols()
         _, _, _, out = self.environment(xc, z_turb, ca.DM.zeros(N_TURB_NOISE), p, 0.0)
         sampled = sensors.sample(self._true(xc, out, p), ca.DM.zeros(len(sensors.NOISY_CHANNELS)), p,
                                  self.measurements)
         clearance = out["h_gear"] - surface_height(out["x_gear"], p)
-        return ca.Function("landing_init", [xc, z_turb, p_vec], [sampled, clearance, out["x_gear"], approach_speed(p)])
+        return ca.Function("landing_init", [xc, z_turb, p_vec],
+                           [sampled, clearance, out["x_gear"], out["y_gear"], approach_speed(p)])
 
     def disturbances(self, n: int, n_frames: int, seed: int, first: int = 0) -> np.ndarray:
         """Unit normal noise (n, n_frames, n_noise): turbulence and sensor noise, each from its own stream of
@@ -361,9 +375,11 @@ class LandingModel(Composition):
         return sorted(self.parameters.names.index(name) for name in self.start_parameters)
 
     def prepare_designs(self, samples: Sequence[Mapping[str, float]], designs: Sequence[Mapping[str, float]],
-                        duration: float, *, seed: int = 0, first: int = 0, x_start: float = -3500.0) -> LandingBatch:
+                        duration: float, *, seed: int = 0, first: int = 0, x_start: float = -3500.0,
+                        calm: bool = False) -> LandingBatch:
         """Inputs of every design (parameter values by name, e.g. controller gains, over the samples'
-        own) flying samples ``first`` .. ``first + N - 1``: landing j N + i is design j on sample i.
+        own) flying samples ``first`` .. ``first + N - 1``: landing j N + i is design j on sample i;
+        ``calm``: the start without turbulence (:meth:`initial_state`; the caller zeroes the disturbances).
 
         The disturbances of the N samples are held once (``sample`` indexes them); a trimmed start is
         computed once per distinct value set of :attr:`start_parameters` (designs that change none of
@@ -378,8 +394,8 @@ class LandingModel(Composition):
             params = base.copy()
             for name, value in design.items():
                 params[index[name]] = float(value)
-            key = ("start", float(x_start), int(seed), int(first), hashlib.sha256(params[rows].tobytes()).hexdigest())
-            x0, bad = _PREPARED.get(key, lambda p=params: self.initial_state(p, x_start, seed, first))
+            key = ("start", float(x_start), int(seed), int(first), calm, hashlib.sha256(params[rows].tobytes()).hexdigest())
+            x0, bad = _PREPARED.get(key, lambda p=params: self.initial_state(p, x_start, seed, first, calm=calm))
             columns.append(params)
             starts.append(x0)
             failed.append(bad)
@@ -414,7 +430,7 @@ class LandingModel(Composition):
         connected by signal names with a positive interconnection (``criteria.types.LinearLoop``).
 
         ``values``: parameters by name (a case's and the tunables) over the nominal ones; the trim is
-        that of :meth:`initial_state` (no turbulence) and the controller is engaged on it by one frame
+        that of :meth:`initial_state` (calm) and the controller is engaged on it by one frame
         of its ``step`` at the true readings. ``law(inputs, xa, p) -> (s_dot, commands)`` is the
         controller's continuous form at its states ``xa`` (:attr:`law` ``.STATE_NAMES``), of which the
         first ``len(states)``, named ``states``, are continuous and the others held. Plant and delays
@@ -426,7 +442,8 @@ class LandingModel(Composition):
         p_mat = self.parameter_matrix([values])
         p_vec = p_mat[:, 0]
         start = hashlib.sha256(p_mat[self._start_rows].tobytes()).hexdigest()  # as prepare_designs's key
-        x0, bad = _PREPARED.get(("start", float(x_start), 0, 0, start), lambda: self.initial_state(p_mat, x_start))
+        x0, bad = _PREPARED.get(("start", float(x_start), 0, 0, True, start),
+                                lambda: self.initial_state(p_mat, x_start, calm=True))
         key = ("linear_plant", float(x_start), pade_order, hold_frames, start)
         if bad[0]:
             raise TrimError(f"the approach at x = {x_start:g} m does not trim within the control limits")
