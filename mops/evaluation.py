@@ -224,11 +224,6 @@ class Evaluator:
             n += 1
         return n
 
-    def result(self, analysis: str, case: str, tunables: Mapping[str, float]) -> Any:
-        """The cached result of ``analysis`` on ``case`` at the physical ``tunables`` of an evaluated point
-        (an :class:`AnalysisFailure` where it raised; KeyError if not computed or evicted)."""
-        return self._cache[(analysis, case, tunables_key(tunables))][0]
-
     def at(self, z: Sequence[float]) -> Evaluation:
         """The evaluation at normalised vector z."""
         return self.evaluate_many([self.problem.space.values(z)])[0]
@@ -239,16 +234,37 @@ class Evaluator:
         keys = [tunables_key(p) for p in points]
         todo = [(k, dict(p)) for k, p in dict(zip(keys, points, strict=True)).items() if k not in self._evaluations]
         if todo:
-            start = time.perf_counter()
-            results = self._analyses_for(todo)
-            per_point = (time.perf_counter() - start) / len(todo)
-            for (k, p), res in zip(todo, results, strict=True):
-                ev = self._criteria(p, res, per_point)
-                self._evaluations[k] = ev
-                self.nfev += 1
-                if self.on_evaluation is not None:
-                    self.on_evaluation(ev)
+            self._compute(todo)
         return [self._evaluations[k] for k in keys]
+
+    def evaluate_with_results(self, point: Mapping[str, float]) -> tuple[Evaluation, dict[tuple[str, str], Any]]:
+        """Evaluate one tunable dictionary (physical values) afresh and return its analysis results too.
+
+        Returns
+        -------
+        Evaluation
+            The criteria at ``point`` (also recorded through ``on_evaluation``).
+        dict
+            (analysis, case) -> the analysis result (an :class:`AnalysisFailure` where it raised), as
+            the analysis returned it; the evaluator does not keep it.
+        """
+        return self._compute([(tunables_key(point), dict(point))])[0]
+
+    def _compute(self, todo: list[tuple[tuple, dict[str, float]]]) -> list[tuple[Evaluation, dict[tuple[str, str], Any]]]:
+        """Analyses and criteria of each (tunables key, point) of ``todo``; each evaluation is kept and
+        passed to ``on_evaluation``, returned with its analysis results."""
+        start = time.perf_counter()
+        results = self._analyses_for(todo)
+        per_point = (time.perf_counter() - start) / len(todo)
+        done = []
+        for (k, p), res in zip(todo, results, strict=True):
+            ev = self._criteria(p, res, per_point)
+            self._evaluations[k] = ev
+            self.nfev += 1
+            if self.on_evaluation is not None:
+                self.on_evaluation(ev)
+            done.append((ev, res))
+        return done
 
     def _analyses_for(self, todo: list[tuple[tuple, dict[str, float]]]) -> list[dict[tuple[str, str], Any]]:
         """Results of every needed (analysis, case) for each (tunables key, point) of ``todo``.

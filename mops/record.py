@@ -257,8 +257,7 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
     problem = build_step(loaded, index, point)
     evaluator = Evaluator(problem, **(evaluator_options or {}))
     try:
-        ev = evaluator.evaluate_many([point])[0]
-        results = {(a, c): evaluator.result(a, c, point) for a, c in problem.needed}
+        ev, results = evaluator.evaluate_with_results(point)
     finally:
         evaluator.close()
     criteria = [Criterion(c.setup, c.name, c.case, c.role, c.unit, None if not np.isfinite(v) else float(v), float(s),
