@@ -9,8 +9,8 @@ Problems, each at P = 1e-4, 1e-6 and 1e-7, in d = 100 independent standard norma
 
 Each problem is solved with ``--seeds`` seeds (default 20; problem k uses seeds 1000 k .. 1000 k + 19,
 so that the problems do not share random numbers) by the estimator ``mops assess --method subset``
-uses (N = 3000 per level, p0 = 0.1), and, beside it in the same run, by OpenTURNS' ``SubsetSampling``
-(same N and p0, chains of 10 steps) as an independent implementation. Reported per problem:
+uses (N = 3000 per level, p0 = 0.1; its CoV over the chains' root lineages), and, beside it in the
+same run, by OpenTURNS' ``SubsetSampling`` (same N and p0, chains of 10 steps) as an independent implementation. Reported per problem:
 ``p_true``, ``p_median`` (over the seeds), ``cov_reported`` (median of the estimator's own CoV),
 ``cov_observed`` (the seeds' sd / mean), ``evaluations`` (median); ``pass`` when on every problem
 p_median is within a factor 1.3 of p_true, cov_observed within a factor 1.5 of cov_reported, and the

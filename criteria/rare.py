@@ -11,8 +11,12 @@ and the candidate is accepted when g <= b_j. Its cost is linear in d, so it serv
 
 All chains advance together: every step is one batch of ``p0 n_per_level`` points for the limit
 state (the compiled simulator's batch). Memory holds the chains' states only (O(p0 n d)), never a
-level's samples. Coefficient of variation: Au & Beck's eq. (independent levels), each level's term
-(1 - p_j) / (p_j N) (1 + gamma_j), gamma_j from the chains' indicator correlation.
+level's samples. Coefficient of variation: every chain descends from one of the chains of level 1, its
+root; the variance of log P is level 0's binomial term plus the cluster variance over the roots of each
+lineage's shares summed over the levels (:func:`_lineage_var`), which counts the correlation within
+chains and between levels. Au & Beck's sum over independent levels ((1 - p_j) / (p_j N) (1 + gamma_j),
+gamma_j from the chains' indicator correlation) is kept beside as ``cov_independent``: it is low by a
+factor of 1.16 to 1.31 on the benchmark problems (100 seeds), the lineage CoV within 0.98 to 1.14.
 
 Reproducibility: every batch's normals come from ``numpy.random.default_rng([seed, level, step])``
 and every limit-state value goes through ``record`` (a mapping from "level:step" to the batch's g
@@ -87,6 +91,7 @@ class SubsetResult:
     p0: float
     lowest: list[tuple[float, tuple[int, int, int]]] = field(default_factory=list)
     lowest_u: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
+    cov_independent: float | None = None
 
 
 def upper_bound(p: float, cov: float) -> float:
@@ -178,6 +183,28 @@ def _gamma(indicator: np.ndarray, p: float) -> float:
     return max(gamma, 0.0)
 
 
+def _lineage_terms(indicator: np.ndarray, roots: np.ndarray, p: float, n_roots: int) -> np.ndarray:
+    """Per root lineage, its linearised share in log p_j of one level j >= 1: (s_r - p n_r) / (p N), s_r
+    the samples with g <= b_j of the chains descending from root r, n_r all their samples, N the level's
+    samples; ``indicator`` (Nc, Ns) of the chains, ``roots`` (Nc,) each chain's root (:func:`_lineage_var`)."""
+    nc, ns = indicator.shape
+    s = np.bincount(roots, weights=indicator.sum(axis=1), minlength=n_roots)
+    n = np.bincount(roots, minlength=n_roots) * ns
+    return (s - p * n) / (p * nc * ns)
+
+
+def _lineage_var(terms: np.ndarray, p_first: float, n_per_level: int) -> float:
+    """Variance of log P: level 0's binomial term (1 - p_0) / (p_0 N) plus the cluster (sandwich) variance
+    of the levels >= 1 over the root lineages, R / (R - 1) sum_r (sum_j term_rj)^2. Every chain of a level
+    descends from one of the R chains of level 1, which start from independent level-0 samples: summing a
+    lineage's shares over the levels before squaring counts the correlation within chains (Au & Beck's
+    gamma) and between levels (the seeds of level j + 1 are states of level j's chains), which Au & Beck's
+    sum over independent levels leaves out (docs/rare-events.md, measured)."""
+    r = len(terms)
+    level0 = (1.0 - p_first) / (p_first * n_per_level) if p_first > 0 else 0.0
+    return float(level0 + (r / (r - 1) if r > 1 else 1.0) * np.sum(terms * terms))
+
+
 def _keep(u: np.ndarray, g: np.ndarray, addr: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The k samples of smallest g (stable order)."""
     order = np.argsort(g, kind="stable")[:k]
@@ -202,6 +229,9 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
         addr = np.column_stack([np.zeros(nc, int), np.full(nc, step), np.arange(nc)])
         seeds_u, seeds_g, seeds_a = _keep(np.vstack([seeds_u, u]), np.concatenate([seeds_g, g]),
                                           np.vstack([seeds_a, addr]), nc)
+    seeds_r = np.arange(nc)  # the root of each seed: the level-1 chain its lineage starts (:func:`_lineage_var`)
+    chain_r = seeds_r
+    terms = np.zeros(nc)  # per root, the sum over levels >= 1 of its linearised share (:func:`_lineage_var`)
     levels: list[Level] = []
     log_p, cov2, level, acceptance = 0.0, 0.0, 0, None
     while True:
@@ -215,18 +245,23 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
         if p > 0:
             cov2 += (1.0 - p) / (p * n_per_level) * (1.0 + gamma)
             log_p += np.log(p)
+            if level > 0:
+                terms += _lineage_terms(indicator, chain_r, p, nc)
         levels.append(Level(b, p, gamma, acceptance, n_per_level if level == 0 else n_per_level - nc))
         spent = sum(lv.evaluations for lv in levels)
         lowest = [(float(g), tuple(int(x) for x in a)) for g, a in zip(seeds_g[:keep], seeds_a[:keep])]
+        var_log = _lineage_var(terms, levels[0].p, n_per_level)
+        cov = float(np.sqrt(np.expm1(var_log)))
         if last:
-            prob, cov = float(np.exp(log_p)), float(np.sqrt(cov2))
+            prob = float(np.exp(log_p))
             return SubsetResult(prob, cov, upper_bound(prob, cov), spent, levels, False, seed, n_per_level, p0, lowest,
-                                seeds_u[:keep])
+                                seeds_u[:keep], float(np.sqrt(cov2)))
         reached = float(np.exp(log_p))  # P(g <= b): an upper bound of P(g <= 0) while b > 0
-        bound = upper_bound(reached, float(np.sqrt(cov2)))
+        bound = upper_bound(reached, cov)
         if ((floor is not None and bound < floor) or len(levels) >= MAX_LEVELS
                 or (max_evaluations is not None and spent + n_per_level - nc > max_evaluations)):
-            return SubsetResult(None, None, bound, spent, levels, True, seed, n_per_level, p0, lowest, seeds_u[:keep])
+            return SubsetResult(None, None, bound, spent, levels, True, seed, n_per_level, p0, lowest, seeds_u[:keep],
+                                None)
         level += 1
         # chains from the nc seeds, all advancing one step per batch (modified Metropolis)
         accepted = []
@@ -235,7 +270,9 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
         all_g[:, 0] = state_g
         if stop_at == (level, 0):
             return state_u
+        chain_r = seeds_r
         new_u, new_g, new_a = seeds_u, seeds_g, np.column_stack([np.full(nc, level), np.zeros(nc, int), np.arange(nc)])
+        new_r = chain_r
         for step in range(1, ns):
             cand = _candidates(state_u, np.random.default_rng([seed, level, step]))
             g = evaluate(f"{level}:{step}", cand)
@@ -246,9 +283,10 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
             all_g[:, step] = state_g
             accepted.append(float(np.mean(ok)))
             addr = np.column_stack([np.full(nc, level), np.full(nc, step), np.arange(nc)])
-            new_u, new_g, new_a = _keep(np.vstack([new_u, state_u]), np.concatenate([new_g, state_g]),
-                                        np.vstack([new_a, addr]), nc)
-        seeds_u, seeds_g, seeds_a = new_u, new_g, new_a
+            order = np.argsort(np.concatenate([new_g, state_g]), kind="stable")[:nc]
+            new_u, new_g = np.vstack([new_u, state_u])[order], np.concatenate([new_g, state_g])[order]
+            new_a, new_r = np.vstack([new_a, addr])[order], np.concatenate([new_r, chain_r])[order]
+        seeds_u, seeds_g, seeds_a, seeds_r = new_u, new_g, new_a, new_r
         acceptance = float(np.mean(accepted)) if accepted else None
 
 

@@ -96,3 +96,16 @@ def test_bench_problems_exact_answers_and_pass_rule():
     assert _passes(good, 20_000)
     assert not _passes({**good, "p_median": 2e-6}, 20_000)
     assert not _passes({**good, "evaluations": 25_000}, 20_000)
+
+
+def test_lineage_cov_matches_the_scatter_over_seeds_where_independent_levels_fall_short():
+    """The reported CoV counts the correlation between levels: over 40 seeds the observed CoV is within
+    a factor 1.3 of the median reported one (1.05 here), which is above Au & Beck's independent-level
+    CoV (0.38 against 0.32)."""
+    p_true = 1e-5
+    runs = [subset_simulation(linear(-norm.ppf(p_true)), D, seed=100 + s, n_per_level=1000, keep=0) for s in range(40)]
+    p = np.array([r.probability for r in runs])
+    observed = np.std(p, ddof=1) / np.mean(p)
+    reported = np.median([r.cov for r in runs])
+    assert 1 / 1.3 < observed / reported < 1.3
+    assert reported > np.median([r.cov_independent for r in runs])
