@@ -78,7 +78,9 @@ class SubsetResult:
     (the ``floor`` was passed or the budget spent), then ``upper95`` bounds P(g <= b) at the last
     threshold reached, an upper bound of P(g <= 0); ``lowest``: the smallest g values of the last
     level with their vectors (``lowest_u``, rows) and their addresses (level, step, chain) for
-    :func:`regenerate`."""
+    :func:`regenerate`; ``lowest_batch``: for each, the record key and row of the batch its g value was
+    evaluated in; ``cov_independent``: Au & Beck's CoV with the levels taken as independent (lower:
+    module doc)."""
 
     probability: float | None
     cov: float | None
@@ -92,6 +94,7 @@ class SubsetResult:
     lowest: list[tuple[float, tuple[int, int, int]]] = field(default_factory=list)
     lowest_u: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
     cov_independent: float | None = None
+    lowest_batch: list[tuple[str, int]] = field(default_factory=list)
 
 
 def upper_bound(p: float, cov: float) -> float:
@@ -229,6 +232,7 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
         addr = np.column_stack([np.zeros(nc, int), np.full(nc, step), np.arange(nc)])
         seeds_u, seeds_g, seeds_a = _keep(np.vstack([seeds_u, u]), np.concatenate([seeds_g, g]),
                                           np.vstack([seeds_a, addr]), nc)
+    seeds_e = seeds_a.copy()  # where each seed was evaluated: (level, step, row) of its batch
     seeds_r = np.arange(nc)  # the root of each seed: the level-1 chain its lineage starts (:func:`_lineage_var`)
     chain_r = seeds_r
     terms = np.zeros(nc)  # per root, the sum over levels >= 1 of its linearised share (:func:`_lineage_var`)
@@ -250,34 +254,36 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
         levels.append(Level(b, p, gamma, acceptance, n_per_level if level == 0 else n_per_level - nc))
         spent = sum(lv.evaluations for lv in levels)
         lowest = [(float(g), tuple(int(x) for x in a)) for g, a in zip(seeds_g[:keep], seeds_a[:keep])]
+        batches = [(f"{e[0]}:{e[1]}", int(e[2])) for e in seeds_e[:keep]]
         var_log = _lineage_var(terms, levels[0].p, n_per_level)
         cov = float(np.sqrt(np.expm1(var_log)))
         if last:
             prob = float(np.exp(log_p))
             return SubsetResult(prob, cov, upper_bound(prob, cov), spent, levels, False, seed, n_per_level, p0, lowest,
-                                seeds_u[:keep], float(np.sqrt(cov2)))
+                                seeds_u[:keep], float(np.sqrt(cov2)), batches)
         reached = float(np.exp(log_p))  # P(g <= b): an upper bound of P(g <= 0) while b > 0
         bound = upper_bound(reached, cov)
         if ((floor is not None and bound < floor) or len(levels) >= MAX_LEVELS
                 or (max_evaluations is not None and spent + n_per_level - nc > max_evaluations)):
             return SubsetResult(None, None, bound, spent, levels, True, seed, n_per_level, p0, lowest, seeds_u[:keep],
-                                None)
+                                None, batches)
         level += 1
         # chains from the nc seeds, all advancing one step per batch (modified Metropolis)
         accepted = []
-        state_u, state_g = seeds_u.copy(), seeds_g.copy()
+        state_u, state_g, state_e = seeds_u.copy(), seeds_g.copy(), seeds_e.copy()
         all_g = np.empty((nc, ns))
         all_g[:, 0] = state_g
         if stop_at == (level, 0):
             return state_u
         chain_r = seeds_r
         new_u, new_g, new_a = seeds_u, seeds_g, np.column_stack([np.full(nc, level), np.zeros(nc, int), np.arange(nc)])
-        new_r = chain_r
+        new_r, new_e = chain_r, seeds_e
         for step in range(1, ns):
             cand = _candidates(state_u, np.random.default_rng([seed, level, step]))
             g = evaluate(f"{level}:{step}", cand)
             ok = g <= b
             state_u[ok], state_g[ok] = cand[ok], g[ok]
+            state_e[ok] = np.column_stack([np.full(nc, level), np.full(nc, step), np.arange(nc)])[ok]
             if stop_at == (level, step):
                 return state_u
             all_g[:, step] = state_g
@@ -286,7 +292,8 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
             order = np.argsort(np.concatenate([new_g, state_g]), kind="stable")[:nc]
             new_u, new_g = np.vstack([new_u, state_u])[order], np.concatenate([new_g, state_g])[order]
             new_a, new_r = np.vstack([new_a, addr])[order], np.concatenate([new_r, chain_r])[order]
-        seeds_u, seeds_g, seeds_a, seeds_r = new_u, new_g, new_a, new_r
+            new_e = np.vstack([new_e, state_e])[order]
+        seeds_u, seeds_g, seeds_a, seeds_r, seeds_e = new_u, new_g, new_a, new_r, new_e
         acceptance = float(np.mean(accepted)) if accepted else None
 
 

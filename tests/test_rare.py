@@ -109,3 +109,11 @@ def test_lineage_cov_matches_the_scatter_over_seeds_where_independent_levels_fal
     reported = np.median([r.cov for r in runs])
     assert 1 / 1.3 < observed / reported < 1.3
     assert reported > np.median([r.cov_independent for r in runs])
+
+
+def test_lowest_samples_name_the_batch_their_value_was_evaluated_in(tmp_path):
+    record = NpyRecord(tmp_path / "record")
+    r = subset_simulation(linear(3.5), D, seed=4, n_per_level=500, record=record)
+    assert len(r.lowest_batch) == len(r.lowest) == 5
+    for (value, _), (key, row) in zip(r.lowest, r.lowest_batch):
+        assert record[key][row] == value
