@@ -54,8 +54,7 @@ class VectorBatch:
                       rows.ctypes.data_as(ctypes.POINTER(ctypes.c_long)), *out)
 
         if n_threads <= 1 or n_blocks == 1:
-            task_list = range(0, n_blocks, step)
-            for first in task_list:
+            for first in range(0, n_blocks, step):
                 task(first)
         else:
             with ThreadPoolExecutor(max_workers=n_threads) as pool:
