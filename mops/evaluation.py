@@ -26,6 +26,7 @@ from dataclasses import dataclass, replace
 from typing import Any, TextIO
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from mops.batching import worker_threads
 from mops.cases import Case
@@ -34,7 +35,8 @@ from mops.interrupts import ignore_in_worker, signals_held
 from mops.problem import AnalysisSpec, StepProblem
 from mops.scaling import ScalingVector
 
-__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "result_nbytes", "parallel_note"]
+__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "result_nbytes", "parallel_note",
+           "single_threaded_blas"]
 
 
 class AnalysisFailure:
@@ -75,6 +77,18 @@ class Evaluation:
     minmax: float
     maxcv: float
     seconds: float = 0.0
+
+
+def single_threaded_blas() -> contextlib.AbstractContextManager[Any]:
+    """One thread for every BLAS library loaded in this process, while the context lasts.
+
+    A multithreaded OpenBLAS splits its work by its thread count, so the last bits of a result depend
+    on the cores of the host and on ``OPENBLAS_NUM_THREADS`` (``setups/example.yaml``'s optimum moved by
+    3e-9 between one and two threads: analyses and SLSQP alike); the engine's parallel level is its own
+    (jobs, workers, batches). A library is limited when the context starts: the evaluator enters it
+    per batch (libraries an analysis loads late included), ``mops.runner.run`` for the whole run.
+    """
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _failure(exc: BaseException) -> AnalysisFailure:
@@ -120,7 +134,8 @@ def _remote_chunk(spec: AnalysisSpec, modules: Sequence[str], points: Sequence[M
         importlib.import_module(m)
     worker_threads(1)
     local = replace(spec, call=resolve_function(spec.function))
-    return _run_chunk(local, points, cases), time.perf_counter() - t0
+    with single_threaded_blas():
+        return _run_chunk(local, points, cases), time.perf_counter() - t0
 
 
 _CODE = (types.FunctionType, types.MethodType, types.BuiltinFunctionType, types.ModuleType, type)
@@ -254,11 +269,12 @@ class Evaluator:
         """Analyses and criteria of each (tunables key, point) of ``todo``; each evaluation is kept and
         passed to ``on_evaluation``, returned with its analysis results."""
         start = time.perf_counter()
-        results = self._analyses_for(todo)
-        per_point = (time.perf_counter() - start) / len(todo)
+        with single_threaded_blas():
+            results = self._analyses_for(todo)
+            per_point = (time.perf_counter() - start) / len(todo)
+            evaluations = [self._criteria(p, res, per_point) for (_, p), res in zip(todo, results, strict=True)]
         done = []
-        for (k, p), res in zip(todo, results, strict=True):
-            ev = self._criteria(p, res, per_point)
+        for (k, _), ev, res in zip(todo, evaluations, results, strict=True):
             self._evaluations[k] = ev
             self.nfev += 1
             if self.on_evaluation is not None:

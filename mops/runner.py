@@ -22,7 +22,7 @@ import numpy as np
 
 from mops.config import ADDED, LoadedRun, load_run
 from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailure
-from mops.evaluation import Evaluation, Evaluator, parallel_note
+from mops.evaluation import Evaluation, Evaluator, parallel_note, single_threaded_blas
 from mops.interrupts import Guard, interruptible
 from mops.problem import StepProblem, build_step
 from mops.recorder import SCHEMA_VERSION, Recorder, content_hash, step_definition
@@ -234,7 +234,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     from mops.report import LiveReport, write_report  # imported here: mops.report reads through mops.record
 
     load_start = os.getloadavg()
-    with LockedRunFolder(out) as folder, interruptible() as guard:
+    with LockedRunFolder(out) as folder, interruptible() as guard, single_threaded_blas():
         try:
             state = folder.prepare(loaded.config.run, content_hash(loaded), SCHEMA_VERSION, resume=resume, force=force)
             live = LiveReport(out, live_report_every if report else None)
