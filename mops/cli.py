@@ -109,6 +109,21 @@ def _cmd_report(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plugins(a: argparse.Namespace) -> int:
+    failed = registry.import_declared_modules()  # the set-ups' figures and views register on import
+    listing = {kind: registry.sources(kind) for kind in registry.KINDS}
+    for module, error in failed.items():
+        print(f"mops plugins: {module} did not import: {error}", file=sys.stderr)
+    if a.json:
+        _emit(listing | {"not_imported": failed}, True)
+        return 0
+    for kind, found in listing.items():
+        print(f"{kind}:" + ("" if found else " -"))
+        for name, source in found.items():
+            print(f"  {name:<28} {source}")
+    return 0
+
+
 def _cmd_regress(a: argparse.Namespace) -> int:
     from mops.regress import changes_table, regress, summary_line, write_junit
 
@@ -271,7 +286,8 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("linearize", help="linearise a registered model (mops linearize MODEL --help)", add_help=False)
     sub.add_parser("bench", help="run a benchmark (mops bench NAME [--json])", add_help=False)
     sub.add_parser("schema", help="print the JSON Schema of run files")
-    sub.add_parser("plugins", help="list registered models, benchmarks, figures and solvers")
+    plug = sub.add_parser("plugins", help="list every plug-in kind with what is registered and where it comes from")
+    plug.add_argument("--json", action="store_true", help="print one JSON line: kind -> {name: source}")
     return p
 
 
@@ -318,9 +334,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             print(json.dumps(json_schema(), indent=1))
             return 0
-        for kind in registry.KINDS:
-            print(f"{kind}: {', '.join(registry.names(kind)) or '-'}")
-        return 0
+        return _cmd_plugins(a)
     except Interrupted as exc:
         name = "SIGINT" if exc.exit_code == 130 else "SIGTERM" if exc.exit_code == 143 else f"signal {exc.signum}"
         hint = getattr(exc, "resume_hint", None)

@@ -32,6 +32,10 @@ Protocols (plain callables, no base classes):
     ``solver: {method: NAME}``; the built-in ``sqp`` and ``pattern`` register on import of
     :mod:`mops.solvers`.
 
+Modules that register on import (the set-ups' figures and views) may be declared in entry-point group
+``mops.modules``: :func:`import_declared_modules` imports them, ``mops plugins`` lists what they register,
+and :func:`get` looks there for a name it does not know yet.
+
 Plug-ins also declare the exception types that mean bad input to them (a model's unknown parameter, a
 trim that cannot balance) with :func:`register_error` (or entry points in group ``mops.errors``):
 the command line reports those in one line with exit code 2, as it does the engine's own
@@ -58,6 +62,8 @@ __all__ = [
     "UnknownPlugin",
     "register_error",
     "error_types",
+    "import_declared_modules",
+    "sources",
 ]
 
 KINDS = ("models", "benchmarks", "figures", "views", "solvers")
@@ -234,12 +240,50 @@ def get(kind: str, name: str) -> Any:
     """
     if kind not in KINDS:
         raise ValueError(f"unknown plug-in kind {kind!r}; expected one of {KINDS}")
+    eps = _entry_points(kind)
+    if name not in _registered[kind] and name not in eps:
+        import_declared_modules()
     if name in _registered[kind]:
         return _registered[kind][name]
-    eps = _entry_points(kind)
     if name not in eps:
         known = ", ".join(names(kind)) or "none"
         raise UnknownPlugin(f"no {kind[:-1]} named {name!r} (known: {known})")
     obj = eps[name].load()
     _registered[kind][name] = obj
     return obj
+
+
+def import_declared_modules() -> dict[str, str]:
+    """Import the modules declared in entry-point group ``mops.modules`` (they register plug-ins on import).
+
+    Returns
+    -------
+    dict of str to str
+        Module -> error text, for each declared module that did not import (the others registered).
+    """
+    failed: dict[str, str] = {}
+    for ep in metadata.entry_points(group="mops.modules"):
+        try:
+            ep.load()
+        except Exception as exc:  # noqa: BLE001 - one broken module must not hide the others
+            failed[ep.value] = f"{type(exc).__name__}: {exc}"
+    return failed
+
+
+def sources(kind: str) -> dict[str, str]:
+    """Where each known plug-in of a kind comes from: its entry point (``module:attribute``) or, registered
+    on import, the module of the registered object.
+
+    Parameters
+    ----------
+    kind : {"models", "benchmarks", "figures", "views", "solvers"}
+        The plug-in kind.
+
+    Returns
+    -------
+    dict of str to str
+        Name -> source, sorted by name.
+    """
+    eps = _entry_points(kind)
+    return {n: eps[n].value if n in eps else getattr(_registered[kind][n], "__module__", None)
+            or type(_registered[kind][n]).__module__ for n in names(kind)}
