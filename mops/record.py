@@ -286,9 +286,24 @@ class RunFolder:
         if not result.exists() and not self._db.exists():
             raise FileNotFoundError(f"{self.path} holds neither result.json nor history.sqlite: not a run folder")
         self.meta: dict[str, str] = read_meta(self._db) if self._db.exists() else {}
-        self.result: dict[str, Any] = (json.loads(result.read_text()) if result.exists()
-                                       else {"run": self.meta.get("run", ""), "sha256": self.meta.get("sha256"),
-                                             "steps": read_steps(self._db)})
+        self.result: dict[str, Any] = self._read_result()
+        self._evaluations: list[RecordedEvaluation] | None = None
+
+    def _read_result(self) -> dict[str, Any]:
+        result = self.path / "result.json"
+        return (json.loads(result.read_text()) if result.exists()
+                else {"run": self.meta.get("run", ""), "sha256": self.meta.get("sha256"), "steps": read_steps(self._db)})
+
+    def refresh(self) -> int:
+        """Read what a running run committed since: the steps anew, and only the evaluations after the
+        last one read (:attr:`evaluations`). Returns how many evaluations were new."""
+        self.result = self._read_result()
+        self.__dict__.pop("steps", None)
+        if self._evaluations is None:
+            return len(self.evaluations)
+        new = self._read_evaluations(self._evaluations[-1].id if self._evaluations else 0)
+        self._evaluations.extend(new)
+        return len(new)
 
     @property
     def name(self) -> str:
@@ -326,10 +341,16 @@ class RunFolder:
                 return s
         raise KeyError(f"{self.path}: no completed step {step!r} (completed: {', '.join(s.name for s in self.steps)})")
 
-    @cached_property
+    @property
     def evaluations(self) -> list[RecordedEvaluation]:
-        """Every recorded evaluation, in the order it was committed (empty without a record)."""
-        rows = read_history(self._db) if self._db.exists() else []
+        """Every recorded evaluation, in the order it was committed (empty without a record): read once,
+        extended by :meth:`refresh`."""
+        if self._evaluations is None:
+            self._evaluations = self._read_evaluations(0)
+        return self._evaluations
+
+    def _read_evaluations(self, after_id: int) -> list[RecordedEvaluation]:
+        rows = read_history(self._db, after_id) if self._db.exists() else []
         return [RecordedEvaluation(r["id"], r["step_index"], r["step"], r["tunables"], r["minmax"], r["maxcv"],
                                    r["seconds"], [Criterion.from_dict(c) for c in r["criteria"]]) for r in rows]
 

@@ -272,8 +272,8 @@ def read_steps(path: str | Path) -> list[dict[str, Any]]:
         db.close()
 
 
-def read_history(path: str | Path) -> list[dict[str, Any]]:
-    """All recorded evaluations: ``{"id", "step", "step_index", "tunables", "minmax", "maxcv", "seconds",
+def read_history(path: str | Path, after_id: int = 0) -> list[dict[str, Any]]:
+    """The recorded evaluations with an id above ``after_id`` (default: all): ``{"id", "step", "step_index", "tunables", "minmax", "maxcv", "seconds",
     "criteria": [{"setup", "name", "case", "role", "unit", "demand", "target", "value", "scaled", "error"}]}``
     (``value`` None where the criterion failed).
 
@@ -281,6 +281,8 @@ def read_history(path: str | Path) -> list[dict[str, Any]]:
     ----------
     path : str or Path
         The record (``history.sqlite``).
+    after_id : int, default 0
+        Only evaluations committed after the one with this id (ids grow in commit order from 1).
 
     Returns
     -------
@@ -297,7 +299,7 @@ def read_history(path: str | Path) -> list[dict[str, Any]]:
         out = []
         for eid, si, step, lid, tun, mm, cv, sec, raw, scaled, errors in db.execute(
                 "SELECT id, step_index, step, layout_id, tunables, minmax, maxcv, seconds, raw, scaled, errors "
-                "FROM evaluations ORDER BY id"):
+                "FROM evaluations WHERE id > ? ORDER BY id", (after_id,)):
             lay = layouts[lid]
             crit = [{"setup": s, "name": n, "case": c, "role": r, "unit": u, "demand": d, "target": t,
                      "value": None if np.isnan(v) else float(v), "scaled": float(sc), "error": e}

@@ -544,7 +544,8 @@ class LiveReport:
         Least time between refreshes [s]; None: never refresh (the call is a no-op).
     budget
         Largest share of the run's time the refreshes may take: after a refresh of d seconds the next
-        waits at least d / budget (a refresh reads the whole record, so it grows with the run).
+        waits at least d / budget (a refresh reads only the evaluations committed since the last one,
+        but draws them all, so it grows with the run).
     """
 
     def __init__(self, run_dir: str | Path, every_s: float | None = 10.0, budget: float = 0.04):
@@ -553,6 +554,7 @@ class LiveReport:
         self.error: str | None = None  # the first refresh failure (the run goes on without its live report)
         self._wait = every_s
         self._last = time.perf_counter()  # the first refresh after every_s: a short run pays nothing
+        self._folder: RunFolder | None = None  # the run folder as read so far
 
     def __call__(self, *_: Any) -> None:
         """Refresh if ``every_s`` has passed since the last refresh."""
@@ -565,7 +567,13 @@ class LiveReport:
     def refresh(self) -> None:
         """Rewrite the live report now."""
         start = time.perf_counter()
-        write_report(self.run_dir, live_every=self.every_s)
+        if self._folder is None:
+            self._folder = RunFolder(self.run_dir)
+        else:
+            self._folder.refresh()
+        out = self._folder.path / "report"
+        out.mkdir(exist_ok=True)
+        _write_live(self._folder, out, self.every_s)
         self._last = time.perf_counter()
         self.refreshes += 1
         self.seconds += self._last - start
