@@ -11,7 +11,7 @@ from mops.config import json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-SKIP_DIRS = {".git", "runs", "__pycache__", ".pytest_cache", ".ipynb_checkpoints", "build", ".hypothesis"}
+SKIP_DIRS = {".git", "runs", "site", "__pycache__", ".pytest_cache", ".ipynb_checkpoints", "build", ".hypothesis"}
 SCANNED = {".py", ".yaml", ".yml", ".ipynb", ".md"}
 TOKEN = re.compile(r"(?<![\w*/.-])((?:\.\./|/)?[\w./-]*\w\.(?:md|py|yaml|ipynb))\b(?:,? [Ss]ec\. ?(\d+))?")
 PLACEHOLDERS = {"FILE.yaml", "SUITE.yaml", "APP.yaml"}  # names standing for the reader's own files
@@ -23,16 +23,20 @@ def _files() -> list[Path]:
 
 
 def _generated() -> set[str]:
-    """File names a run writes, as docs/run-folder.md documents them (not files of the repository)."""
+    """File names a run writes, as docs/run-folder.md documents them, and the site's generated pages
+(not files of the repository)."""
     text = (DOCS / "run-folder.md").read_text()
-    return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text))
+    site = {"commands.md", "criteria.md"}   # pages docs/gen_reference.py makes at every site build
+    return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text)) | site
 
 
 def _resolves(token: str, where: Path, paths: set[str]) -> bool:
-    if token.startswith(("/", "../")):
-        return False   # a path outside the repository, or of this machine
+    if token.startswith("/"):
+        return False   # a path of this machine
     rel = token.removeprefix("./")
     near = (where.parent / rel).resolve()
+    if token.startswith("../"):   # a relative link between pages: it must stay in the repository
+        return near.is_relative_to(ROOT) and near.relative_to(ROOT).as_posix() in paths
     if rel in paths or (near.is_relative_to(ROOT) and near.relative_to(ROOT).as_posix() in paths):
         return True
     return "/" not in rel and any(p.endswith("/" + rel) for p in paths)
@@ -50,11 +54,13 @@ def _paths() -> set[str]:
 def _dangling(text: str, where: Path, paths: set[str], generated: set[str]) -> list[str]:
     """The file references in ``text`` (of the file ``where``) that do not resolve, as ``line: token``."""
     bad = []
+    if where == ROOT / "mkdocs.yml":
+        where = DOCS / where.name   # the site's navigation names pages relative to docs/
     for m in TOKEN.finditer(text):
         token, section = m.group(1), m.group(2)
         name = token.rsplit("/", 1)[-1]
         literal = where.suffix == ".py" and (f'"{token}"' in text or f"'{token}'" in text)  # a file the code writes
-        if name in PLACEHOLDERS or token in generated or literal:
+        if name in PLACEHOLDERS or token in generated or name in generated or literal:
             continue
         at = f"{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
         if not _resolves(token, where, paths):
@@ -132,3 +138,71 @@ def test_monte_carlo_sheet_lists_every_distribution():
     text = (DOCS / "models" / "autoland.md").read_text()
     for name, dist in AUTOLAND_MONTE_CARLO.items():
         assert f"| `{name}` | {dist!r} |" in text, f"docs/models/autoland.md: {name} is not {dist!r}"
+
+
+def _json(path: str) -> dict:
+    return json.loads((ROOT / path).read_text())
+
+
+def _step(path: str, step: int | str) -> dict:
+    steps = _json(path)["steps"]
+    return steps[step] if isinstance(step, int) else next(s for s in steps if s["name"] == step)
+
+
+def _tuned(path: str) -> dict:
+    return _json(path)["designs"]["tuned"]
+
+
+def _extreme(path: str, key: str, pick) -> float:
+    return pick(c["value"] for c in _tuned(path)["criteria"] if c["key"] == key)
+
+
+FLUTTER, FLUTTER_BASE = "setups/regress/flutter_damping.result.json", "setups/regress/flutter_damping.baseline.json"
+SCA, SCA_BASE = "setups/results/sca_lateral.result.json", "setups/regress/sca_lateral.baseline.json"
+AUTOLAND = "setups/results/autoland.result.json"
+# (page, the text as the page states it with {} for the number, the committed file, the number from it)
+CLAIMS = [
+    ("docs/flutter.md", "`nominal_mass` ends at\nmin-max **{:.3f}**", FLUTTER, lambda p: _step(p, "nominal_mass")["minmax"]),
+    ("docs/flutter.md", "`fuel_mass` at **{:.3f}**", FLUTTER, lambda p: _step(p, "fuel_mass")["minmax"]),
+    ("docs/flutter.md", "k_h = {:.3f} rad/m", FLUTTER, lambda p: _step(p, -1)["tunables"]["k_h"]),
+    ("docs/flutter.md", "k_theta = {:.2f} rad/rad", FLUTTER, lambda p: _step(p, -1)["tunables"]["k_theta"]),
+    ("docs/flutter.md", "k_hdot = {:.4f} rad s/m", FLUTTER, lambda p: _step(p, -1)["tunables"]["k_hdot"]),
+    ("docs/flutter.md", "k_thetadot = {:.3f} rad s/rad", FLUTTER, lambda p: _step(p, -1)["tunables"]["k_thetadot"]),
+    ("docs/flutter.md", "worst damping is\n**{:.3f}**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.DAMP", min)),
+    ("docs/flutter.md", "largest real part **{:.3f} rad/s**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.SIGMA", max)),
+    ("docs/flutter.md", "modulus **{:.2f} rad/s**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.OMEGA", max)),
+    ("docs/sca.md", "min-max **{:.3f}**\n(`setups/results/sca_lateral.result.json`)", SCA, lambda p: _step(p, "controller3")["minmax"]),
+    ("docs/sca.md", "re-evaluates at **{:.3f}**", SCA_BASE, lambda p: _tuned(p)["minmax"]),
+    ("docs/sca.md", "ends at **{:.3f}**", SCA, lambda p: _step(p, "controller2")["minmax"]),
+    ("docs/sca.md", "ends at **{:.4f}** on its case", SCA, lambda p: _step(p, "controller1")["minmax"]),
+    ("docs/sca.md", "min-max **{:.4f}** on three loading cases", "setups/results/sca_longitudinal.result.json",
+     lambda p: _step(p, -1)["minmax"]),
+    ("docs/autoland-results.md", "(min-max {:.3f} on the 400 landings", AUTOLAND, lambda p: _step(p, -1)["minmax"]),
+    ("docs/autoland-results.md", "feasible; {:.3f}\nre-evaluated", "setups/regress/autoland.baseline.json", lambda p: _tuned(p)["minmax"]),
+    ("docs/autoland-results.md", "reaches **min-max {:.2f}**", "setups/results/tecs.result.json", lambda p: _step(p, -1)["minmax"]),
+    ("docs/autoland-results.md", "min-max {:.2f} (limHTP60", "setups/regress/flare.result.json", lambda p: _step(p, -1)["minmax"]),
+]
+
+
+@pytest.mark.parametrize("page, text, path, number", CLAIMS, ids=[f"{c[0]}:{c[1][:24]}" for c in CLAIMS])
+def test_stated_number_matches_the_committed_result(page, text, path, number):
+    stated = text.format(number(path))
+    assert stated in (ROOT / page).read_text(), f"{page} should state {stated!r} ({path})"
+
+
+def test_autoland_step_table_matches_the_committed_run():
+    """Each step row of docs/autoland-results.md: its evaluations and its result's min-max, to the digits shown."""
+    page = (DOCS / "autoland-results.md").read_text()
+    for step in _json(AUTOLAND)["steps"]:
+        row = re.search(rf"^\| {step['name']}\b.*$", page, re.M)
+        assert row, f"docs/autoland-results.md has no row for step {step['name']}"
+        cells = [c.strip() for c in row.group(0).strip("|").split("|")]
+        assert int(cells[3]) == step["nfev"], f"{step['name']}: {cells[3]} evaluations, the run made {step['nfev']}"
+        shown = re.search(r"-> \**([0-9.]+)", cells[5]).group(1)
+        digits = len(shown.split(".")[1])
+        assert float(shown) == round(step["minmax"], digits), f"{step['name']}: {shown}, the run: {step['minmax']}"
+
+
+def test_the_claim_check_fails_on_a_changed_number():
+    page, text, path, number = CLAIMS[0]
+    assert text.format(number(path) + 0.01) not in (ROOT / page).read_text()

@@ -1,0 +1,125 @@
+"""The generated reference pages of the documentation site: a MkDocs hook (``hooks:`` in ``mkdocs.yml``).
+
+``commands.md`` comes from the ``mops`` command line's own parsers (and the registered benchmarks and
+models), ``criteria.md`` from the criteria of the run files ``setups/*.yaml``. They are made at every
+``mkdocs build`` and never committed, so they cannot drift from the code; ``tests/test_docs_reference.py``
+checks what they hold.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import inspect
+import io
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import yaml
+from mkdocs.config.defaults import MkDocsConfig
+from mkdocs.structure.files import File, Files
+
+ROOT = Path(__file__).resolve().parents[1]
+WIDTH = "100"   # help text wrapped at a fixed width, so that the page is the same on any terminal
+
+
+def _help(call: Callable[[], object]) -> str:
+    """The text a ``--help`` call prints (it exits through ``SystemExit``, which is caught)."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.suppress(SystemExit):
+        call()
+    return out.getvalue().rstrip() + "\n"
+
+
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    for action in parser._actions:   # argparse keeps its sub-commands here; there is no public accessor
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    return {}
+
+
+def _benchmark_doc(main: Callable[..., object]) -> str:
+    """A benchmark's docstring (the plug-in contract has no ``--help``: some benchmarks run on it), with its
+    module's docstring where the function's refers to it."""
+    doc = inspect.getdoc(main) or ""
+    if "module docstring" in doc:
+        doc += "\n\n" + (inspect.getdoc(inspect.getmodule(main)) or "")
+    return doc + "\n"
+
+
+def _block(title: str, text: str, level: str = "##") -> list[str]:
+    return [f"{level} {title}", "", "```text", text.rstrip("\n"), "```", ""]
+
+
+def commands_page() -> str:
+    """The command reference: ``mops --help`` and the help of every sub-command, benchmark and model."""
+    os.environ["COLUMNS"] = WIDTH
+    from mops import cli, registry
+
+    parser = cli._parser()
+    lines = ["# Command reference", "",
+             "Generated from the command line's parsers at every build of this site. Exit codes: 0 success; 1 a step unmet (`mops run`), a regression found (`mops regress`)",
+             "or an assessment not passed (`mops assess`); 2 bad input or a refused run; 130 / 143 stopped by",
+             "SIGINT / SIGTERM. `--json` prints exactly one JSON line on stdout; progress goes to stderr.", ""]
+    lines += _block("mops", parser.format_help())
+    for name, sub in _subparsers(parser).items():
+        if name in ("trim", "linearize", "bench"):
+            continue
+        lines += _block(f"mops {name}", sub.format_help())
+    lines += _block("mops bench", _help(lambda: cli.main(["bench", "--help"])))
+    for name in registry.names("benchmarks"):
+        lines += _block(f"mops bench {name}", _benchmark_doc(registry.get("benchmarks", name)), "###")
+    for kind in ("trim", "linearize"):
+        lines += _block(f"mops {kind}", _help(lambda k=kind: cli.main([k, "--help"])))
+        for model in registry.names("models"):
+            lines += _block(f"mops {kind} {model}", _help(lambda k=kind, m=model: cli.main([k, m, "--help"])), "###")
+    return "\n".join(lines)
+
+
+def _summary(function: str) -> str:
+    """The first line of a criterion function's docstring (``module:name``)."""
+    module, name = function.split(":")
+    doc = getattr(importlib.import_module(module), name).__doc__ or ""
+    return doc.strip().splitlines()[0].rstrip(".") if doc.strip() else ""
+
+
+def _scaling(c: dict) -> str:
+    sides = [f"{side}: good {c[f'good_{side}']:g}, bad {c[f'bad_{side}']:g}"
+             for side in ("low", "high") if f"good_{side}" in c]
+    return "; ".join(sides) or "-"
+
+
+def criteria_page() -> str:
+    """The glossary: every criterion code of ``setups/*.yaml`` with its set-up, unit, scaling and source."""
+    rows: dict[tuple[str, str], dict] = {}
+    for path in sorted((ROOT / "setups").glob("*.yaml")):
+        run = yaml.safe_load(path.read_text())
+        for setup, body in (run.get("setups") or {}).items():
+            for code, c in (body.get("criteria") or {}).items():
+                row = rows.setdefault((code, setup), {"c": c, "files": []})
+                row["files"].append(path.name)
+    lines = ["# Criteria glossary", "",
+             "Every criterion code of the run files in `setups/`, generated from them at every build of this",
+             "site. Scaling as in [Concepts](concepts.md#scaling): a criterion meets its demand when its",
+             "scaled value c^ is at most 1; the role shown is the set-up's default, which steps may change.",
+             "Units are those the run file declares (`-`: dimensionless).", "",
+             "| code | set-up | unit | scaling | role | what | analysis: function | run files |",
+             "|---|---|---|---|---|---|---|---|"]
+    for (code, setup), row in sorted(rows.items(), key=lambda kv: (kv[0][0].lower(), kv[0][1])):
+        c = row["c"]
+        what = (c.get("description") or _summary(c["function"])).replace("|", "\\|")
+        lines.append(f"| `{code}` | {setup} | {c['unit']} | {_scaling(c)} | {c.get('role', 'objective')} | {what} "
+                     f"| {c['analysis']}: `{c['function']}` | {', '.join(f'`{f}`' for f in row['files'])} |")
+    return "\n".join(lines) + "\n"
+
+
+PAGES = {"commands.md": commands_page, "criteria.md": criteria_page}
+
+
+def on_files(files: Files, config: MkDocsConfig) -> Files:
+    """MkDocs hook: add the generated pages to the site's files."""
+    for name, make in PAGES.items():
+        files.append(File.generated(config, name, content=make()))
+    return files
