@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
-from models.laws.autoland import autoland_landing_model
+from models.scenarios.landing import autoland_landing_model
 from models.montecarlo import draw
 from models.simulation import SimulationResult, default_cache_dir, simulate_reference
 from models.vectorsim.build import TARGETS

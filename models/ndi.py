@@ -8,8 +8,9 @@ with f the body-rate derivatives at zero surface deflection and G their Jacobian
 surfaces, both taken from an on-board copy of the aircraft model whose parameters ``p*`` are inputs
 of the law (the uncertain ones p*_u may be tuned, the known ones p_k come from the case). Nothing is
 derived by hand: f and G are CasADi evaluations and Jacobians of the model's right-hand side, so a
-change of the aircraft model changes the inversion. The inversion requires the body-rate derivatives
-to be affine in the surfaces (the RCAM's are, thesis Sec. 5.3); :func:`moment_inversion` checks it
+change of the aircraft model changes the inversion. The aircraft is an argument (the interface of
+:mod:`models.aircraft`: its ``SURFACES`` are the unknowns). The inversion requires the body-rate
+derivatives to be affine in the surfaces (the RCAM's are, thesis Sec. 5.3); :func:`moment_inversion` checks it
 symbolically and refuses a model where G depends on the surfaces.
 
 As in the thesis (Sec. 5.3, "dynamic motivator and engine models are replaced with static
@@ -29,9 +30,9 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from models.rcam import aircraft
+from models.aircraft import Aircraft
 
-__all__ = ["MomentInversion", "moment_inversion", "rcam_moment_inversion", "engagement_offset",
+__all__ = ["MomentInversion", "moment_inversion", "aircraft_moment_inversion", "engagement_offset",
            "incremental_command", "NotControlAffine"]
 
 
@@ -90,15 +91,16 @@ def moment_inversion(rhs: ca.Function, state_names: Sequence[str], rates: Sequen
     return MomentInversion(affine, inverse, tuple(controls), tuple(ci))
 
 
-def rcam_moment_inversion(ground_effect: bool = False, const_density: bool = False) -> MomentInversion:
-    """The RCAM's inversion: rates (p, q, r) by the surfaces (dA, dT, dR) of
-    :func:`models.rcam.aircraft.aircraft_function` (p: :data:`~models.rcam.aircraft.PARAMETERS`).
+def aircraft_moment_inversion(aircraft: Aircraft, ground_effect: bool = False) -> MomentInversion:
+    """The inversion of an aircraft (interface of :mod:`models.aircraft`): rates (p, q, r) by its
+    ``SURFACES``, from its ``aircraft_function`` without backlash and limits (p: its ``PARAMETERS``).
 
     The on-board model has no ground effect by default (the law is designed for flight away from
     the ground; thesis Sec. 5.3 removes the terrain from the inverse model)."""
-    rhs = aircraft.aircraft_function(ground_effect=ground_effect, const_density=const_density, backlash=False,
-                                     limits=False, name="rcam_onboard")
-    return moment_inversion(rhs, aircraft.STATE_NAMES, ("p", "q", "r"), ("dA", "dT", "dR"), name="rcam_ndi")
+    rhs = aircraft.aircraft_function(ground_effect=ground_effect, backlash=False, limits=False,
+                                     name=f"{aircraft.NAME}_onboard")
+    return moment_inversion(rhs, aircraft.STATE_NAMES, ("p", "q", "r"), aircraft.SURFACES,
+                            name=f"{aircraft.NAME}_ndi")
 
 
 def engagement_offset(inv: MomentInversion, x, wind, p, h_ground=0.0):

@@ -22,7 +22,7 @@ import casadi as ca
 
 from criteria.types import LinearLoop
 from models.laws import autoland
-from models.laws.autoland import autoland_landing_model
+from models.scenarios.landing import autoland_landing_model
 from models.parameters import ParameterError
 from models.trim import TrimError
 from mops.batching import batched

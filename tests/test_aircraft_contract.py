@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from models.rcam import aircraft, operating_point
-from models.scenarios.composition import AIRCRAFT_OUTPUTS, AIRCRAFT_STATES, check_aircraft
+from models.aircraft import AIRCRAFT_OUTPUTS, AIRCRAFT_STATES, check_aircraft
 
 
 def test_the_rcam_meets_the_contract():

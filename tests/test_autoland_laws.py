@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from models.laws import tecs
-from models.laws.autoland import autoland_landing_model
+from models.scenarios.landing import autoland_landing_model
 from models.rcam.airframe import G
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.laws.autoland import autoland_landing_model
+from models.scenarios.landing import autoland_landing_model
 
 LOG = ("wind_z", "meas_alpha", "ctrl_alpha_hat")
 SECONDS = 4.0

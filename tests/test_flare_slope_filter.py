@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from models.laws.autoland import autoland_landing_model
+from models.scenarios.landing import autoland_landing_model
 
 SLOPE = 0.008  # the largest drawn runway slope (models/scenarios/landing.py AUTOLAND_MONTE_CARLO)
 WINDOW = 3.0  # s before touchdown over which the estimate is compared (the filter settles in about 2 s)

@@ -6,8 +6,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from models.ndi import NotControlAffine, engagement_offset, incremental_command, moment_inversion, \
-    rcam_moment_inversion
+from models.ndi import NotControlAffine, engagement_offset, incremental_command, moment_inversion
+from models.rcam.interface import rcam_moment_inversion
 from models.rcam import aircraft
 from models.rcam.operating_point import trim_flight
 from models.rigid_body import dcm_body_to_runway

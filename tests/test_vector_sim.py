@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from models.jsbsim.tables import interpolate
-from models.laws.autoland import autoland_landing_model
+from models.scenarios.landing import autoland_landing_model
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO
 from models.montecarlo import draw
 from models.simulation import FrameModel, Simulator

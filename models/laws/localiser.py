@@ -15,10 +15,10 @@ from collections.abc import Mapping
 
 import casadi as ca
 
+from models.aircraft import Aircraft, find_aircraft
 from models.environment.ils import FULL_SCALE_UA
 from models.environment.units import DEG
 from models.parameters import Parameter, ParameterSet
-from models.rcam.airframe import G
 
 __all__ = ["PARAMETERS", "lateral_offset", "references"]
 
@@ -39,8 +39,11 @@ def lateral_offset(loc_dev: ca.SX, h_baro: ca.SX, p: Mapping[str, ca.SX]) -> ca.
     return ca.tan(loc_dev * loc_half / FULL_SCALE_UA) * d_loc
 
 
-def references(m: Mapping[str, ca.SX], p: Mapping[str, ca.SX]) -> dict[str, ca.SX]:
-    """Bank and heading references [rad] of the SCA (module doc) and the offset estimate ``loc_y`` [m]."""
+def references(m: Mapping[str, ca.SX], p: Mapping[str, ca.SX],
+               aircraft: Aircraft | str | None = None) -> dict[str, ca.SX]:
+    """Bank and heading references [rad] of the SCA (module doc) and the offset estimate ``loc_y`` [m];
+    ``aircraft`` gives the gravity (None: the default aircraft)."""
+    G = find_aircraft(aircraft).GRAVITY
     y = lateral_offset(m["loc_dev"], m["h_baro"], p)
     a_y = -(p["loc_K_y"] * y + p["loc_K_ydot"] * ca.fmax(m["Vgnd"], 10.0) * ca.sin(m["chi"]))
     phi = ca.fmin(ca.fmax(a_y / G, -p["loc_phi_max"]), p["loc_phi_max"])

@@ -26,12 +26,17 @@ control computer integrates its states over the frame (:func:`models.laws.frame.
    In pitch this is the law of Sec. 6.3, q'_cmd = K_q (q_ref - q) + K_iq int(...), with
    q_ref = cos(phi) K_theta (theta_ref - theta) + ... (so K_q K_theta (theta_ref - theta) - K_q q in level flight).
 5. **NDI** (eq. 5.29, :mod:`models.ndi`): surfaces from Omega'_cmd with the on-board model of
-   parameters p* (the case's known parameters; the uncertain ones nominal, or the law's ``ndi_tol_*``
-   tunables for :data:`INVERSE_MODEL_TOLERANCES`), engaged incrementally: the stored offsets ``ndi_offset_*`` (set at engagement by
-   :func:`engagement_parameters`) make the command equal the surfaces at engagement.
+   parameters p* (the case's known parameters; the uncertain ones nominal, or the law's ``ndi_<name>``
+   tunables for the aircraft's ``INVERSE_MODEL_TOLERANCES``), engaged incrementally: the stored offsets
+   ``ndi_offset_*`` (set at engagement by :func:`engagement_parameters`) make the command equal the
+   surfaces at engagement.
 
 Inputs to the on-board model are measurements only: air-relative velocity from Vtas, alpha^ and
-beta^, body rates, barometric height (density), engine thrust (thrust / (m_ref g)), no wind.
+beta^, body rates, barometric height (density), the engine states that give the measured thrusts, no wind.
+
+The aircraft (interface of :mod:`models.aircraft`) is an argument of every function that needs it
+(``aircraft=None``: :data:`models.aircraft.DEFAULT_AIRCRAFT`); :func:`parameters` gives the law's
+parameter table for it, and the module's ``PARAMETERS`` is that of the default aircraft.
 """
 
 from __future__ import annotations
@@ -42,13 +47,12 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from models.ndi import MomentInversion, engagement_offset, rcam_moment_inversion
+from models.aircraft import Aircraft, find_aircraft
+from models.ndi import MomentInversion, aircraft_moment_inversion, engagement_offset
 from models.parameters import Parameter, ParameterSet
-from models.rcam import aircraft
-from models.rcam.airframe import G, M_REF
 
-__all__ = ["PARAMETERS", "STATE_NAMES", "MEASUREMENTS", "REFERENCES", "INVERSE_MODEL_TOLERANCES", "law",
-           "onboard_parameters", "engagement_parameters", "initial_state"]
+__all__ = ["STATE_NAMES", "MEASUREMENTS", "REFERENCES", "parameters", "law",
+           "onboard_parameters", "engagement_parameters", "alpha_filter_start", "initial_state"]
 
 _GAIN = "assumption: start value of the tuning (project choice), thesis Table 5.3 gives no usable numbers"
 _P = "thesis Sec. 5.4: inverse-model parameter p*_u, bounded by the model tolerance (30 %)"
@@ -56,12 +60,7 @@ _FILTER = ("thesis Sec. 5.1 (y_ref from a command filter) and Fig. 5.2 (Theta'_r
            "off by default (the autopilots' outer loops shape their own commands), the value a set-up's choice")
 _ENGAGE = "computed at engagement (thesis Sec. 5.3 initialisation), not a user setting"
 
-INVERSE_MODEL_TOLERANCES = ("tol_CY_beta", "tol_Cl_beta", "tol_Cn_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cn_p",
-                            "tol_Cn_r", "tol_Cn_dR")
-"""The 8 uncertain parameters of the inverse model tuned in the thesis (its dCY, dClbeta, dCnbeta,
-dClp, dClr, dCnp, dCnr, dCndR; docs/autoland-setups.md)."""
-
-PARAMETERS = ParameterSet([
+_GAINS = ParameterSet([
     Parameter("sca_K_phi", 0.9, "1/s", "known", _GAIN, 0.1, 10.0, "bank attitude gain of KE (eq. 5.27)"),
     Parameter("sca_K_theta", 1.0, "1/s", "known", _GAIN, 0.1, 10.0, "pitch attitude gain of KE (Sec. 6.3)"),
     Parameter("sca_K_psi", 0.3, "1/s", "known", _GAIN, 0.01, 5.0, "heading gain of KE (eq. 5.27)"),
@@ -80,11 +79,9 @@ PARAMETERS = ParameterSet([
               "integral gain of the sideslip estimator"),
     Parameter("sca_K2_beta", 1.0, "1/s", "known", "thesis Sec. 5.3 (Fig. 5.6: K2 = 1)", 0.0, 10.0,
               "proportional gain of the sideslip estimator"),
-    *[Parameter(f"ndi_{n}", 1.0, "1", "known", _P, aircraft.PARAMETERS[n].lower, aircraft.PARAMETERS[n].upper,
-                f"inverse model's {aircraft.PARAMETERS[n].description}") for n in INVERSE_MODEL_TOLERANCES],
-    *[Parameter(f"ndi_offset_{s}", 0.0, "rad", "known", _ENGAGE, -1.0, 1.0, f"engagement offset of {s}")
-      for s in ("dA", "dT", "dR")],
 ])
+_OFFSETS = ParameterSet([Parameter(f"ndi_offset_{s}", 0.0, "rad", "known", _ENGAGE, -1.0, 1.0,
+                                   f"engagement offset of {s}") for s in ("dA", "dT", "dR")])
 
 STATE_NAMES = ("int_p", "int_q", "int_r", "alpha_filter", "beta_hat", "beta_int", "phi_cmd", "phi_cmd_dot")
 """Integrals of the rate errors [rad], alpha^ - alpha_i [rad], beta^ [rad], estimator integral [rad/s],
@@ -96,20 +93,36 @@ REFERENCES = ("phi_ref", "theta_ref", "psi_ref")
 """Commanded bank, pitch attitude and heading [rad]."""
 
 
-@lru_cache(maxsize=1)
-def _inversion() -> MomentInversion:
-    return rcam_moment_inversion(ground_effect=False)
+@lru_cache(maxsize=8)
+def parameters(aircraft: Aircraft | str | None = None) -> ParameterSet:
+    """The law's parameters for ``aircraft``: gains, the inverse model's ``ndi_<name>`` for each of its
+    ``INVERSE_MODEL_TOLERANCES`` (within that tolerance's range), the engagement offsets ``ndi_offset_*``."""
+    ac = find_aircraft(aircraft)
+    tolerances = [Parameter(f"ndi_{n}", 1.0, "1", "known", _P, ac.PARAMETERS[n].lower, ac.PARAMETERS[n].upper,
+                            f"inverse model's {ac.PARAMETERS[n].description}") for n in ac.INVERSE_MODEL_TOLERANCES]
+    return _GAINS + ParameterSet(tolerances) + _OFFSETS
 
 
-@lru_cache(maxsize=1)
-def _side_force_map() -> ca.Function:
+def __getattr__(name: str):
+    if name == "PARAMETERS":  # the default aircraft's table, found when first asked for
+        return parameters()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+@lru_cache(maxsize=8)
+def _inversion(ac: Aircraft) -> MomentInversion:
+    return aircraft_moment_inversion(ac, ground_effect=False)
+
+
+@lru_cache(maxsize=8)
+def _side_force_map(ac: Aircraft) -> ca.Function:
     """(Vtas, alpha, x, p) -> (ny, d ny / d beta) at beta = 0 [1, 1/rad] of the on-board model (velocity of x
     replaced by the air data). The RCAM's side force is linear in beta, so the map is exact there."""
-    inv_rhs = aircraft.aircraft_function(ground_effect=False, backlash=False, limits=False, name="rcam_onboard_ny")
+    inv_rhs = ac.aircraft_function(ground_effect=False, backlash=False, limits=False, name=f"{ac.NAME}_onboard_ny")
     vtas, alpha, beta = ca.SX.sym("Vtas"), ca.SX.sym("alpha"), ca.SX.sym("beta")
-    x, p = ca.SX.sym("x", len(aircraft.STATE_NAMES)), ca.SX.sym("p", len(aircraft.PARAMETERS))
+    x, p = ca.SX.sym("x", len(ac.STATE_NAMES)), ca.SX.sym("p", len(ac.PARAMETERS))
     x_b = ca.vertcat(_air_velocity(vtas, alpha, beta), x[3:])
-    ny = inv_rhs(x_b, ca.DM.zeros(5), ca.DM.zeros(3), p, 0.0)[1][aircraft.OUTPUT_NAMES.index("ny")]
+    ny = inv_rhs(x_b, ca.DM.zeros(len(ac.INPUT_NAMES)), ca.DM.zeros(3), p, 0.0)[1][ac.OUTPUT_NAMES.index("ny")]
     at_zero = [ca.substitute(e, beta, 0.0) for e in (ny, ca.jacobian(ny, beta))]
     return ca.Function("ny_of_beta", [vtas, alpha, x, p], at_zero)
 
@@ -118,43 +131,47 @@ def _air_velocity(vtas, alpha, beta):
     return vtas * ca.vertcat(ca.cos(alpha) * ca.cos(beta), ca.sin(beta), ca.sin(alpha) * ca.cos(beta))
 
 
-def _onboard_value(p: Mapping, name: str):
-    """p* of one aircraft parameter: the law's ``ndi_*`` value for :data:`INVERSE_MODEL_TOLERANCES`, the
-    nominal value for the other uncertain ones (the computer cannot know them), the case's otherwise."""
-    if name in INVERSE_MODEL_TOLERANCES:
+def _onboard_value(p: Mapping, name: str, ac: Aircraft):
+    """p* of one aircraft parameter: the law's ``ndi_*`` value for the aircraft's
+    ``INVERSE_MODEL_TOLERANCES``, the nominal value for the other uncertain ones (the computer cannot
+    know them), the case's otherwise."""
+    if name in ac.INVERSE_MODEL_TOLERANCES:
         return p[f"ndi_{name}"]
-    q = aircraft.PARAMETERS[name]
+    q = ac.PARAMETERS[name]
     return q.nominal if q.kind == "uncertain" else p[name]
 
 
-def onboard_parameters(p: Mapping[str, ca.SX]) -> ca.SX:
-    """The on-board model's parameter vector p* (:data:`models.rcam.aircraft.PARAMETERS` order): the
-    known and environment parameters p_k of the case, the uncertain ones p*_u of the law (thesis eq. 5.29)."""
-    return ca.vertcat(*[_onboard_value(p, n) for n in aircraft.PARAMETERS.names])
+def onboard_parameters(p: Mapping[str, ca.SX], aircraft: Aircraft | str | None = None) -> ca.SX:
+    """The on-board model's parameter vector p* (the aircraft's ``PARAMETERS`` order): the known and
+    environment parameters p_k of the case, the uncertain ones p*_u of the law (thesis eq. 5.29)."""
+    ac = find_aircraft(aircraft)
+    return ca.vertcat(*[_onboard_value(p, n, ac) for n in ac.PARAMETERS.names])
 
 
-def _onboard_state(m: Mapping[str, ca.SX], alpha_hat, beta_hat, surfaces) -> ca.SX:
+def _onboard_state(m: Mapping[str, ca.SX], alpha_hat, beta_hat, surfaces, ac: Aircraft) -> ca.SX:
     """Aircraft state of the on-board model from measurements (air-relative velocity, no wind)."""
-    x = {n: 0.0 for n in aircraft.STATE_NAMES}
-    x.update(p=m["p"], q=m["q"], r=m["r"], phi=m["phi"], theta=m["theta"], h=m["h_baro"],
-             dth1=m["thrust1"] / (M_REF * G), dth2=m["thrust2"] / (M_REF * G))
-    x.update(zip(("dA", "dT", "dR"), surfaces))
+    x = {n: 0.0 for n in ac.STATE_NAMES}
+    x.update(p=m["p"], q=m["q"], r=m["r"], phi=m["phi"], theta=m["theta"], h=m["h_baro"])
+    x.update(ac.onboard_engine_states(m))
+    x.update(zip(ac.SURFACES, surfaces))
     v = _air_velocity(m["Vtas"], alpha_hat, beta_hat)
     x.update(u=v[0], v=v[1], w=v[2])
-    return ca.vertcat(*[x[n] for n in aircraft.STATE_NAMES])
+    return ca.vertcat(*[x[n] for n in ac.STATE_NAMES])
 
 
-def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX,
-        p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX],
+        aircraft: Aircraft | str | None = None) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
     """(state derivative, surface commands (dA_c, dT_c, dR_c) [rad], named signals) of the law.
 
     ``m``: measurements by name (:data:`MEASUREMENTS`, SI, rad); ``ref``: :data:`REFERENCES`;
-    ``s``: states (:data:`STATE_NAMES`); ``p``: parameters by name (the aircraft's and :data:`PARAMETERS`).
+    ``s``: states (:data:`STATE_NAMES`); ``p``: parameters by name (the aircraft's and :func:`parameters`).
     The sideslip estimate uses the rudder command of the same frame (the surfaces depend on the
     states only, so there is no algebraic loop).
     """
+    ac = find_aircraft(aircraft)
+    G = ac.GRAVITY
     int_p, int_q, int_r, a_filt, beta_hat, beta_int, phi_m, phi_m_dot = ca.vertsplit(s)
-    p_star = onboard_parameters(p)
+    p_star = onboard_parameters(p, ac)
     # 1. estimation: complementary alpha filter (eq. 5.31, 5.32), sideslip estimator (Fig. 5.6, eq. 5.34)
     alpha_i = m["theta"] - ca.asin(m["h_dot"] / m["Vtas"])
     alpha_hat = a_filt + alpha_i
@@ -177,11 +194,11 @@ def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX,
     ki = ca.vertcat(p["sca_Kip"], p["sca_Kiq"], p["sca_Kir"])
     nu = kp * err + ki * ca.vertcat(int_p, int_q, int_r) + ca.vertcat(phi_m_ddot, 0.0, 0.0)
     # 5. incremental NDI (eq. 5.29)
-    x_hat = _onboard_state(m, alpha_hat, beta_hat, (0, 0, 0))
+    x_hat = _onboard_state(m, alpha_hat, beta_hat, (0, 0, 0), ac)
     offset = ca.vertcat(p["ndi_offset_dA"], p["ndi_offset_dT"], p["ndi_offset_dR"])
-    surfaces = _inversion().inverse(nu, x_hat, ca.DM.zeros(3), p_star, 0.0) + offset
-    ny0, ny_beta = _side_force_map()(m["Vtas"], alpha_hat, _onboard_state(m, alpha_hat, 0.0, (0, 0, surfaces[2])),
-                                     p_star)
+    surfaces = _inversion(ac).inverse(nu, x_hat, ca.DM.zeros(3), p_star, 0.0) + offset
+    ny0, ny_beta = _side_force_map(ac)(m["Vtas"], alpha_hat,
+                                       _onboard_state(m, alpha_hat, 0.0, (0, 0, surfaces[2]), ac), p_star)
     beta_est = (m["ny"] - ny0) / ny_beta
     s_dot = ca.vertcat(err, (m["alpha"] - alpha_hat) / p["sca_tau_alpha"],
                        beta_dot_i + p["sca_K2_beta"] * (beta_est - beta_hat) + beta_int,
@@ -193,14 +210,16 @@ def law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX,
     return s_dot, surfaces, signals
 
 
-def engagement_parameters(x_trim: np.ndarray, p_vec: np.ndarray, tunables: Mapping[str, float]) -> dict[str, float]:
+def engagement_parameters(x_trim: np.ndarray, p_vec: np.ndarray, tunables: Mapping[str, float],
+                          aircraft: Aircraft | str | None = None) -> dict[str, float]:
     """``ndi_offset_*`` [rad] for engagement at the aircraft state ``x_trim`` (no wind in the air-relative
-    state; :data:`models.rcam.aircraft.STATE_NAMES` order), with the case's parameters ``p_vec``
-    (:data:`models.rcam.aircraft.PARAMETERS` order) and the law's tunables by name (nominal where absent)."""
-    names = aircraft.PARAMETERS.names
-    values = {**dict(zip(names, p_vec)), **{q.name: q.nominal for q in PARAMETERS}, **tunables}
-    p_star = np.array([float(_onboard_value(values, n)) for n in names])
-    offset = np.array(engagement_offset(_inversion(), x_trim, np.zeros(3), p_star)).ravel()
+    state; the aircraft's ``STATE_NAMES`` order), with the case's parameters ``p_vec`` (its
+    ``PARAMETERS`` order) and the law's tunables by name (nominal where absent)."""
+    ac = find_aircraft(aircraft)
+    names = ac.PARAMETERS.names
+    values = {**dict(zip(names, p_vec)), **{q.name: q.nominal for q in parameters(ac)}, **tunables}
+    p_star = np.array([float(_onboard_value(values, n, ac)) for n in names])
+    offset = np.array(engagement_offset(_inversion(ac), x_trim, np.zeros(3), p_star)).ravel()
     return dict(zip(("ndi_offset_dA", "ndi_offset_dT", "ndi_offset_dR"), offset.tolist()))
 
 

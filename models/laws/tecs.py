@@ -18,8 +18,9 @@ When the thrust command saturates it stays at its limit, its integrator holds, a
 opened (V'_e leaves the distribution error): the elevator then tracks the path alone, the speed floats.
 The thrust command passes a first-order filter (``tecs_tau_T``): in turbulence the inertial
 acceleration in V'_e is broadband, and what the engines (lag ``tau_engine``, 1.5 s) cannot follow only
-moves the lever. It becomes a throttle command through the inverse thrust map of the RCAM (thrust =
-dth m_ref g per engine, docs/models/rcam.md sec. 3) and the backlash compensation (Fig. 6.3,
+moves the lever. It becomes a throttle command through the aircraft's inverse thrust map (its
+``throttle_for_thrust``; the RCAM's thrust is dth m_ref g per engine, docs/models/rcam.md sec. 3) and the
+backlash compensation (Fig. 6.3,
 "BL comp"), an inverse of the lever's dead band: behind a dead band of width w the lever sits at
 command - w/2 while the command rises and at command + w/2 while it falls, so the command is the
 demand plus w/2 in the direction the demand last moved, cmd = demand + w/2 sigma. The direction
@@ -39,10 +40,10 @@ from collections.abc import Mapping
 
 import casadi as ca
 
+from models.aircraft import Aircraft, find_aircraft
+from models.aircraft.actuators import dead_band
 from models.environment.units import DEG
 from models.parameters import Parameter, ParameterSet
-from models.rcam.actuators import dead_band
-from models.rcam.airframe import G, M_REF
 
 __all__ = ["LAW_STATES", "PARAMETERS", "STATE_NAMES", "acceleration", "law", "thrust_per_weight", "throttle_command"]
 
@@ -88,12 +89,14 @@ def acceleration(m: Mapping[str, ca.SX], alpha: ca.SX) -> ca.SX:
 
 
 def law(gamma_e: ca.SX, V_c: ca.SX, m: Mapping[str, ca.SX], alpha: ca.SX, s: ca.SX, p: Mapping[str, ca.SX],
-        thrust_limits: tuple[ca.SX, ca.SX]) -> tuple[ca.SX, ca.SX, ca.SX, dict[str, ca.SX]]:
+        thrust_limits: tuple[ca.SX, ca.SX],
+        aircraft: Aircraft | str | None = None) -> tuple[ca.SX, ca.SX, ca.SX, dict[str, ca.SX]]:
     """(state derivative, filtered dT_c / W [1], dtheta_ref [rad], signals) of TECS (module doc).
 
     ``gamma_e`` [rad], ``V_c`` commanded calibrated airspeed [m/s], ``alpha`` [rad], ``s`` the
     :data:`LAW_STATES`; ``thrust_limits`` the least and greatest dT_c / W the engines can give (the speed
-    loop opens beyond them)."""
+    loop opens beyond them); ``aircraft`` gives the gravity (None: the default aircraft)."""
+    G = find_aircraft(aircraft).GRAVITY
     int_E, int_D, V_hat, thrust_f = ca.vertsplit(s)
     V_hat_dot = G * acceleration(m, alpha) + (m["Vcas"] - V_hat) / p["tecs_tau_V"]
     Vdot_e = p["tecs_K_V"] * (V_c - m["Vcas"]) / G - V_hat_dot / G
@@ -109,16 +112,18 @@ def law(gamma_e: ca.SX, V_c: ca.SX, m: Mapping[str, ca.SX], alpha: ca.SX, s: ca.
                                         "V_hat_dot": V_hat_dot, "speed_loop": speed}
 
 
-def thrust_per_weight(throttle: ca.SX, mass: ca.SX) -> ca.SX:
-    """Thrust of both engines per weight [1] at a throttle-equivalent setting [rad] (RCAM thrust map)."""
-    return 2.0 * throttle * M_REF / mass
+def thrust_per_weight(throttle: ca.SX, mass: ca.SX, aircraft: Aircraft | str | None = None) -> ca.SX:
+    """Thrust of all engines per weight [1] at a throttle setting (the aircraft's thrust map; None: the
+    default aircraft) for an aircraft of ``mass`` [kg]."""
+    return find_aircraft(aircraft).thrust_per_weight(throttle, mass)
 
 
-def throttle_command(thrust_w: ca.SX, ref: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+def throttle_command(thrust_w: ca.SX, ref: ca.SX, p: Mapping[str, ca.SX],
+                     aircraft: Aircraft | str | None = None) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
     """(throttle command [rad], derivative of the play state ``ref`` [rad/s], signals) for a thrust per
     weight ``thrust_w`` [1]: inverse thrust map, then the backlash compensation (module doc). Signals:
     ``thr_demand`` [rad] and the direction ``bl_sigma`` [-1..1]."""
-    demand = thrust_w * p["mass"] / (2.0 * M_REF)
+    demand = find_aircraft(aircraft).throttle_for_thrust(thrust_w, p["mass"])
     half = 0.5 * p["tecs_bl_hyst"]
     error = demand - ref
     sigma = ca.fmin(ca.fmax(error / half, -1.0), 1.0)

@@ -27,9 +27,10 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from models.aircraft.actuators import dead_band, lag_rate, saturate
 from models.parameters import Parameter, ParameterSet
 
-__all__ = ["ACTUATOR_PARAMETERS", "SURFACES", "surface_rates", "throttle_rate", "engine_rate", "dead_band"]
+__all__ = ["ACTUATOR_PARAMETERS", "SURFACES", "surface_rates", "throttle_rate", "engine_rate"]
 
 _DEG = np.pi / 180.0
 _SIX = "assumption: docs/models/rcam.md sec. 6 (values commonly quoted for the RCAM challenge)"
@@ -64,32 +65,19 @@ ACTUATOR_PARAMETERS = ParameterSet([
 ])
 
 
-def _saturate(x: ca.SX, lower: ca.SX, upper: ca.SX) -> ca.SX:
-    return ca.fmin(ca.fmax(x, lower), upper)
-
-
 def surface_rates(delta: ca.SX, delta_c: ca.SX, p: dict[str, ca.SX], limits: bool = True) -> ca.SX:
     """Rates [rad/s] of the three surface positions ``delta`` [rad] (dA, dT, dR) for commands [rad]."""
-    rates = []
-    for i, s in enumerate(SURFACES):
-        target = _saturate(delta_c[i], p[f"min_{s}"], p[f"max_{s}"]) if limits else delta_c[i]
-        rate = (target - delta[i]) / p["tau_surface"]
-        rates.append(_saturate(rate, -p[f"rate_{s}"], p[f"rate_{s}"]) if limits else rate)
-    return ca.vertcat(*rates)
-
-
-def dead_band(error: ca.SX, half_width: ca.SX) -> ca.SX:
-    """The part of ``error`` outside [-half_width, half_width] (zero inside), same unit."""
-    return error - _saturate(error, -half_width, half_width)
+    return ca.vertcat(*[lag_rate(delta[i], delta_c[i], p["tau_surface"], p[f"rate_{s}"], p[f"min_{s}"], p[f"max_{s}"],
+                                 limits) for i, s in enumerate(SURFACES)])
 
 
 def throttle_rate(thr: ca.SX, thr_c: ca.SX, p: dict[str, ca.SX], backlash: bool = True,
                   limits: bool = True) -> ca.SX:
     """Rate [rad/s] of the throttle position ``thr`` [rad] for the throttle command ``thr_c`` [rad]."""
-    target = _saturate(thr_c, p["min_throttle"], p["max_throttle"]) if limits else thr_c
+    target = saturate(thr_c, p["min_throttle"], p["max_throttle"]) if limits else thr_c
     error = dead_band(target - thr, 0.5 * p["throttle_backlash"]) if backlash else target - thr
     rate = error / p["tau_throttle"]
-    return _saturate(rate, -p["throttle_rate"], p["throttle_rate"]) if limits else rate
+    return saturate(rate, -p["throttle_rate"], p["throttle_rate"]) if limits else rate
 
 
 def engine_rate(dth: ca.SX, thr: ca.SX, p: dict[str, ca.SX]) -> ca.SX:

@@ -9,7 +9,8 @@ lists of names), ``--delay S`` with ``--pade-order N`` or ``--dt S`` (discrete t
 Errors (unbalanced or impossible trim, unknown or out-of-range parameter) raise ``ValueError``
 subclasses with a message that names the problem. ``parameters`` is the model's parameter table: a run
 file's ``uncertain_from: rcam`` takes its uncertain tolerances (``tol_*``) with their bounds as the
-worst-case box (docs/worst-case.md).
+worst-case box (docs/worst-case.md). ``aircraft`` is the RCAM as an aircraft of the interface
+(:mod:`models.rcam.interface`), which scenarios and laws find by the plug-in's name.
 """
 
 from __future__ import annotations
@@ -20,10 +21,11 @@ import numpy as np
 
 from models.linearize import linearize as linearize_model
 from models.parameters import ParameterError
+from models.rcam import interface as aircraft
 from models.rcam.aircraft import PARAMETERS as parameters
 from models.rcam.operating_point import trim_flight
 
-__all__ = ["add_arguments", "trim", "linearize", "parameters"]
+__all__ = ["add_arguments", "trim", "linearize", "parameters", "aircraft"]
 
 
 def _param(text: str) -> tuple[str, float]:

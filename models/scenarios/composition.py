@@ -7,14 +7,16 @@ frame start:
   (both from the scenario definition), plus Dryden gusts
   (:func:`models.environment.turbulence.dryden_step`, exactly discretised filters, advanced one frame,
   time scales from the airspeed in the mean wind);
-* **aircraft** (an aircraft model module, contract in docs/architecture.md "The aircraft model"): its
-  outputs at the frame start; the wind, the ground height and the commands are then held while RK4
-  integrates its states over the frame's sub-steps;
+* **aircraft** (any object of the aircraft interface, :mod:`models.aircraft`; a scenario takes it as
+  an argument, docs/models/aircraft-interface.md): its outputs at the frame start; the wind, the
+  ground height and the commands are then held while RK4 integrates its states over the frame's
+  sub-steps;
 * **sensors**: the true value of every channel the law reads (:func:`true_measurements`), sampled by
   :func:`models.sensors.sample` (noise from the disturbance input, bias, quantisation; bypassed with
   ``ideal_sensors``) and delayed by ``fcc_delay_frames`` whole frames (:func:`models.sensors.delay`);
 * **flight control computer and law**: ``law.step(inputs, states, p, dt) -> (commands, next states,
-  signals)``, ``inputs`` the delayed measurements by channel and the scenario's commands by name;
+  signals)``, ``inputs`` the delayed measurements by channel and the scenario's commands by name; a
+  law with ``for_aircraft(aircraft)`` is first bound to the composition's aircraft;
 * **scenario definition** (a :class:`Scenario`): parameters (trim condition, command and wind
   profiles), ground height, mean wind, commands, latched states (e.g. the touchdown) with a plant
   freeze, the logged signals by name. Trim and duration belong to the scenario's own class.
@@ -28,7 +30,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from types import ModuleType
 from typing import Protocol
 
 import casadi as ca
@@ -36,6 +37,7 @@ import control
 import numpy as np
 
 from models import sensors
+from models.aircraft import Aircraft, check_aircraft, check_controls
 from models.environment.ils import glide_slope_deviation, localiser_deviation
 from models.environment.radio_altimeter import radio_height
 from models.environment.turbulence import N_NOISE as N_TURB_NOISE
@@ -47,46 +49,10 @@ from models.rigid_body import dcm_body_to_runway
 from models.simulation import FrameModel, Simulator
 from models.trim import SymbolicModel, TrimPoint
 
-__all__ = ["AIRCRAFT_STATES", "AIRCRAFT_OUTPUTS", "Composition", "Frame", "Scenario", "check_aircraft",
-           "true_measurements"]
-
-AIRCRAFT_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "h")
-"""States every aircraft model has (docs/architecture.md "The aircraft model"), ``u, v, w`` first."""
-AIRCRAFT_OUTPUTS = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2",
-                    "x_ils", "y_ils", "h_ils", "x_ra", "h_ra")
-"""Outputs the sensors read (:func:`true_measurements`); a landing also reads the main gear's
-``x_gear``, ``y_gear``, ``h_gear``, ``h_dot_gear``."""
+__all__ = ["Composition", "Frame", "Scenario", "true_measurements"]
 
 _FROM_OUTPUTS = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2")
 _FROM_STATES = ("p", "q", "r", "phi", "theta", "psi")
-
-
-def check_aircraft(aircraft: ModuleType) -> None:
-    """Raise ``TypeError`` naming what ``aircraft`` lacks of the aircraft model contract
-    (docs/architecture.md "The aircraft model"): names, parameter table, model functions and their sizes."""
-    missing = [n for n in ("STATE_NAMES", "INPUT_NAMES", "OUTPUT_NAMES", "PARAMETERS", "aircraft_function",
-                           "symbolic_model") if not hasattr(aircraft, n)]
-    if missing:
-        raise TypeError(f"aircraft model {aircraft.__name__} lacks {missing}")
-    states, outputs = tuple(aircraft.STATE_NAMES), tuple(aircraft.OUTPUT_NAMES)
-    problems = [f"states {sorted(set(AIRCRAFT_STATES) - set(states))} missing" if set(AIRCRAFT_STATES) - set(states) else "",
-                "u, v, w must be the first three states" if states[:3] != ("u", "v", "w") else "",
-                f"outputs {sorted(set(AIRCRAFT_OUTPUTS) - set(outputs))} missing" if set(AIRCRAFT_OUTPUTS) - set(outputs) else "",
-                "state, input and output names must be unique" if len({*states, *aircraft.INPUT_NAMES, *outputs})
-                != len(states) + len(aircraft.INPUT_NAMES) + len(outputs) else "",
-                "PARAMETERS must be a models.parameters.ParameterSet" if not isinstance(aircraft.PARAMETERS, ParameterSet)
-                else ""]
-    f = aircraft.aircraft_function()
-    sizes = [f.size1_in(i) for i in range(5)], [f.size1_out(i) for i in range(2)]
-    want = ([len(states), len(aircraft.INPUT_NAMES), 3, len(aircraft.PARAMETERS), 1], [len(states), len(outputs)])
-    if sizes != want:
-        problems.append(f"aircraft_function(x, u, wind, p, h_ground) -> (xdot, y) has sizes {sizes}, expected {want}")
-    model = aircraft.symbolic_model()
-    if (tuple(model.states), tuple(model.inputs), tuple(model.outputs)) != (states, tuple(aircraft.INPUT_NAMES), outputs):
-        problems.append("symbolic_model() must have the module's states, inputs and outputs")
-    problems = [p for p in problems if p]
-    if problems:
-        raise TypeError(f"aircraft model {aircraft.__name__}: " + "; ".join(problems))
 
 
 def true_measurements(xc: Mapping[str, ca.SX], out: Mapping[str, ca.SX], p: Mapping[str, ca.SX],
@@ -152,17 +118,21 @@ class Scenario(Protocol):
 class Composition:
     """Aircraft + environment + sensors + FCC + ``law`` + ``scenario`` as one frame model (module doc).
 
-    ``aircraft``: an aircraft model module; ``law``: a module or object with ``PARAMETERS``,
-    ``STATE_NAMES``, ``MEASUREMENTS`` (the channels it reads; only these are sampled and buffered) and
-    ``step`` (module doc; its continuous form is given to :meth:`linear_controller`);
+    ``aircraft``: an aircraft (:mod:`models.aircraft`, both parts of the interface checked); ``law``: a
+    module or object with ``PARAMETERS``, ``STATE_NAMES``, ``MEASUREMENTS`` (the channels it reads; only
+    these are sampled and buffered) and ``step`` (module doc; its continuous form is given to
+    :meth:`linear_controller`), bound to the aircraft first where it has ``for_aircraft``;
     ``environment``: the environment's parameters; ``ground_effect``, ``limits`` (actuator limits and
     throttle backlash) select the aircraft's options; ``ideal_sensors`` bypasses noise, bias and
     quantisation (the delay stays)."""
 
-    def __init__(self, aircraft: ModuleType, environment: ParameterSet, scenario: Scenario, law, *,
+    def __init__(self, aircraft: Aircraft, environment: ParameterSet, scenario: Scenario, law, *,
                  dt: float = 0.02, n_sub: int = 2, ground_effect: bool = True, limits: bool = True,
                  ideal_sensors: bool = False):
         check_aircraft(aircraft)
+        check_controls(aircraft)
+        if hasattr(law, "for_aircraft"):
+            law = law.for_aircraft(aircraft)
         self.aircraft, self.scenario, self.law, self.dt = aircraft, scenario, law, dt
         self.parameters = (aircraft.PARAMETERS + environment + sensors.SENSOR_PARAMETERS + scenario.PARAMETERS
                            + law.PARAMETERS)

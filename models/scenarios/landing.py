@@ -1,4 +1,8 @@
-"""The approach and landing scenario: RCAM + landing environment + sensors + FCC + a controller.
+"""The approach and landing scenario: an aircraft + landing environment + sensors + FCC + a controller.
+
+The aircraft is an argument (the interface of :mod:`models.aircraft`, the RCAM by default); the
+controller too (by default the aircraft's own stand-in ``AUTOPILOT``; :func:`autoland_landing_model`
+flies the autoland laws of :mod:`models.laws.autoland`).
 
 A composition (:mod:`models.scenarios.composition`) whose scenario definition is :class:`LandingModel`:
 ground height from the runway surface or the terrain (:mod:`models.environment.runway`), mean wind
@@ -16,8 +20,9 @@ last gear path (negative).
 
 Start: each sample is trimmed on its own glide path (beam incl. bias) at ``x_start`` with wings
 level, zero sideslip and the track along the runway, at its approach speed
-V_app = approach_speed_ref sqrt(mass / approach_speed_mass) + approach_speed_error (calibrated,
-docs/models/rcam.md sec. 6), in its mean wind (steady straight flight; wings level follows from zero sideslip).
+V_app = approach_speed_ref sqrt(mass / approach_speed_mass) + approach_speed_error (calibrated; the
+reference speed and mass are the aircraft's ``REFERENCES``, for the RCAM docs/models/rcam.md sec. 6),
+in its mean wind (steady straight flight; wings level follows from zero sideslip).
 The whole batch is trimmed by one :func:`models.trim.trim_function` of :meth:`LandingModel.approach_model`,
 mapped over the samples; turbulence starts from its stationary distribution.
 """
@@ -30,13 +35,13 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from types import ModuleType
 
 import casadi as ca
 import control
 import numpy as np
 
 from models import sensors
+from models.aircraft import GEAR_OUTPUTS, Aircraft, find_aircraft
 from models.environment import ENVIRONMENT_PARAMETERS
 from models.environment.ils import glide_slope_error
 from models.environment.runway import surface_height
@@ -46,22 +51,36 @@ from models.environment.turbulence import stationary_state
 from models.environment.units import DEG, FT, KT
 from models.environment.wind import mean_wind
 from models.montecarlo import Distribution, IntegerUniform, Normal, Uniform, sample_generator
+from models.laws import autoland
 from models.parameters import Parameter, ParameterSet
-from models.rcam import aircraft, autopilot_standin
 from models.scenarios.composition import Composition, Frame
 from models.simulation import SimulationResult, simulate_reference
 from models.trim import SymbolicModel, TrimError, TrimFunction, trim_function
 
-__all__ = ["APPROACH_PARAMETERS", "AUTOLAND_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult",
-           "TOUCHDOWN_NAMES", "approach_speed", "diverged_at_touchdown", "landing_model"]
+__all__ = ["AUTOLAND_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult", "TOUCHDOWN_NAMES",
+           "approach_parameters", "approach_speed", "autoland_landing_model", "diverged_at_touchdown", "landing_model"]
 
-APPROACH_PARAMETERS = ParameterSet([
-    Parameter("approach_speed_ref", 70.0, "m/s", "known", "docs/models/rcam.md sec. 6: 70 m/s calibrated at 120 t",
-              40.0, 120.0, "calibrated approach speed at approach_speed_mass"),
-    Parameter("approach_speed_mass", 120_000.0, "kg", "known", "docs/models/rcam.md sec. 6", 50_000.0, 200_000.0),
-    Parameter("approach_speed_error", 0.0, "m/s", "environment",
-              "docs/models/autoland.md sec. 5: normal, sd 1.3 m/s", -10.0, 10.0, "error of the flown calibrated airspeed"),
-])
+
+def approach_parameters(aircraft: Aircraft) -> ParameterSet:
+    """The approach speed's parameters: the aircraft's reference speed and mass (its ``REFERENCES``) and
+    the error of the flown speed."""
+    ref = aircraft.REFERENCES
+    source = f"{aircraft.NAME}'s REFERENCES (models.aircraft interface)"
+    return ParameterSet([
+        Parameter("approach_speed_ref", ref["approach_speed"], "m/s", "known", source, 40.0, 120.0,
+                  "calibrated approach speed at approach_speed_mass"),
+        Parameter("approach_speed_mass", ref["approach_mass"], "kg", "known", source, 50_000.0, 200_000.0),
+        Parameter("approach_speed_error", 0.0, "m/s", "environment",
+                  "docs/models/autoland.md sec. 5: normal, sd 1.3 m/s", -10.0, 10.0,
+                  "error of the flown calibrated airspeed"),
+    ])
+
+
+def __getattr__(name: str):
+    if name == "APPROACH_PARAMETERS":  # the default aircraft's, found when first asked for
+        return approach_parameters(find_aircraft())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
     # docs/models/autoland.md sec. 5, the project's default distributions (assumed); the turbulence intensity
@@ -83,7 +102,8 @@ AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
     "wind_shear_rate": Uniform(0.0, 8 * KT / (100 * FT)),
     "fcc_delay_frames": IntegerUniform(2, 4),
 }
-"""The 16 operational parameters drawn per landing (thesis Ch. 6; docs/models/autoland.md sec. 5)."""
+"""The 16 operational parameters drawn per landing (thesis Ch. 6; docs/models/autoland.md sec. 5); mass,
+x_cg, throttle_backlash and tau_engine are the RCAM's parameters, by name."""
 
 TOUCHDOWN_NAMES = ("touched", "x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60", "htp60_set",
                    "gear_clearance_prev", "x_gear_prev", "y_gear_prev", "phi_prev")
@@ -96,11 +116,6 @@ _X60 = 60.0  # m past the threshold (docs/models/autoland.md sec. 1)
 # the runway, zero sideslip
 _APPROACH_CONDITION = {"y": 0.0, "Vcas_error": 0.0, "glide_path_error": 0.0, "gs_error": 0.0, "chi": 0.0,
                        "beta": 0.0}
-_TRIM_COMMANDS = ("dA", "dT", "dR", "thr1", "thr2")  # actuator positions = commands at a trim (lags, no backlash)
-_ENGINE = ("thr1", "thr2", "dth1", "dth2", "dth1_c", "dth2_c")  # throttle and engine states and commands [rad]
-# the controls a trimmed start must hold within their limits, and those limits' parameters
-_TRIM_LIMITS = (("dA", "min_dA", "max_dA"), ("dT", "min_dT", "max_dT"), ("dR", "min_dR", "max_dR"),
-                ("thr1", "min_throttle", "max_throttle"))
 # disturbance streams of a landing (models.montecarlo.sample_generator; its parameters have their own)
 TURBULENCE_STREAM, SENSOR_NOISE_STREAM, TURBULENCE_START_STREAM = 1, 2, 3
 
@@ -156,10 +171,12 @@ def approach_speed(p: Mapping[str, ca.SX | float]) -> ca.SX | float:
 
 class LandingModel(Composition):
     """The approach and landing scenario: the composition (:mod:`models.scenarios.composition`) of the
-    RCAM, the landing environment, the sensors, the FCC and ``controller``, with this class as the
+    aircraft, the landing environment, the sensors, the FCC and ``controller``, with this class as the
     scenario definition (module doc).
 
-    ``controller`` (a module or object, by default :mod:`models.rcam.autopilot_standin`) provides
+    ``aircraft``: an aircraft of :mod:`models.aircraft` or a plug-in name (None: the default), with the
+    main-gear outputs :data:`models.aircraft.GEAR_OUTPUTS`. ``controller`` (a module or object, by
+    default the aircraft's ``AUTOPILOT``; bound to the aircraft where it has ``for_aircraft``) provides
     ``PARAMETERS`` (its tunables), ``STATE_NAMES``, ``MEASUREMENTS`` (the channels of
     :data:`models.sensors.CHANNEL_NAMES` it reads; only these are sampled and buffered),
     ``step(measured, states, p, dt) -> (commands (5,), next states, signals)`` in CasADi expressions,
@@ -168,17 +185,23 @@ class LandingModel(Composition):
     quantisation) as in :class:`~models.scenarios.composition.Composition`.
     """
 
-    PARAMETERS = APPROACH_PARAMETERS
     LATCH_NAMES = TOUCHDOWN_NAMES
     FROZEN_LATCH = "touched"  # touched: freeze = 0 from then on
     TRUE_CHANNELS = ("Vcas", "Vtas", "Vgnd", "nx", "ny", "nz", "gamma", "chi", "alpha", "h_dot", "thrust1", "thrust2",
                      "p", "q", "r", "phi", "theta", "psi", "gs_dev", "loc_dev", "h_radio", "h_baro")
 
-    def __init__(self, *, controller: ModuleType = autopilot_standin, dt: float = 0.02, n_sub: int = 2,
+    def __init__(self, *, aircraft: Aircraft | str | None = None, controller=None, dt: float = 0.02, n_sub: int = 2,
                  ground_effect: bool = True, limits: bool = True, ideal_sensors: bool = False):
+        ac = find_aircraft(aircraft)
+        missing = sorted(set(GEAR_OUTPUTS) - set(ac.OUTPUT_NAMES))
+        if missing:
+            raise TypeError(f"a landing needs the aircraft's main-gear outputs; {missing} missing")
+        if controller is None and not hasattr(ac, "AUTOPILOT"):
+            raise TypeError(f"aircraft {ac.NAME} has no AUTOPILOT: give the landing a controller")
+        self.PARAMETERS = approach_parameters(ac)
         self._functions: dict[object, ca.Function | TrimFunction | control.StateSpace] = {}  # built once
-        super().__init__(aircraft, ENVIRONMENT_PARAMETERS, self, controller, dt=dt, n_sub=n_sub,
-                         ground_effect=ground_effect, limits=limits, ideal_sensors=ideal_sensors)
+        super().__init__(ac, ENVIRONMENT_PARAMETERS, self, ac.AUTOPILOT if controller is None else controller, dt=dt,
+                         n_sub=n_sub, ground_effect=ground_effect, limits=limits, ideal_sensors=ideal_sensors)
 
     @property
     def xd_slices(self) -> dict[str, slice]:
@@ -250,6 +273,7 @@ class LandingModel(Composition):
         Vcas - :func:`approach_speed`; ``glide_path_error`` [rad], gamma + the beam angle (incl. bias);
         ``gs_error`` [rad], the ILS antenna's angle from the beam (:func:`~models.environment.ils.glide_slope_error`).
         Backlash and actuator limits are off, as in every trim (limits are checked afterwards)."""
+        aircraft = self.aircraft
         ac = aircraft.aircraft_function(ground_effect=self.ground_effect, backlash=False, limits=False)
         xc, u, d = ca.SX.sym("xc", self.nxc), ca.SX.sym("u", len(aircraft.INPUT_NAMES)), ca.SX.sym("d", 0)
         p_vec, p = self.parameters.symbols()
@@ -267,9 +291,10 @@ class LandingModel(Composition):
     def _approach_trim(self) -> TrimFunction:
         """Steady straight flight on the glide path (module doc) at a given runway x [m] (built once)."""
         if "approach_trim" not in self._functions:
+            engines = self.aircraft.ENGINE_COMMANDS
             self._functions["approach_trim"] = trim_function(
                 self.approach_model(), ("x", *_APPROACH_CONDITION), released=("x", "y", "h"),
-                equal=[("dth1_c", "dth2_c")], tol=1e-10, max_iter=60)
+                equal=[(engines[0], e) for e in engines[1:]], tol=1e-10, max_iter=60)
         return self._functions["approach_trim"]
 
     def initial_state(self, params: np.ndarray, x_start: float = -3500.0, seed: int = 0, first: int = 0, *,
@@ -286,15 +311,15 @@ class LandingModel(Composition):
         pd = dict(zip(self.parameters.names, params))
         fixed = {"x": x_start, **_APPROACH_CONDITION}
         h_path = (pd["gs_antenna_x"] - x_start) * np.tan(pd["glide_path_angle"])  # m, on the nominal beam
-        guess = {"u": 70.0, "w": 7.0, "theta": 0.05, "dT": -0.25, "dT_c": -0.25,  # a typical approach [m/s, rad]
-                 **dict.fromkeys(_ENGINE, 0.05), "h": h_path}
+        aircraft = self.aircraft
+        guess = {**aircraft.APPROACH_GUESS, "h": h_path}
         trim = self._approach_trim()
         mapped = self._mapped("trim", lambda: trim.function, n)
         values = np.repeat(np.array([[fixed[name]] for name in trim.fixed]), n, axis=1)
         xc, _, _, _, res = (np.asarray(v) for v in mapped(trim.guess(guess), params, values, np.zeros((0, n))))
         bad = ~np.all(np.isfinite(res), axis=0) | (np.max(np.abs(np.nan_to_num(res, nan=1.0)), axis=0) > 1e-6)
         x = {name: xc[i] for i, name in enumerate(aircraft.STATE_NAMES)}
-        for state, low, high in _TRIM_LIMITS:  # trim needs controls within their limits
+        for state, (low, high) in aircraft.POSITION_LIMITS.items():  # trim needs controls within their limits
             bad |= (x[state] < pd[low]) | (x[state] > pd[high])
         start = {**guess, "x": x_start}
         xc[:, bad] = np.vstack([np.broadcast_to(start.get(name, 0.0), (n,)) for name in aircraft.STATE_NAMES])[:, bad]
@@ -361,7 +386,7 @@ class LandingModel(Composition):
         found symbolically, and the control limits the trim is checked against); the others (e.g. the
         controller's gains) leave it unchanged."""
         if "start_parameters" not in self._functions:
-            used = np.isin(self.parameters.names, [n for _, *limits in _TRIM_LIMITS for n in limits])
+            used = np.isin(self.parameters.names, [n for pair in self.aircraft.POSITION_LIMITS.values() for n in pair])
             for f in (self.approach_model().function, self._init_function()):
                 args = f.sx_in()
                 out = ca.vertcat(*[ca.vec(o) for o in f.call(args)])
@@ -449,7 +474,8 @@ class LandingModel(Composition):
             raise TrimError(f"the approach at x = {x_start:g} m does not trim within the control limits")
         xc = x0[:self.nxc, 0]
         if key not in self._functions:
-            u = xc[[aircraft.STATE_NAMES.index(n) for n in _TRIM_COMMANDS]]
+            ac = self.aircraft
+            u = xc[[ac.STATE_NAMES.index(ac.TRIM_POSITIONS[n]) for n in ac.INPUT_NAMES]]
             self._functions[key] = self.linear_plant(xc, u, p_vec, pade_order=pade_order, hold_frames=hold_frames)
         readings = self.readings(xc, p_vec)
         xa = np.array(self._engage()(readings, x0[self.nxc:][self.xd_slices["controller"], 0], p_vec)).ravel()
@@ -497,7 +523,15 @@ class _Prepared:
 _PREPARED = _Prepared({"start": 16, "disturbances": 2})
 
 
-@lru_cache(maxsize=2)
-def landing_model(ground_effect: bool = True) -> LandingModel:
-    """The landing model with the stand-in autopilot (built once per process)."""
-    return LandingModel(ground_effect=ground_effect)
+@lru_cache(maxsize=4)
+def landing_model(ground_effect: bool = True, aircraft: str | None = None) -> LandingModel:
+    """The landing of ``aircraft`` (a plug-in name, None: the default) with its stand-in autopilot
+    (built once per process)."""
+    return LandingModel(aircraft=aircraft, ground_effect=ground_effect)
+
+
+@lru_cache(maxsize=4)
+def autoland_landing_model(ground_effect: bool = True, aircraft: str | None = None) -> LandingModel:
+    """The landing of ``aircraft`` (a plug-in name, None: the default) with the autoland controller
+    (:mod:`models.laws.autoland`; built once per process)."""
+    return LandingModel(aircraft=aircraft, controller=autoland, ground_effect=ground_effect)

@@ -1,9 +1,10 @@
-"""Level flight with command steps or a crosswind step: RCAM + wind + sensors + 50 Hz FCC + SCA law.
+"""Level flight with command steps or a crosswind step: an aircraft + wind + sensors + 50 Hz FCC + SCA law.
 
 A composition (:mod:`models.scenarios.composition`; one frame, :class:`models.simulation.FrameModel`):
 
-* **aircraft**: :func:`models.rcam.aircraft.aircraft_function`, without ground effect (at 1000 ft,
-  exp(-k h / b) < 1e-20), with actuator limits and throttle backlash unless ``limits=False``;
+* **aircraft**: an argument (the interface of :mod:`models.aircraft`, the RCAM by default), its
+  ``aircraft_function`` without ground effect (for the RCAM at 1000 ft, exp(-k h / b) < 1e-20), with
+  actuator limits and throttle backlash unless ``limits=False``; trimmed by its ``trim_flight``;
 * **environment**: a crosswind step ``wind_step_y`` [m/s, runway y] at ``wind_step_t`` (the mean
   wind), plus Dryden turbulence (:func:`models.environment.turbulence.dryden_step`) driven by the
   disturbance input (none when it is zero and the filters start at rest);
@@ -35,6 +36,7 @@ import control
 import numpy as np
 
 from models import sensors
+from models.aircraft import Aircraft, find_aircraft, input_vector
 from models.environment.turbulence import N_NOISE as N_TURB_NOISE
 from models.environment.turbulence import N_STATES as N_TURB
 from models.environment.turbulence import TURBULENCE_PARAMETERS
@@ -44,13 +46,10 @@ from models.laws import sca
 from models.laws.frame import frame_step
 from models.montecarlo import sample_generator
 from models.parameters import Parameter, ParameterSet
-from models.rcam import aircraft
-from models.rcam.airframe import G
-from models.rcam.operating_point import trim_flight
 from models.scenarios.composition import Composition, Frame, true_measurements
 from models.trim import TrimPoint
 
-__all__ = ["SCENARIO_PARAMETERS", "SPEED_HOLD_PARAMETERS", "COMMANDS", "MEASUREMENTS", "SpeedHoldSCA",
+__all__ = ["SCENARIO_PARAMETERS", "SPEED_HOLD_PARAMETERS", "MEASUREMENTS", "SpeedHoldSCA",
            "LevelFlight", "level_flight"]
 
 _SC = "scenario definition (thesis Table 5.1: level flight at 1000 ft; steps at t_s = 1 s)"
@@ -80,7 +79,6 @@ SPEED_HOLD_PARAMETERS = ParameterSet([
 _TURBULENCE_PARAMETERS = TURBULENCE_PARAMETERS + ParameterSet(
     [WIND_PARAMETERS[n] for n in ("wind_head_20ft", "wind_cross_20ft")])  # the mean wind sets the Dryden intensity
 TURBULENCE_STREAM = 1  # disturbance stream of the turbulence noise (as the landing's)
-COMMANDS = aircraft.INPUT_NAMES  # dA_c, dT_c, dR_c, dth1_c, dth2_c [rad]
 MEASUREMENTS = (*sca.MEASUREMENTS, "Vcas")  # channels the FCC reads
 FCC_STATES = (*sca.STATE_NAMES, "int_Vcas")
 _DROPPED = ("x", "y")  # runway position: nothing in level flight depends on it
@@ -96,14 +94,22 @@ class Trim:
     @cached_property
     def readings(self) -> np.ndarray:
         """True values of :data:`MEASUREMENTS` at the trim (SI, rad)."""
-        states = dict(zip(aircraft.STATE_NAMES, self.point.x))
-        vals = true_measurements(states, dict(zip(aircraft.OUTPUT_NAMES, self.point.y)), {}, MEASUREMENTS)
+        model = self.point.model
+        states = dict(zip(model.states, self.point.x))
+        vals = true_measurements(states, dict(zip(model.outputs, self.point.y)), {}, MEASUREMENTS)
         return np.array([float(vals[n]) for n in MEASUREMENTS])
 
 
-def references(t, p: Mapping[str, ca.SX], dt: float) -> dict[str, ca.SX]:
+def __getattr__(name: str):
+    if name == "COMMANDS":  # the default aircraft's inputs (RCAM: dA_c, dT_c, dR_c, dth1_c, dth2_c [rad])
+        return tuple(find_aircraft().INPUT_NAMES)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def references(t, p: Mapping[str, ca.SX], dt: float, G: float) -> dict[str, ca.SX]:
     """Commanded bank, pitch attitude and heading [rad] at time t [s] (steps at ``cmd_t``; the heading
-    follows the coordinated-turn ramp g tan(cmd_phi) / trim_Vtas from then on)."""
+    follows the coordinated-turn ramp G tan(cmd_phi) / trim_Vtas from then on, G [m/s^2] the
+    aircraft's gravity)."""
     on = t >= p["cmd_t"] - 0.5 * dt  # frame instants carry rounding: the step acts at the frame of cmd_t
     since = ca.fmax(t - p["cmd_t"], 0.0)
     rate = G * ca.tan(p["cmd_phi"]) / p["trim_Vtas"]
@@ -112,36 +118,38 @@ def references(t, p: Mapping[str, ca.SX], dt: float) -> dict[str, ca.SX]:
             "psi_ref": ca.if_else(on, p["cmd_psi"] + rate * since, 0.0)}
 
 
-def fcc_law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX]):
-    """(state derivative, the 5 commands, signals) of the flight control computer (SCA + speed hold)."""
-    s_dot, surfaces, signals = sca.law(m, ref, s[: len(sca.STATE_NAMES)], p)
+def fcc_law(m: Mapping[str, ca.SX], ref: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX], aircraft: Aircraft):
+    """(state derivative, the aircraft's commands, signals) of the flight control computer (SCA + speed hold)."""
+    s_dot, surfaces, signals = sca.law(m, ref, s[: len(sca.STATE_NAMES)], p, aircraft)
     e_v = p["trim_Vcas"] - m["Vcas"]
     dth_c = p["trim_dth"] + p["at_K_V"] * e_v + p["at_K_Vi"] * s[len(sca.STATE_NAMES)]
-    return ca.vertcat(s_dot, e_v), ca.vertcat(surfaces, dth_c, dth_c), signals
+    return ca.vertcat(s_dot, e_v), input_vector(aircraft, surfaces, dth_c), signals
 
 
 class SpeedHoldSCA:
-    """The FCC's law of this scenario as a composition's law: the SCA and the speed hold, inputs the
-    channels and the references by name, run by :func:`models.laws.frame.frame_step`."""
+    """The FCC's law of this scenario for ``aircraft`` as a composition's law: the SCA and the speed hold,
+    inputs the channels and the references by name, run by :func:`models.laws.frame.frame_step`."""
 
-    PARAMETERS = sca.PARAMETERS + SPEED_HOLD_PARAMETERS
     STATE_NAMES = FCC_STATES
     MEASUREMENTS = MEASUREMENTS
 
-    @staticmethod
-    def step(inputs: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX], dt: float):
+    def __init__(self, aircraft: Aircraft):
+        self.aircraft = aircraft
+        self.PARAMETERS = sca.parameters(aircraft) + SPEED_HOLD_PARAMETERS
+
+    def step(self, inputs: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX], dt: float):
         """(commands, next states, signals) of one frame."""
-        s_next, cmd, signals = frame_step(lambda i, z: fcc_law(i, i, z, p), inputs, s, dt)
+        s_next, cmd, signals = frame_step(lambda i, z: fcc_law(i, i, z, p, self.aircraft), inputs, s, dt)
         return cmd, s_next, signals
 
-    @staticmethod
-    def law(inputs: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
+    def law(self, inputs: Mapping[str, ca.SX], s: ca.SX, p: Mapping[str, ca.SX]) -> tuple[ca.SX, ca.SX]:
         """(state derivative, commands) of the continuous law."""
-        return fcc_law(inputs, inputs, s, p)[:2]
+        return fcc_law(inputs, inputs, s, p, self.aircraft)[:2]
 
 
 class LevelFlight(Composition):
     """The level-flight scenario (module doc), a composition with this class as the scenario definition;
+    ``aircraft`` an aircraft of :mod:`models.aircraft` or a plug-in name (None: the default),
     ``limits`` switches the actuator limits, ``ideal_sensors`` bypasses noise, bias and quantisation."""
 
     PARAMETERS = SCENARIO_PARAMETERS
@@ -149,10 +157,12 @@ class LevelFlight(Composition):
     FROZEN_LATCH = None
     TRUE_CHANNELS = ()
 
-    def __init__(self, *, dt: float = 0.02, n_sub: int = 2, limits: bool = True, ideal_sensors: bool = False):
+    def __init__(self, *, aircraft: Aircraft | str | None = None, dt: float = 0.02, n_sub: int = 2,
+                 limits: bool = True, ideal_sensors: bool = False):
         self._trims: dict[tuple, Trim] = {}
         self._plants: dict[tuple, control.StateSpace] = {}
-        super().__init__(aircraft, _TURBULENCE_PARAMETERS, self, SpeedHoldSCA(), dt=dt, n_sub=n_sub,
+        ac = find_aircraft(aircraft)
+        super().__init__(ac, _TURBULENCE_PARAMETERS, self, SpeedHoldSCA(ac), dt=dt, n_sub=n_sub,
                          ground_effect=False, limits=limits, ideal_sensors=ideal_sensors)
 
     # ---- the scenario definition
@@ -166,7 +176,7 @@ class LevelFlight(Composition):
 
     def commands(self, t: ca.SX | float, p: Mapping[str, ca.SX], dt: float) -> dict[str, ca.SX]:
         """The references (:func:`references`)."""
-        return references(t, p, dt)
+        return references(t, p, dt, self.aircraft.GRAVITY)
 
     def latches(self, xc, latch, out, t, p, dt) -> tuple[ca.SX, dict[str, ca.SX]]:
         """None."""
@@ -186,9 +196,11 @@ class LevelFlight(Composition):
         ``h_trim`` read too), cached per case."""
         key = tuple(sorted(case.items()))
         if key not in self._trims:
+            aircraft = self.aircraft
             ac = {k: v for k, v in case.items() if k in aircraft.PARAMETERS}
             scen = {q.name: case.get(q.name, q.nominal) for q in SCENARIO_PARAMETERS}
-            _, point = trim_flight(scen["trim_Vcas"], 0.0, scen["h_trim"], cas=True, params=ac, ground_effect=False)
+            _, point = aircraft.trim_flight(scen["trim_Vcas"], 0.0, scen["h_trim"], cas=True, params=ac,
+                                            ground_effect=False)
             self._trims[key] = Trim(point, aircraft.PARAMETERS.vector(ac))
         return self._trims[key]
 
@@ -205,9 +217,9 @@ class LevelFlight(Composition):
         command and wind settings, with the engagement values computed from the cached trim."""
         tr = self.trim(case)
         v = tr.point.values()
-        engage = sca.engagement_parameters(tr.point.x, tr.p_aircraft, tunables)
+        engage = sca.engagement_parameters(tr.point.x, tr.p_aircraft, tunables, self.aircraft)
         values = {**case, **tunables, **(scenario or {}), **engage, "trim_theta": v["theta"],
-                  "trim_dth": v["dth1_c"], "trim_Vtas": v["Vtas"]}
+                  "trim_dth": v[self.aircraft.ENGINE_COMMANDS[0]], "trim_Vtas": v["Vtas"]}
         return self.parameters.vector(values)
 
     def initial_state(self, trim: Trim, p_vec: np.ndarray, turbulence: np.ndarray | None = None) -> np.ndarray:
@@ -260,7 +272,7 @@ class LevelFlight(Composition):
                                                   pade_order=pade_order, hold_frames=hold_frames)
         v = tr.point.values()
         s0 = np.concatenate([sca.initial_state(v["alpha"], v["theta"], v["gamma"]), [0.0]])
-        return self._plants[key], self.linear_controller(SpeedHoldSCA.law, FCC_STATES, tr.readings, s0, p_vec)
+        return self._plants[key], self.linear_controller(self.law.law, FCC_STATES, tr.readings, s0, p_vec)
 
 
 @lru_cache(maxsize=1)
@@ -273,6 +285,6 @@ def _sample_function() -> ca.Function:
 
 
 @lru_cache(maxsize=4)
-def level_flight(limits: bool = True, ideal_sensors: bool = False) -> LevelFlight:
-    """The scenario (built once per process per option)."""
-    return LevelFlight(limits=limits, ideal_sensors=ideal_sensors)
+def level_flight(limits: bool = True, ideal_sensors: bool = False, aircraft: str | None = None) -> LevelFlight:
+    """The scenario of ``aircraft`` (a plug-in name, None: the default), built once per process per option."""
+    return LevelFlight(aircraft=aircraft, limits=limits, ideal_sensors=ideal_sensors)
