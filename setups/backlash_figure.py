@@ -32,7 +32,7 @@ from models.environment.units import DEG  # noqa: E402
 from mops.cases import Case  # noqa: E402
 from setups.autoland_landing import approach  # noqa: E402
 
-__all__ = ["Plant", "PLANTS", "FIXED_FROM", "fly", "tracking", "backlash_view", "main"]
+__all__ = ["Plant", "PLANTS", "FIXED_FROM", "SHOWN_WIDTH_IN", "fly", "tracking", "backlash_view", "main"]
 
 FIXED_FROM = ("setups/results/sca_lateral.result.json", "setups/results/sca_longitudinal.result.json",
               "setups/results/tecs.result.json")
@@ -79,26 +79,39 @@ def tracking(r: TimeResponse, after: float) -> tuple[float, float]:
     return float(np.sqrt(np.mean(np.asarray(r["gs_height"])[keep] ** 2))), activity(r, "thr1", after=after)
 
 
+SHOWN_WIDTH_IN = 8.0
+"""Width [in] the figure is drawn at: at 100 dpi the 800 px it is shown at in the docs, so its font
+sizes are the sizes a reader sees."""
+STYLE = {"font.size": 10, "xtick.labelsize": 9, "ytick.labelsize": 9, "legend.fontsize": 9, "axes.titlesize": 10}
+
+
 def backlash_view(plants: Sequence[Plant], flights: Sequence[tuple[TimeResponse, TimeResponse]], *,
                   after: float) -> Figure:
-    """Figure: per plant, height above the beam and throttle over the distance to the threshold, the
-    compensated approach solid, the uncompensated dotted (as the thesis's Fig. 6.16)."""
-    fig, axes = plt.subplots(len(plants), 2, figsize=(10.0, 2.8 * len(plants)), squeeze=False, layout="constrained")
-    for (ax_h, ax_t), plant, pair in zip(axes, plants, flights):
-        for r, style, name in zip(pair, ("-", ":"), ("compensated", "not compensated")):
-            keep = r.t >= after
-            rms, dthr = tracking(r, after)
-            x = np.asarray(r["x"])[keep]
-            ax_h.plot(x, np.asarray(r["gs_height"])[keep], style, lw=1.2, label=f"{name}: RMS {rms:.2f} m")
-            ax_t.plot(x, np.asarray(r["thr1"])[keep] / DEG, style, lw=1.2, label=f"{name}: dTHR {dthr:.5f} rad/s")
-        ax_h.set(ylabel="height above beam [m]", title=plant.label)
-        ax_t.set(ylabel="throttle thr1 [deg]", title=plant.label)
-        for a in (ax_h, ax_t):
-            a.grid(alpha=0.3)
-            a.legend(fontsize=7, loc="best")
-    for a in axes[-1]:
-        a.set(xlabel="distance to threshold [m]")
-    fig.suptitle("TECS throttle backlash compensation on the nominal approach (thesis Fig. 6.16)")
+    """Figure: per plant, height above the beam [m] and throttle [deg] over the distance to the
+    threshold [m] (decreasing to the right, as the aircraft flies), the compensated approach solid, the
+    uncompensated dotted (as the thesis's Fig. 6.16); the RMS and dTHR of both in the panel titles, the
+    line styles in one legend below the panels."""
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(len(plants), 2, figsize=(SHOWN_WIDTH_IN, 2.4 * len(plants) + 0.6), squeeze=False,
+                                 sharex=True, layout="constrained")
+        for (ax_h, ax_t), plant, pair in zip(axes, plants, flights):
+            (rms_on, d_on), (rms_off, d_off) = (tracking(r, after) for r in pair)
+            for r, style, name in zip(pair, ("-", ":"), ("compensated", "not compensated")):
+                keep = r.t >= after
+                distance = -np.asarray(r["x"])[keep]  # runway x is negative before the threshold
+                ax_h.plot(distance, np.asarray(r["gs_height"])[keep], style, color="C0", lw=1.2, label=name)
+                ax_t.plot(distance, np.asarray(r["thr1"])[keep] / DEG, style, color="C1", lw=1.2, label=name)
+            ax_h.set(ylabel="above beam [m]", title=f"{plant.label}\nRMS {rms_on:.2f} m / {rms_off:.2f} m")
+            ax_t.set(ylabel="throttle thr1 [deg]", title=f"{plant.label}\ndTHR {d_on:.2g} / {d_off:.2g} rad/s")
+            for a in (ax_h, ax_t):
+                a.grid(alpha=0.3)
+        axes[0, 0].invert_xaxis()  # shared by every panel: the threshold on the right
+        for a in axes[-1]:
+            a.set(xlabel="distance to threshold [m]")
+        handles = [plt.Line2D([], [], color="k", ls=ls, lw=1.2) for ls in ("-", ":")]
+        fig.legend(handles, ["compensated (first number)", "not compensated (second)"], loc="outside lower center",
+                   ncol=2)
+        fig.suptitle("TECS throttle backlash compensation, nominal approach (thesis Fig. 6.16)")
     return fig
 
 
@@ -120,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ratio = d_on / d_off if d_off > 0 else float("inf")
         print(f"{plant.label:34s} {rms_on:8.2f} {rms_off:8.2f} {d_on:9.5f} {d_off:9.5f} {ratio:7.2f}")
     fig = backlash_view(PLANTS, flights, after=args.after)
-    fig.savefig(args.out, dpi=110)
+    fig.savefig(args.out, dpi=100)
     print(f"figure: {args.out}", file=sys.stderr)
     return 0
 

@@ -1,4 +1,5 @@
-"""Report figures of the flutter damping run (issue 5, "Results the report must show" 1 to 6).
+"""Report figures of the flutter damping run (docs/flutter.md): root loci, poles with Gamma, the gain
+plane, step responses, the actuator study and the LMI comparison.
 
 Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder (:class:`mops.record.RunFolder`) and writes PNGs (matplotlib, Agg) and, for the tables, Markdown files. The
 tuned gains, the model cases and the criterion scalings (with that step's ``scalings:`` overrides)
@@ -96,8 +97,14 @@ def _systems(run: _Run, actuator: str | None = None) -> list:
     return [case_plant(c, actuator or run.actuator) for c in run.cases]
 
 
+SHOWN_WIDTH_IN = 8.0
+"""Width [in] of the figures shown in the docs and the README (poles, gain plane): at 100 dpi the 800 px
+they are shown at, so their font sizes are the sizes a reader sees."""
+STYLE = {"font.size": 10, "xtick.labelsize": 9, "ytick.labelsize": 9, "legend.fontsize": 9, "axes.titlesize": 10}
+
+
 def _save(fig: plt.Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 
@@ -176,20 +183,22 @@ def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
     """Closed-loop poles of every case of the last step with the boundary of Gamma (paper Fig. 10c)."""
     run = _run(run_dir)
     systems = _systems(run)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.4), layout="constrained")
-    for ax, gains, title in ((axes[0], _ZERO, "open loop (zero gains)"), (axes[1], run.tunables, "closed loop (tuned)")):
-        p = closed_loop_poles(np.array([gains[g] for g in GAINS]), systems)[0]
-        mf = np.array([c.params["mass_factor"] for c in run.cases])
-        for m in np.unique(mf):
-            sel = p[mf == m].ravel()
-            ax.plot(sel.real, sel.imag, "x", ms=4, label=f"mass factor {m:g}")
-        _gamma_boundary(ax, run)
-        outside = int(np.sum(np.abs(p) > 30))
-        ax.set(xlim=(-30, 2), ylim=(-25, 25), xlabel="Re s [rad/s]", ylabel="Im s [rad/s]")
-        ax.set_aspect("equal")  # the |s| circle stays a circle
-        ax.set_title(f"{title}: {len(systems)} cases ({outside} actuator poles beyond |s| = 30)", fontsize=9)
-        ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, 2, figsize=(SHOWN_WIDTH_IN, 6.6), layout="constrained", sharey=True)
+        for ax, gains, title in ((axes[0], _ZERO, "open loop (zero gains)"), (axes[1], run.tunables, "closed loop (tuned)")):
+            p = closed_loop_poles(np.array([gains[g] for g in GAINS]), systems)[0]
+            mf = np.array([c.params["mass_factor"] for c in run.cases])
+            for m in np.unique(mf):
+                sel = p[mf == m].ravel()
+                ax.plot(sel.real, sel.imag, "x", ms=4, label=f"mass factor {m:g}")
+            _gamma_boundary(ax, run)
+            outside = int(np.sum(np.abs(p) > 30))
+            ax.set(xlim=(-30, 2), ylim=(-25, 25), xlabel="Re s [rad/s]")
+            ax.set_aspect("equal")  # the |s| circle stays a circle
+            ax.set_title(f"{title}\n{len(systems)} cases; {outside} actuator poles beyond |s| = 30")
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("Im s [rad/s]")
+        fig.legend(*axes[1].get_legend_handles_labels(), loc="outside lower center", ncol=2)
     return [_save(fig, Path(out_dir) / "flutter_poles.png")]
 
 
@@ -237,7 +246,7 @@ def _draw_plane(ax: plt.Axes, level: dict, run: _Run, title: str) -> None:
     ax.plot(run.tunables[x], run.tunables[y], "r+", ms=14, mew=2)
     ax.plot(level["best"][x], level["best"][y], "kx", ms=9)
     ax.set(xlabel=f"{x} [rad/rad]", ylabel=f"{y} [rad s/rad]", xlim=(xs[0], xs[-1]), ylim=(ys[0], ys[-1]))
-    ax.set_title(title, fontsize=8)
+    ax.set_title(title)
 
 
 def _gain_plane_key(run: _Run) -> list:
@@ -261,11 +270,12 @@ def draw_gain_plane(run_dir: Path, out_dir: Path) -> list[Path]:
     run = _run(run_dir)
     coarse, fine, _ = _plane(run)
     held = ", ".join(f"{n} = {run.tunables[n]:.4g}" for n in GAINS if n not in PLANE)
-    fig, axes = plt.subplots(1, 2, figsize=(14, 5.5), layout="constrained")
-    _draw_plane(axes[0], coarse, run, f"tunable bounds, {GRID_POINTS}x{GRID_POINTS}; held: {held}")
-    _draw_plane(axes[1], fine, run, f"refined around the coarse best point, {GRID_POINTS}x{GRID_POINTS}")
-    fig.legend(handles=_gain_plane_key(run), loc="outside right upper", fontsize=8)
-    fig.suptitle(f"worst case over {len(run.cases)} cases in the ({', '.join(PLANE)}) plane", fontsize=9)
+    with plt.rc_context(STYLE):
+        fig, axes = plt.subplots(1, 2, figsize=(SHOWN_WIDTH_IN, 5.2), layout="constrained")
+        _draw_plane(axes[0], coarse, run, f"tunable bounds, {GRID_POINTS} x {GRID_POINTS} grid")
+        _draw_plane(axes[1], fine, run, f"refined around the coarse best point,\n{GRID_POINTS} x {GRID_POINTS} grid")
+        fig.legend(handles=_gain_plane_key(run), loc="outside lower center", ncol=2)
+        fig.suptitle(f"worst case over {len(run.cases)} cases in the ({', '.join(PLANE)}) plane\nheld at the tuned design: {held}")
     return [_save(fig, Path(out_dir) / "flutter_gain_plane.png")]
 
 

@@ -1,4 +1,4 @@
-"""Report figures of the lateral SCA run (issue 13, set-up item 5): parallel coordinates of the
+"""Report figures of the lateral SCA run (thesis Ch. 5): parallel coordinates of the
 controllers (thesis Fig. 5.9), simulations over the cases, loop frequency responses at the breaks,
 closed-loop poles with the damping line, and each controller's worst damping on a fresh grid of
 tolerance corners and as found by a search of the tolerance box.
@@ -25,7 +25,7 @@ from mops.registry import register_figure, register_view  # noqa: E402
 from setups.sca_lateral import (  # noqa: E402
     _BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping)
 
-__all__ = ["case_criteria", "parallel_coordinates_view", "draw_parallel", "draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
+__all__ = ["case_criteria", "axis_labels", "parallel_panels", "parallel_coordinates_view", "draw_parallel", "draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
 
 DAMPING_LINE = 0.4  # the damp criterion's bad value (setups/sca_lateral.yaml)
 _PANELS = {"roll": ("phi", "psi_dot"), "heading": ("psi", "phi"), "crosswind": ("phi", "dR")}
@@ -61,31 +61,53 @@ def case_criteria(folder: RunFolder) -> tuple[list[str], list[str], dict[str, np
     return names, cases, table
 
 
+SHOWN_WIDTH_IN = 8.0
+"""Width [in] of the parallel-coordinates figure: at 100 dpi the 800 px it is shown at in the docs, so its
+font sizes are the sizes a reader sees."""
+STYLE = {"font.size": 10, "xtick.labelsize": 9, "ytick.labelsize": 9, "legend.fontsize": 9, "axes.titlesize": 10}
+
+
+def axis_labels(names: list[str]) -> list[str]:
+    """Criterion axis labels: the code alone where every criterion is of one set-up, else ``setup.code``."""
+    return [n.split(".")[-1] for n in names] if len({n.split(".")[0] for n in names}) == 1 else list(names)
+
+
+def parallel_panels(names: list[str], cases: list[str], table: dict[str, np.ndarray], *, clip: float = 3.0,
+                    ax=None) -> plt.Figure:
+    """Parallel coordinates (thesis Fig. 5.9): one panel per case and one of the max over cases, one axis per
+    criterion, one colour per step (``table``: step name -> scaled values c^ [-], criteria x cases), values
+    clipped at ``clip`` and marked with a triangle where clipped, the line c^ = 1 (satisfactory below); the
+    legend above the panels. ``ax``: a sequence of len(cases) + 1 axes."""
+    panels = [*cases, "max over cases"]
+    with plt.rc_context(STYLE):
+        if ax is None:
+            _, ax = plt.subplots(len(panels), 1, figsize=(SHOWN_WIDTH_IN, 1.7 * len(panels) + 1.2), sharex=True,
+                                 layout="constrained")
+        fig = ax[0].figure
+        x = np.arange(len(names))
+        for k, (step, values) in enumerate(table.items()):
+            for a, j in zip(ax, range(len(panels))):
+                y = values[:, j] if j < len(cases) else values.max(axis=1)
+                a.plot(x, np.minimum(y, clip), "-o", color=f"C{k}", lw=1.2, ms=3, label=step if j == 0 else None)
+                over = y > clip
+                a.plot(x[over], np.full(over.sum(), clip), "^", color=f"C{k}", ms=6)
+        for a, panel in zip(ax, panels):
+            a.axhline(1.0, color="k", lw=0.8)
+            a.set(ylabel="c^ [-]", ylim=(0.0, clip * 1.08), yticks=np.arange(0.0, clip + 0.5, 1.0))
+            a.set_title(panel if panel == "max over cases" else f"case {panel}", loc="left")
+            a.grid(alpha=0.3)
+        ax[-1].set_xticks(x, axis_labels(names), rotation=90)
+        fig.legend(loc="outside upper center", ncol=len(table) + 1,
+                   handles=[*ax[0].get_legend_handles_labels()[0], plt.Line2D([], [], color="k", lw=0.8)],
+                   labels=[*table, "c^ = 1"])
+    return fig
+
+
 @register_view(RunFolder)
 def parallel_coordinates_view(folder: RunFolder, *, ax=None, clip: float = 3.0):
-    """Parallel coordinates of the steps' designs (thesis Fig. 5.9): one panel per case and one of the
-    max over cases, one axis per criterion, the scaled value c^ [-] (clipped at ``clip``, marked where
-    clipped), the line c^ = 1 (satisfactory below). ``ax``: a sequence of len(cases) + 1 axes."""
+    """Parallel coordinates of the steps' designs (:func:`parallel_panels` of :func:`case_criteria`)."""
     names, cases, table = case_criteria(folder)
-    panels = [*cases, "max over cases"]
-    if ax is None:
-        fig, ax = plt.subplots(len(panels), 1, figsize=(max(8.0, 0.45 * len(names)), 2.4 * len(panels)),
-                               sharex=True, layout="constrained")
-    fig = ax[0].figure
-    x = np.arange(len(names))
-    for k, (step, values) in enumerate(table.items()):
-        for a, j in zip(ax, range(len(panels))):
-            y = values[:, j] if j < len(cases) else values.max(axis=1)
-            a.plot(x, np.minimum(y, clip), "-o", color=f"C{k}", lw=1.2, ms=3, label=step)
-            over = y > clip
-            a.plot(x[over], np.full(over.sum(), clip), "^", color=f"C{k}", ms=6)
-    for a, panel in zip(ax, panels):
-        a.axhline(1.0, color="k", lw=0.8)
-        a.set(ylabel="c^ [-]", ylim=(0.0, clip * 1.05), title=panel)
-        a.grid(alpha=0.3)
-    ax[-1].set_xticks(x, [n.split(".")[-1] for n in names], rotation=90)
-    ax[0].legend(fontsize=7, ncol=len(table))
-    return fig
+    return parallel_panels(names, cases, table, clip=clip, ax=ax)
 
 
 @register_figure("sca_parallel")
@@ -96,12 +118,12 @@ def draw_parallel(run_dir: Path, out_dir: Path) -> list[Path]:
     names, cases, table = case_criteria(folder)
     fig = parallel_coordinates_view(folder)
     rows = ["| criterion | " + " | ".join(table) + " |", "|---|" + "---|" * len(table)]
-    rows += [f"| {n.split('.')[-1]} | " + " | ".join(f"{v[i].max():.2f} ({cases[int(np.argmax(v[i]))]})"
-                                                    for v in table.values()) + " |" for i, n in enumerate(names)]
+    rows += [f"| {label} | " + " | ".join(f"{v[i].max():.2f} ({cases[int(np.argmax(v[i]))]})"
+                                                    for v in table.values()) + " |" for i, label in enumerate(axis_labels(names))]
     table_path = Path(out_dir) / "sca_parallel.md"
     table_path.write_text("Worst scaled value c^ over the cases (and its case) per controller.\n\n"
                           + "\n".join(rows) + "\n")
-    fig.savefig(Path(out_dir) / "sca_parallel.png", dpi=110)
+    fig.savefig(Path(out_dir) / "sca_parallel.png", dpi=100)
     plt.close(fig)
     return [Path(out_dir) / "sca_parallel.png", table_path]
 
