@@ -15,7 +15,8 @@ from models.aircraft.actuated import Actuated, Actuator
 from models.jsbsim.model import JSBSimModel
 from models.jsbsim.operating_point import trim_flight as jsbsim_trim
 from models.parameters import ParameterSet
-from models.rcam import interface
+from models.laws import autoland
+from models.rcam import interface, plugin
 from models.scenarios.landing import LandingModel
 from models.scenarios.level_flight import LevelFlight
 from models.trim import trim
@@ -33,6 +34,7 @@ def rcam_copy(**changes):
 def test_the_rcam_is_found_by_its_plugin_name_and_meets_both_parts():
     assert find_aircraft("rcam") is interface
     assert find_aircraft(None) is interface
+    assert find_aircraft(plugin) is interface  # a plug-in object, as mops.registry hands it out
     check_aircraft(interface)
     check_controls(interface)
     copy = rcam_copy()
@@ -82,6 +84,24 @@ def test_the_level_flight_trims_the_aircraft_it_is_given():
                                       params={"mass": 140_000.0}, ground_effect=False)
     assert v_heavy["alpha"] == direct.values()["alpha"]
     assert heavy.parameters["mass"].nominal == 140_000.0
+
+
+def test_an_aircraft_object_flies_as_the_module_does():
+    """The same RCAM as a plain object: the level flight's frame (SCA, NDI, sensors) is the module's to the bit."""
+    by_object, by_module = (LevelFlight(aircraft=a, limits=False) for a in (rcam_copy(), interface))
+    rng = np.random.default_rng(3)
+    f, g = by_object.frame_model.discrete, by_module.frame_model.discrete
+    args = [rng.uniform(0.1, 1.0, f.size1_in(i)) for i in range(4)]
+    args[3] = by_module.parameters.vector()
+    for a, b in zip(f(*args), g(*args)):
+        assert np.array_equal(np.array(a), np.array(b))
+    assert by_object.parameters.names == by_module.parameters.names
+
+
+def test_the_landing_binds_the_autoland_laws_to_its_aircraft():
+    copy = rcam_copy()
+    model = LandingModel(aircraft=copy, controller=autoland)
+    assert model.law == autoland.Autoland(copy) and model.law.aircraft is copy
 
 
 def test_the_landing_takes_the_aircraft_s_reference_speed_and_stand_in():

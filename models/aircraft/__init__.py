@@ -17,7 +17,8 @@ inputs are commands, the surfaces and engines, their limits, the thrust map, the
 engine states and tunable tolerances, the gravity of the dynamics, reference values and a trim.
 
 Aircraft are found by name through the ``models`` plug-in kind (entry points of group
-``mops.models``): :func:`find_aircraft` takes a plug-in's ``aircraft`` member (or its ``model()``).
+``mops.models``, or a plug-in object): :func:`find_aircraft` takes a plug-in's ``aircraft`` member
+(or its ``model()``).
 """
 
 from __future__ import annotations
@@ -191,26 +192,33 @@ def check_controls(aircraft: object) -> None:
         raise TypeError(f"aircraft {_label(aircraft)}: " + "; ".join(problems))
 
 
+def _of_plugin(plugin: object, name: str) -> object:
+    """The aircraft of a ``models`` plug-in: its ``aircraft`` member, else its ``model()``."""
+    if hasattr(plugin, "aircraft"):
+        return plugin.aircraft
+    if callable(getattr(plugin, "model", None)):
+        return plugin.model()
+    raise TypeError(f"models plug-in {name} offers neither an aircraft nor a model()")
+
+
 @lru_cache(maxsize=None)
 def _plugin_aircraft(name: str) -> object:
     eps = {ep.name: ep for ep in metadata.entry_points(group="mops.models")}
     if name not in eps:
         raise KeyError(f"no aircraft named {name!r} among the models plug-ins (known: {', '.join(sorted(eps))})")
-    plugin = eps[name].load()
-    if hasattr(plugin, "aircraft"):
-        return plugin.aircraft
-    if callable(getattr(plugin, "model", None)):
-        return plugin.model()
-    raise TypeError(f"models plug-in {name!r} offers neither an aircraft nor a model()")
+    return _of_plugin(eps[name].load(), repr(name))
 
 
 def find_aircraft(aircraft: str | object | None = None) -> Any:
-    """The aircraft ``aircraft``: an object (returned as it is), the name of a ``models`` plug-in
-    declared as an entry point (``"rcam"``, ``"jsbsim:737"``: its ``aircraft`` member, else its
-    ``model()``), or None for :data:`DEFAULT_AIRCRAFT`. Loaded once per process per name."""
+    """The aircraft ``aircraft``: the name of a ``models`` plug-in declared as an entry point
+    (``"rcam"``, ``"jsbsim:737"``; loaded once per process), a plug-in object (one registered on
+    import, ``mops.registry.get("models", name)``), an aircraft (returned as it is), or None for
+    :data:`DEFAULT_AIRCRAFT`. A plug-in gives its ``aircraft`` member, else its ``model()``."""
     if aircraft is None:
         aircraft = DEFAULT_AIRCRAFT
-    return _plugin_aircraft(aircraft) if isinstance(aircraft, str) else aircraft
+    if isinstance(aircraft, str):
+        return _plugin_aircraft(aircraft)
+    return aircraft if hasattr(aircraft, "STATE_NAMES") else _of_plugin(aircraft, type(aircraft).__name__)
 
 
 def _surface_inputs(aircraft: Aircraft) -> list[str]:
