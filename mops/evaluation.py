@@ -31,7 +31,7 @@ from threadpoolctl import threadpool_limits
 from mops.batching import worker_threads
 from mops.cases import Case
 from mops.config import resolve_function
-from mops.interrupts import ignore_in_worker, signals_held
+from mops.interrupts import BatchAbandoned, abandon_on_signal, ignore_in_worker, signals_held
 from mops.problem import AnalysisSpec, StepProblem
 from mops.scaling import ScalingVector
 
@@ -196,6 +196,7 @@ class Evaluator:
         self._cached_bytes = 0
         self._evaluations: dict[tuple, Evaluation] = {}
         self._client: Any = None
+        self._abandoned = False  # a batch was given up after a SIGINT: no more go out
         self.on_evaluation = on_evaluation
         self.calls: dict[str, int] = {a: 0 for a in problem.analyses}
         self.seconds: dict[str, float] = {a: 0.0 for a in problem.analyses}  # wall time of each analysis's calls [s]
@@ -341,8 +342,12 @@ class Evaluator:
     @signals_held()  # the evaluations of a batch during which SIGINT came are not recorded
     def _parallel(self, spec: AnalysisSpec, points: list[dict[str, float]], cases: list[Case]) -> list[Any]:
         """The pairs of one analysis in ``jobs`` contiguous chunks, one worker call each; a progress line
-        per finished chunk. A lost worker or an unpicklable result fails the batch (recorded)."""
+        per finished chunk. A lost worker or an unpicklable result fails the batch (recorded); a batch given
+        up after a SIGINT (:func:`mops.interrupts.abandon_on_signal`), and every later one, fails unrecorded."""
         from joblib import Parallel, delayed, effective_n_jobs, parallel_config
+
+        if self._abandoned:
+            return [AnalysisFailure("not computed: the run was interrupted")] * len(points)
 
         n_chunks = max(1, min(len(points), effective_n_jobs(self.jobs)))
         bounds = np.linspace(0, len(points), n_chunks + 1).round().astype(int)
@@ -359,12 +364,15 @@ class Evaluator:
         t0 = time.perf_counter()
         dask = self.backend == "dask"
         try:
-            with parallel_config(backend="dask") if dask else contextlib.nullcontext():
+            with abandon_on_signal(), parallel_config(backend="dask") if dask else contextlib.nullcontext():
                 chunks = Parallel(n_jobs=self.jobs, backend=None if dask else self.backend,
                                   return_as="list" if dask else "generator")(calls)
                 for k, (chunk, seconds) in enumerate(chunks):
                     results.extend(chunk)
                     self._chunk_done(spec.name, k, n_chunks, len(chunk), seconds, time.perf_counter() - t0)
+        except BatchAbandoned:
+            self._abandoned = True
+            return [AnalysisFailure("not computed: the run was interrupted")] * len(points)
         except Exception as exc:  # noqa: BLE001 - a lost worker or unpicklable result fails the batch, recorded
             failure = AnalysisFailure(f"parallel batch failed ({self.backend}): {type(exc).__name__}: {exc}")
             return [failure] * len(points)

@@ -12,7 +12,9 @@ A Ctrl-C sent to the whole process group also reaches the worker processes of a 
 they ignore both signals from their first task on (:func:`ignore_in_worker`), but one that is still
 starting dies, and its batch fails. So the evaluations of a batch during which a signal came are not
 recorded (:func:`signals_held`; inside NOMAD the signal is noted there and handed on to NOMAD's
-handler after the batch): a resumed run computes them afresh, as an uninterrupted run did.
+handler after the batch): a resumed run computes them afresh, as an uninterrupted run did. A Dask
+cluster the run started itself loses its workers and their nannies to the same Ctrl-C and would never
+return the batch: the wait for a batch (:func:`abandon_on_signal`) is given up at the first signal.
 """
 
 from __future__ import annotations
@@ -28,11 +30,17 @@ from typing import Any
 
 from mops.errors import Interrupted
 
-__all__ = ["Guard", "interruptible", "signals_held", "batch_interrupted", "ignore_in_worker", "NOMAD_INTERRUPT"]
+__all__ = ["Guard", "interruptible", "signals_held", "batch_interrupted", "ignore_in_worker", "NOMAD_INTERRUPT",
+           "BatchAbandoned", "abandon_on_signal"]
 
 NOMAD_INTERRUPT = "Ctrl-C"  # NOMAD's stop reason after it caught SIGINT
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _python_sigint: int | None = None  # address of Python's C-level signal handler, once known
+
+
+class BatchAbandoned(BaseException):
+    """Raised in the wait for a parallel batch (:func:`abandon_on_signal`) when a SIGINT came inside
+    NOMAD: the batch's results would not be recorded, and its workers may be gone."""
 
 
 class _Abort(BaseException):
@@ -147,6 +155,19 @@ def _c_handler(signum: int) -> int | None:
 
 
 _noted_in_batch = False
+_abandonable = False  # inside abandon_on_signal: the first noted signal gives the batch up
+
+
+@contextlib.contextmanager
+def abandon_on_signal() -> Iterator[None]:
+    """Around the wait for a parallel batch inside :func:`signals_held`: a SIGINT noted meanwhile raises
+    :class:`BatchAbandoned` there (catch it around this block)."""
+    global _abandonable
+    _abandonable = True
+    try:
+        yield
+    finally:
+        _abandonable = False
 
 
 def _note_batch_signal(signum: int, frame: FrameType | None) -> None:
@@ -154,7 +175,7 @@ def _note_batch_signal(signum: int, frame: FrameType | None) -> None:
     abandons a batch that does not return (its workers died) and ends the process at once: every
     evaluation was committed as it completed, and an exception cannot pass through NOMAD's callback
     (PyNomad swallows it, or crashes)."""
-    global _batch_signal, _noted_in_batch
+    global _batch_signal, _noted_in_batch, _abandonable
     if _batch_signal is None:
         _batch_signal = signum
     if _noted_in_batch:
@@ -162,6 +183,9 @@ def _note_batch_signal(signum: int, frame: FrameType | None) -> None:
                     b"finished so far are kept; continue with mops run ... --resume\n")
         os._exit(128 + _batch_signal)
     _noted_in_batch = True
+    if _abandonable:
+        _abandonable = False
+        raise BatchAbandoned
 
 
 @contextlib.contextmanager
