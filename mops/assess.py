@@ -21,9 +21,10 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping, MutableMapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -31,14 +32,15 @@ from typing import Any, TextIO
 import numpy as np
 
 from mops.config import (ADDED, AssessmentConfig, AssessQuantityConfig, CriterionConfig, LoadedRun, SetupConfig,
-                         StepAnalysisConfig, StepConfig, load_run, tuning_seeds)
+                         StepAnalysisConfig, StepConfig, load_run, resolve_function, tuning_seeds)
 from mops.errors import MopsError
 from mops.evaluation import AnalysisFailure
 from mops.explore import view_for
 from mops.record import Reevaluation, RunFolder, evaluate_design
 
 __all__ = ["AssessError", "Assessment", "assess", "write", "exceedance_figure", "margins", "limits_table",
-           "closest_table"]
+           "closest_table", "SubsetAssessment", "assess_subset", "write_subset", "subset_table", "subset_n_per_level",
+           "LandingRecord"]
 
 SETUP = "assessment"  # the set-up made from the block (its statistics as passive criteria)
 GRID = 200  # points of the normal model's exceedance line
@@ -70,6 +72,7 @@ class Assessment:
     function: str = ""  # the analysis's "module:name" (its registered view draws the touchdowns)
     histories: dict[str, Any] = field(default_factory=dict, repr=False)
     seconds: dict[str, float] = field(default_factory=dict)
+    subset: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)  # rows of assess_subset, drawn beside
 
     @property
     def passed(self) -> bool:
@@ -253,9 +256,12 @@ def assess(run_dir: str | Path, *, landings: int | None = None, seed: int | None
 # figures and files
 
 
-def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]) -> None:
+def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any],
+           subset: Mapping[str, Any] | None = None) -> None:
     """One exceedance panel (thesis Fig. 6.18): P(X > x) (P(X < x) for a lower limit) against x, log
-    scale, the empirical curve, the normal model, the forbidden region, the limit, the probability line."""
+    scale, the empirical curve, the normal model, the forbidden region, the limit, the probability line;
+    with a ``subset`` row (:func:`assess_subset`) its levels (P(X beyond the level's value) = p0^j) and its
+    estimate at the limit with the 95 % bound."""
     q = block.quantities[row["quantity"]]
     x = np.asarray(result[q.sample], dtype=float)
     x = x[np.isfinite(x)]
@@ -284,9 +290,20 @@ def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]
         ax.axvline(row["gpd"], color="C2", ls="-.", lw=1, label=text, gid="gpd_limit")
         if iv:
             ax.axvspan(iv[0], iv[1], color="C2", alpha=0.12, gid="gpd_interval")
+    bottom = q.probability / 10.0
+    if subset is not None:
+        xs_l = [lv["value"] for lv in subset["levels"]]  # the last at the limit unless bounded
+        ps_l = np.cumprod([lv["p_conditional"] for lv in subset["levels"]]).tolist()
+        ax.plot(xs_l, ps_l, "s-", ms=3, lw=0.8, color="C3", label=f"subset simulation, {subset['landings']} landings",
+                gid="subset")
+        ax.plot([q.limit], [subset["p95"]], "v", color="C3", ms=6,
+                label=f"95 % bound {subset['p95']:.2g}" + (" (bounded)" if subset["bounded"] else ""), gid="subset_p95")
+        bottom = min(bottom, subset["p95"] / 3.0, *(p / 3.0 for p in ps_l))
+        lo, hi = min(lo, *xs_l), max(hi, *xs_l)
+        pad = 0.08 * (hi - lo) or 1.0
     ax.set_yscale("log")
     ax.set(xlabel=f"{q.description or q.sample} [{q.unit}]", ylabel=f"P({q.sample} {sign} x) [-]",
-           ylim=(q.probability / 10.0, 1.5), xlim=(lo - pad, hi + pad),
+           ylim=(bottom, 1.5), xlim=(lo - pad, hi + pad),
            title=f"{row['quantity']}: {'met' if row['met'] else 'NOT MET'}")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=6, loc="lower left" if upper else "lower right")
@@ -301,7 +318,7 @@ def exceedance_figure(assessment: Assessment) -> Any:
     rows = -(-k // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(6.0 * cols, 4.2 * rows), layout="constrained", squeeze=False)
     for ax, row in zip(axes.flat, assessment.rows):
-        _panel(ax, assessment.block, assessment.result, row)
+        _panel(ax, assessment.block, assessment.result, row, assessment.subset.get(row["quantity"]))
     for ax in list(axes.flat)[k:]:
         ax.set_visible(False)
     fig.suptitle(f"{assessment.run}: {assessment.landings} landings, seed {assessment.seed}, step {assessment.step}",
@@ -382,3 +399,310 @@ def write(a: Assessment, run_dir: str | Path) -> list[Path]:
         fig.suptitle(f"{name}: the {len(a.closest[name])} landings closest to its limit (seed {a.seed})", fontsize=10)
         save(f"closest_{name}.png", fig)
     return files
+
+
+# ----------------------------------------------------------------------------------------------
+# rare-event assessment: subset simulation (docs/rare-events.md)
+
+SUBSET_P0 = 0.1  # conditional probability of each subset level
+SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
+SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
+SUBSET_PROBE_N = 500
+"""Samples per level of the first estimate of every quantity: enough to bound a quantity below
+:data:`SUBSET_FLOOR` (ten levels, CoV about 0.8 at 1e-10: bound 3e-10) or to locate its probability,
+which sets the N of the second estimate (:func:`subset_n_per_level`)."""
+COV2_N_PER_LEVEL = 35.0
+"""CoV^2 N / levels of the subset estimate, measured on ``mops bench rare`` (100 seeds, N = 3000: 28 at
+1e-4, 33 at 1e-6, 35 at 1e-7): :func:`subset_n_per_level` chooses N = 35 levels / target CoV^2."""
+
+
+def subset_n_per_level(probability: float, target_cov: float, p0: float = SUBSET_P0) -> int:
+    """Samples per level N for a coefficient of variation ``target_cov`` at ``probability``
+    (:data:`COV2_N_PER_LEVEL`), rounded up to a multiple of 1 / p0."""
+    levels = max(1, int(np.ceil(np.log(probability) / np.log(p0) - 1e-9)))
+    per = int(round(1.0 / p0))
+    return int(np.ceil(COV2_N_PER_LEVEL * levels / target_cov**2 / per)) * per
+
+
+def _subset_cost(probability: float, n: int, p0: float = SUBSET_P0) -> int:
+    """Landings a subset estimate of ``probability`` with N = ``n`` takes, a fifth more for the scatter of
+    the level count: N (1 + (levels - 1) (1 - p0)) 1.2."""
+    levels = max(1, int(np.ceil(np.log(probability) / np.log(p0) - 1e-9)))
+    return int(1.2 * n * (1 + (levels - 1) * (1 - p0)))
+
+
+def _margin(q: AssessQuantityConfig, values: Mapping[str, np.ndarray], failed: np.ndarray) -> np.ndarray:
+    """The limit state of quantity ``q`` [its unit]: limit - x (upper side) or x - limit (lower), NaN for
+    a failed landing (the estimator counts it as beyond the limit: conservative)."""
+    x = np.asarray(values[q.sample], dtype=float)
+    m = q.limit - x if q.side == "upper" else x - q.limit
+    return np.where(np.asarray(failed, dtype=bool) | ~np.isfinite(x), np.nan, m)
+
+
+class LandingRecord(MutableMapping[str, np.ndarray]):
+    """The estimator's record (batch key "level:step" -> limit-state values) kept as each batch's landing
+    scalars and failed flags (``.npz`` per batch, written whole or not at all) in ``folder``; level 0's
+    batches in ``shared``, read by every quantity run with the same seed and N (the crude Monte Carlo
+    level is the same landings for all). A batch is written from ``pending["batch"]``, the scalars the
+    limit state last flew."""
+
+    def __init__(self, folder: Path, shared: Path, q: AssessQuantityConfig, pending: dict[str, Any]):
+        self.folder, self.shared, self.q, self.pending = folder, shared, q, pending
+        for f in (folder, shared):
+            f.mkdir(parents=True, exist_ok=True)
+
+    def path(self, key: str) -> Path:
+        """The file of batch ``key``."""
+        return (self.shared if key.startswith("0:") else self.folder) / f"{key.replace(':', '_')}.npz"
+
+    def batch(self, key: str) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """The landing scalars by name and failed flags of batch ``key``."""
+        path = self.path(key)
+        if not path.exists():
+            raise KeyError(key)
+        with np.load(path) as z:
+            return {k: z[k] for k in z.files if k != "__failed__"}, z["__failed__"]
+
+    def __contains__(self, key: object) -> bool:
+        return isinstance(key, str) and self.path(key).exists()
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        values, failed = self.batch(key)
+        return np.where(np.isnan(m := _margin(self.q, values, failed)), -np.inf, m)
+
+    def __setitem__(self, key: str, value: np.ndarray) -> None:
+        values, failed = self.pending.pop("batch")
+        path = self.path(key)
+        tmp = path.with_name(f".{path.stem}.tmp.npz")
+        np.savez(tmp, __failed__=failed, **values)
+        os.replace(tmp, path)
+
+    def __delitem__(self, key: str) -> None:
+        self.path(key).unlink()
+
+    def __iter__(self) -> Iterator[str]:
+        files = [*sorted(self.shared.glob("0_*.npz")), *sorted(self.folder.glob("*.npz"))]
+        return (p.stem.replace("_", ":") for p in files if not p.name.startswith("."))
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
+@dataclass
+class SubsetAssessment:
+    """The outcome of :func:`assess_subset`: per quantity a row (``rows``: p, cov, p95, landings, the
+    levels, the lowest-margin landings and their replay), the normal-model assessment beside
+    (``normal``, an :class:`Assessment` of the block's landings), ``landings_total`` (landings flown for
+    the subset estimates, level 0 counted once per N) and ``seconds``."""
+
+    run: str
+    step: str
+    case: str
+    seed: int
+    target_cov: float
+    max_landings: int
+    rows: list[dict[str, Any]]
+    normal: Assessment | None
+    landings_total: int
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        """Every quantity's one-sided 95 % bound below its probability."""
+        return all(r["met"] for r in self.rows)
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``--json`` line: per quantity ``p_``, ``cov_``, ``p95_`` (cov None and p None when only
+        bounded), ``landings_total``, ``seed``, the normal-model ``lim_`` beside, ``pass``."""
+        out: dict[str, Any] = {"method": "subset", "seed": self.seed, "landings_total": self.landings_total}
+        for r in self.rows:
+            out.update({f"p_{r['quantity']}": r["p"], f"cov_{r['quantity']}": r["cov"],
+                        f"p95_{r['quantity']}": r["p95"]})
+        if self.normal is not None:
+            out.update({k: v for k, v in self.normal.summary.items() if k.startswith("lim_")})
+            out["pass_normal"] = self.normal.passed
+        out["pass"] = self.passed
+        return out
+
+
+def _rare_path(loaded: LoadedRun, block: AssessmentConfig) -> tuple[Any, dict[str, Any]]:
+    """The analysis's standard-normal path (its ``from_normals`` attribute, as ``batched`` is one) and the
+    analysis's arguments without the (seed, index) ones."""
+    spec = loaded.config.analyses[block.analysis]
+    rare = getattr(resolve_function(spec.function), "from_normals", None)
+    if rare is None:
+        raise AssessError(f"analysis {spec.function!r} takes no vectors of standard normals (no from_normals): "
+                          "--method subset needs them (docs/rare-events.md)")
+    args = {k: v for k, v in {**spec.args, **block.args}.items() if k not in ("n", "seed", "first", "indices", "log")}
+    return rare, args
+
+
+def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings: int = 60_000,
+                  seed: int | None = None, allow_tuning_seed: bool = False, landings: int | None = None,
+                  normal: bool = True, stream: TextIO | None = sys.stderr) -> SubsetAssessment:
+    """P(beyond the limit) of every quantity of a run's assessment block at its final design by subset
+    simulation (docs/rare-events.md), resumable from ``RUN_DIR/assess/subset/``.
+
+    Parameters
+    ----------
+    run_dir
+        The run folder (as :func:`assess`).
+    target_cov
+        Coefficient of variation aimed at: sets the samples per level (:func:`subset_n_per_level`).
+    max_landings
+        Most landings of all quantities together: each quantity may use the budget the ones before it left,
+        shared over those still to run; a quantity that would pass it ends with a bound.
+    seed
+        Seeds the chains; default the block's seed (a tuning seed is refused unless ``allow_tuning_seed``).
+    landings, normal
+        The normal-model assessment beside (:func:`assess` on ``landings``), unless ``normal`` is False.
+    stream
+        Progress lines (None: none).
+
+    Returns
+    -------
+    SubsetAssessment
+    """
+    if not 0.0 < target_cov < 1.0:
+        raise AssessError(f"--target-cov must lie in (0, 1), not {target_cov}")
+    folder = RunFolder(run_dir)
+    loaded = load_run(folder.path / "run.yaml")
+    block = loaded.config.assessment
+    if block is None:
+        raise AssessError(f"{folder.path / 'run.yaml'} declares no assessment: block (docs/assess.md)")
+    if not folder.steps:
+        raise AssessError(f"{folder.path}: no completed step, no design to assess")
+    seed = block.seed if seed is None else int(seed)
+    used = tuning_seeds(loaded.config, block.analysis)
+    if seed in used and not allow_tuning_seed:
+        raise AssessError(f"seed {seed} is a seed the run tuned {block.analysis!r} with ({sorted(used)}): give "
+                          "another --seed, or --allow-tuning-seed")
+    beside = assess(run_dir, landings=landings, seed=seed, allow_tuning_seed=allow_tuning_seed, histories=False,
+                    stream=stream) if normal else None
+    done = folder.step(-1)
+    added = {c: p for s in folder.steps for c, p in (s.added_cases or {}).items()}
+    loaded = loaded.with_cases(added, ADDED)
+    case = block.case or loaded.case_names(loaded.config.steps[done.index].cases)[0]
+    case_params = dict(loaded.cases[case].params)
+    design = dict(done.values)
+    rare, args = _rare_path(loaded, block)
+    dimension = int(rare.dimension(**args))
+    root = folder.path / "assess" / "subset" / f"seed{seed}"
+    level0, t0 = set(), time.perf_counter()
+    names = list(block.quantities)
+    spent = {"total": 0}
+
+    def estimate(name: str, n: int, budget: int) -> tuple[Any, LandingRecord, float]:
+        q = block.quantities[name]
+        pending: dict[str, Any] = {}
+        record = LandingRecord(root / f"{name}_n{n}", root / f"level0_n{n}", q, pending)
+
+        def limit_state(u: np.ndarray) -> np.ndarray:
+            values, failed, _ = rare(design, case_params, u, **args)
+            pending["batch"] = (values, failed)
+            return _margin(q, values, failed)
+
+        shared = n if n in level0 else 0
+        _say(stream, f"{name}: subset simulation, N = {n} per level, at most {budget} landings, d = {dimension} ...")
+        t1 = time.perf_counter()
+        res = rare.subset(limit_state, dimension, seed=seed, n_per_level=n, p0=SUBSET_P0,
+                          max_evaluations=budget + shared, floor=SUBSET_FLOOR, keep=SUBSET_KEEP, record=record)
+        level0.add(n)
+        spent["total"] += res.evaluations - shared
+        _say(stream, f"{name}: " + (f"P = {res.probability:.3g}, CoV {res.cov:.2f}" if not res.bounded else "bounded")
+             + f", 95 % bound {res.upper95:.3g}, {res.evaluations} landings, {time.perf_counter() - t1:.0f} s")
+        return res, record, time.perf_counter() - t1
+
+    # stage 1: every quantity at N = SUBSET_PROBE_N, each at most half its share of the budget left;
+    # stage 2: those estimated with a CoV above the target again, in the block's order, at the N their
+    # estimate asks for (:func:`subset_n_per_level`) and the landings it takes (:func:`_subset_cost`)
+    # while the budget lasts; a second estimate that ends bounded leaves the first
+    done_q: dict[str, tuple[Any, LandingRecord, float]] = {}
+    for k, name in enumerate(names):
+        budget = (max_landings - spent["total"]) // (2 * (len(names) - k))
+        done_q[name] = estimate(name, SUBSET_PROBE_N, budget)
+    again = [nm for nm in names if not done_q[nm][0].bounded and done_q[nm][0].cov > target_cov]
+    for name in again:
+        p = done_q[name][0].probability
+        n = subset_n_per_level(p, target_cov)
+        budget = min(max_landings - spent["total"], _subset_cost(p, n))
+        res, record, sec = estimate(name, n, budget)
+        if not res.bounded or done_q[name][0].bounded:
+            done_q[name] = (res, record, sec + done_q[name][2])
+    normal_rows = {r["quantity"]: r for r in beside.rows} if beside else {}
+    rows = [_subset_row(name, block.quantities[name], *done_q[name][:2], rare, design, case_params, args, block,
+                        normal_rows.get(name), done_q[name][2]) for name in names]
+    return SubsetAssessment(loaded.config.run, done.name, case, seed, target_cov, max_landings, rows, beside,
+                            spent["total"], {"subset": time.perf_counter() - t0})
+
+
+def _subset_row(name: str, q: AssessQuantityConfig, res: Any, record: LandingRecord, rare: Any,
+                design: Mapping[str, float], case_params: Mapping[str, float], args: Mapping[str, Any],
+                block: AssessmentConfig, normal_row: Mapping[str, Any] | None, seconds: float) -> dict[str, Any]:
+    """One quantity's row: the estimate, its levels as values of the quantity, and the lowest-margin
+    landings, their vectors stored (``lowest.npy`` in the quantity's record folder) and flown again."""
+    sign = -1.0 if q.side == "upper" else 1.0
+    levels = [{"value": q.limit + sign * lv.b, "p_conditional": lv.p, "gamma": lv.gamma,
+               "acceptance": lv.acceptance, "landings": lv.evaluations} for lv in res.levels]
+    recorded = [record.batch(key) for key, _ in res.lowest_batch]
+    lowest = [{"address": list(a), "batch": key, "row": row, "margin": g,
+               "values": {s: float(v[s][row]) for s in v}, "failed": bool(f[row])}
+              for (g, a), (key, row), (v, f) in zip(res.lowest, res.lowest_batch, recorded)]
+    if lowest:
+        np.save(record.folder / "lowest.npy", res.lowest_u)
+        again, failed, _ = rare(design, case_params, res.lowest_u, **args)
+        for j, low in enumerate(lowest):
+            low["reproduced"] = bool(failed[j] == low["failed"] and all(
+                np.array_equal(again[s][j], v, equal_nan=True) for s, v in low["values"].items()))
+    failed_flown = int(sum(np.sum(record.batch(k)[1]) for k in record))
+    p95 = float(res.upper95)
+    return {"quantity": name, "sample": q.sample, "description": q.description, "unit": q.unit, "side": q.side,
+            "limit": q.limit, "probability": q.probability, "p": res.probability, "cov": res.cov,
+            "cov_independent": res.cov_independent, "p95": p95, "bounded": bool(res.bounded),
+            "met": p95 < q.probability, "landings": int(res.evaluations), "n_per_level": int(res.n_per_level),
+            "levels": levels, "lowest": lowest, "failed_flown": failed_flown, "seconds": seconds,
+            "normal": normal_row["normal"] if normal_row else None, "gpd": normal_row["gpd"] if normal_row else None,
+            "gpd_interval": normal_row["gpd_interval"] if normal_row else None}
+
+
+def subset_table(a: SubsetAssessment) -> str:
+    """The subset assessment's table (markdown): per quantity P(beyond the limit), CoV, the one-sided 95 %
+    bound that decides, the landings, and the normal-model and GPD limits beside."""
+    lines = [f"# Subset simulation of {a.run}: step {a.step}, case {a.case}, chains' seed {a.seed}, target CoV "
+             f"{a.target_cov:g}, {a.landings_total} landings", "",
+             f"Verdict: {'PASS' if a.passed else 'FAIL'} (each quantity's one-sided 95 % bound below its probability).",
+             "", "| quantity | limit | probability | P(beyond) | CoV | 95 % bound (decides) | landings | N per level "
+             "| failed landings flown | normal-model limit | GPD limit | met |", "|---" * 12 + "|"]
+    for r in a.rows:
+        p = f"below {r['p95']:.3g} at 95 %" if r["bounded"] else f"{r['p']:.3g}"
+        sign = ">" if r["side"] == "upper" else "<"
+        lines.append(f"| {r['quantity']} | {sign} {r['limit']:g} {r['unit']} | {r['probability']:g} | {p} | "
+                     f"{_num(r['cov'], '.2f')} | {r['p95']:.3g} | {r['landings']} | {r['n_per_level']} | "
+                     f"{r['failed_flown']} | {_num(r['normal'])} | {_num(r['gpd'])} | {'yes' if r['met'] else 'NO'} |")
+    lines += ["", "## Lowest-margin landings (vectors in assess/subset/, replayed)", ""]
+    for r in a.rows:
+        lines += [f"### {r['quantity']}", "", f"| level, step, chain | {r['sample']} | failed | replayed alike |",
+                  "|---|---|---|---|"]
+        for low in r["lowest"]:
+            lines.append(f"| {', '.join(map(str, low['address']))} | {low['values'][r['sample']]:.5g} | "
+                         f"{'yes' if low['failed'] else 'no'} | {'yes' if low.get('reproduced') else 'NO'} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_subset(a: SubsetAssessment, run_dir: str | Path) -> list[Path]:
+    """Write ``assess/subset.md``, ``assess/subset.json`` and, with the normal-model assessment beside,
+    its files with the exceedance panels carrying the subset estimates."""
+    out = Path(run_dir) / "assess"
+    out.mkdir(exist_ok=True)
+    files = []
+    if a.normal is not None:
+        a.normal.subset = {r["quantity"]: r for r in a.rows}
+        files += write(a.normal, run_dir)
+    (out / "subset.md").write_text(subset_table(a))
+    (out / "subset.json").write_text(json.dumps({"run": a.run, "step": a.step, "case": a.case, "seed": a.seed,
+                                                 "target_cov": a.target_cov, "max_landings": a.max_landings,
+                                                 "summary": a.summary, "quantities": a.rows,
+                                                 "seconds": a.seconds}, indent=1) + "\n")
+    return [out / "subset.md", out / "subset.json", *files]

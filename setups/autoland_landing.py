@@ -33,6 +33,9 @@ a set-up's own tunables override them (:func:`fixed_tunables`).
   For the assessment
   (``mops assess``, docs/assess.md) it flies any landings of a seed (``first`` .. ``first + n - 1``, or
   ``indices``) and, given ``log``, returns their time histories too (:class:`LandingHistories`).
+  For the rare-event assessment (``mops assess --method subset``, docs/rare-events.md) its attribute
+  ``from_normals`` (:class:`NormalLandings`) flies landings given as vectors of standard normals
+  (:mod:`models.landing_inputs`) instead of (seed, index) and returns the same per-landing scalars.
 """
 
 from __future__ import annotations
@@ -45,9 +48,11 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import lfilter
 
+from criteria.rare import regenerate, subset_simulation
 from criteria.types import SampleSet, TimeResponse
-from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel, autoland_landing_model
-from models.laws.autoland import NO_STEP_T
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel
+from models.landing_inputs import LandingInputs, prepare
+from models.laws.autoland import NO_STEP_T, autoland_landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
@@ -57,7 +62,7 @@ from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",
            "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK",
-           "MC_CHUNK"]
+           "MC_CHUNK", "NormalLandings"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -216,17 +221,25 @@ def _fly(model: LandingModel, run: tuple[int, int], seed: int, fixed: tuple[tupl
                                   x_start=x_start)
     raw = model.simulator(tuple(dict.fromkeys((*_WINDOW_LOG, *log))), batch.n_frames).run(
         batch.x0, batch.params, batch.disturbances, batch.sample, n_threads=analysis_threads())
-    res = model.result(raw, batch.trim_failed)
-    stats = window_statistics(raw.logs, model.dt, dict(zip(model.parameters.names, batch.params)))
+    values, failed = _reduce(model, raw, batch)
     out = []
     for j in range(len(designs)):
         rows = slice(j * count, (j + 1) * count)
-        failed = res.failed[rows].copy()
-        values = {q: res.touchdown[q][rows].copy() for q in QUANTITIES}
-        values.update({q: np.where(failed, np.nan, v[rows]) for q, v in stats.items()})
-        values.update(y_gear_td=np.abs(values["y_td"]) + HALF_TRACK, phi_abs_td=np.abs(values["phi_td"]))
-        out.append((values, failed, {s: raw.logs[s][rows].copy() for s in log}))
+        out.append(({q: v[rows].copy() for q, v in values.items()}, failed[rows].copy(),
+                    {s: raw.logs[s][rows].copy() for s in log}))
     return out
+
+
+def _reduce(model: LandingModel, raw, batch) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Per-landing scalars :data:`MC_QUANTITIES` (M,) and failed flags (M,) of a simulated batch (its raw
+    output with the logs :data:`_WINDOW_LOG`); the window statistics of failed landings NaN."""
+    res = model.result(raw, batch.trim_failed)
+    stats = window_statistics(raw.logs, model.dt, dict(zip(model.parameters.names, batch.params)))
+    failed = res.failed
+    values = {q: res.touchdown[q] for q in QUANTITIES}
+    values.update({q: np.where(failed, np.nan, v) for q, v in stats.items()})
+    values.update(y_gear_td=np.abs(values["y_td"]) + HALF_TRACK, phi_abs_td=np.abs(values["phi_td"]))
+    return values, failed
 
 
 @batched
@@ -263,6 +276,50 @@ def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *,
                                        {s: np.concatenate([m[2][s] for m in mine]) for s in log}) if log
                       else SampleSet(values, failed))
     return out
+
+
+@dataclass(frozen=True)
+class NormalLandings:
+    """The Monte Carlo landings of :func:`monte_carlo` given as vectors of independent standard normals
+    (:class:`models.landing_inputs.LandingInputs` of the 16 parameters of
+    :data:`~models.scenarios.landing.AUTOLAND_MONTE_CARLO`: 49 521 normals for a 90 s landing): the
+    rare-event path of ``mops assess --method subset``. Takes :func:`monte_carlo`'s arguments but the
+    (seed, index) ones; the same vector gives the same scalars bit for bit, in any batch. Its estimator
+    (``subset``, ``regenerate``) is :mod:`criteria.rare`'s."""
+
+    subset = staticmethod(subset_simulation)
+    regenerate = staticmethod(regenerate)
+
+    def dimension(self, *, duration: float = 80.0, **_: object) -> int:
+        """Normals per landing of ``duration`` [s]."""
+        return LandingInputs.of(autoland_landing_model(), AUTOLAND_MONTE_CARLO, duration).dimension
+
+    def __call__(self, design: Mapping[str, float], case: Mapping[str, float], z: np.ndarray, *,
+                 duration: float = 80.0, x_start: float = -3500.0, fixed_from: Sequence[str] = (),
+                 log: Sequence[str] = ()) -> tuple[dict[str, np.ndarray], np.ndarray, dict[str, np.ndarray]]:
+        """Fly the landings of vectors ``z`` (M, :meth:`dimension`) at ``design`` (tunables by name, over
+        those of ``fixed_from``) on a case's parameters ``case`` (over the drawn ones): the scalars
+        :data:`MC_QUANTITIES` (M,), the failed flags (M,) and the logs (M, n_frames) of ``log``."""
+        model = autoland_landing_model()
+        inputs = LandingInputs.of(model, AUTOLAND_MONTE_CARLO, duration)
+        values, failed, logs = {}, [], {s: [] for s in log}
+        for start in range(0, len(z), MC_CHUNK):
+            fixed = {**case, **with_fixed_tunables([design], fixed_from)[0]}
+            batch = prepare(model, inputs, AUTOLAND_MONTE_CARLO, z[start:start + MC_CHUNK], fixed=fixed,
+                            x_start=x_start)
+            raw = model.simulator(tuple(dict.fromkeys((*_WINDOW_LOG, *log))), inputs.n_frames).run(
+                batch.x0, batch.params, batch.disturbances, batch.sample, n_threads=analysis_threads())
+            part, bad = _reduce(model, raw, batch)
+            for q, v in part.items():
+                values.setdefault(q, []).append(v)
+            failed.append(bad)
+            for sig in log:
+                logs[sig].append(raw.logs[sig])
+        return ({q: np.concatenate(v) for q, v in values.items()}, np.concatenate(failed),
+                {sig: np.concatenate(v) for sig, v in logs.items()})
+
+
+monte_carlo.from_normals = NormalLandings()  # type: ignore[attr-defined]
 
 
 def tailplane_activity(dT: np.ndarray, dT_c: np.ndarray, dt: float, tau_surface: float, rate_limit: float) -> float:

@@ -1,0 +1,111 @@
+"""``mops assess --method subset`` (mops.assess.assess_subset) on a run folder of the autoland with short
+landings: every quantity answered, the record resumes without flying, the lowest-margin landings
+regenerate from the chains' seed and the record and replay bit for bit, the exceedance panel shows the
+subset estimate."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import mops.assess as assess_mod
+from mops.assess import assess_subset, subset_n_per_level, write_subset
+from mops.config import load_run
+from mops.record import RunFolder
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory) -> Path:
+    """The committed autoland design's run folder, its assessment flying 20 s landings from 700 m out."""
+    folder = tmp_path_factory.mktemp("autoland")
+    run = yaml.safe_load(load_run(ROOT / "setups/autoland.yaml").resolved)
+    run["assessment"]["args"] = {"duration": 20.0, "x_start": -700.0}
+    (folder / "run.yaml").write_text(yaml.safe_dump(run, sort_keys=False))
+    shutil.copy(ROOT / "setups/results/autoland.result.json", folder / "result.json")
+    return folder
+
+
+def _assess(run_dir: Path, **kw):
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(assess_mod, "SUBSET_PROBE_N", 100)
+        return assess_subset(run_dir, target_cov=0.9, max_landings=900, landings=100, stream=None, **kw)
+
+
+@pytest.fixture(scope="module")
+def assessed(run_dir):
+    return _assess(run_dir)
+
+
+def test_n_per_level_from_the_target_cov():
+    assert subset_n_per_level(1e-6, 0.3) == 2340  # 35 x 6 levels / 0.09, up to a multiple of 10
+    assert subset_n_per_level(1e-4, 0.3) < subset_n_per_level(1e-7, 0.3)
+
+
+def test_every_quantity_answered_within_the_budget_with_its_lowest_landings_replayed(assessed):
+    assert 0 < assessed.landings_total <= 900
+    for r in assessed.rows:
+        assert r["p95"] > 0 and (r["bounded"] or r["p"] > 0)
+        assert len(r["lowest"]) == 5 and all(low["reproduced"] for low in r["lowest"])
+    summary = assessed.summary
+    for q in (r["quantity"] for r in assessed.rows):
+        assert {f"p_{q}", f"cov_{q}", f"p95_{q}", f"lim_{q}"} <= set(summary)
+    assert summary["landings_total"] == assessed.landings_total
+
+
+def test_resume_flies_only_the_replays(run_dir, assessed, monkeypatch):
+    flown = []
+    real = assess_mod._rare_path
+
+    def counting(loaded, block):
+        rare, args = real(loaded, block)
+
+        class Counted:
+            dimension, subset = rare.dimension, staticmethod(rare.subset)
+
+            def __call__(self, design, case, z, **kw):
+                flown.append(len(z))
+                return rare(design, case, z, **kw)
+
+        return Counted(), args
+
+    monkeypatch.setattr(assess_mod, "_rare_path", counting)
+    again = _assess(run_dir, normal=False)
+    assert sum(flown) == sum(len(r["lowest"]) for r in again.rows)
+    assert [r["p95"] for r in again.rows] == [r["p95"] for r in assessed.rows]
+
+
+def test_a_landing_found_at_a_level_regenerates_and_replays_bit_for_bit(run_dir, assessed):
+    row = max(assessed.rows, key=lambda r: max(low["address"][0] for low in r["lowest"]))
+    low = max(row["lowest"], key=lambda x: x["address"][0])
+    assert low["address"][0] >= 1  # found by a chain, not by level 0
+    loaded = load_run(run_dir / "run.yaml")
+    rare, args = assess_mod._rare_path(loaded, loaded.config.assessment)
+    q = loaded.config.assessment.quantities[row["quantity"]]
+    folder = run_dir / "assess" / "subset" / f"seed{assessed.seed}"
+    record = assess_mod.LandingRecord(folder / f"{row['quantity']}_n{row['n_per_level']}",
+                                      folder / f"level0_n{row['n_per_level']}", q, {})
+    z = rare.regenerate(record, rare.dimension(**args), seed=assessed.seed, address=tuple(low["address"]),
+                        n_per_level=row["n_per_level"], p0=assess_mod.SUBSET_P0)
+    assert any(np.array_equal(z, s) for s in np.load(record.folder / "lowest.npy"))
+    values, failed, _ = rare(dict(RunFolder(run_dir).step(-1).values), {}, z[None], **args)
+    recorded, rec_failed = record.batch(low["batch"])
+    assert bool(failed[0]) == bool(rec_failed[low["row"]])
+    for name, v in values.items():
+        assert np.array_equal(v[0], recorded[name][low["row"]], equal_nan=True), name
+
+
+def test_written_files_and_the_panels_subset_marks(run_dir, assessed):
+    files = write_subset(assessed, run_dir)
+    assert (run_dir / "assess" / "subset.md") in files and (run_dir / "assess" / "exceedance.png") in files
+    data = json.loads((run_dir / "assess" / "subset.json").read_text())
+    assert data["summary"]["landings_total"] == assessed.landings_total
+    fig = assess_mod.exceedance_figure(assessed.normal)
+    gids = {line.get_gid() for ax in fig.axes for line in ax.lines}
+    assert {"subset", "subset_p95", "normal_model"} <= gids
