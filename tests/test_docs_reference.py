@@ -99,3 +99,18 @@ def test_glossary_lists_every_criterion_of_the_run_files():
         for setup, body in (yaml.safe_load(path.read_text()).get("setups") or {}).items():
             for code, c in (body.get("criteria") or {}).items():
                 assert f"| `{code}` | {setup} | {c['unit']} |" in page, f"{path.name}: {setup}.{code}"
+
+
+def test_run_file_examples_of_the_docs_are_valid_run_files():
+    import yaml
+
+    from mops.config import RunConfig
+
+    checked = 0
+    for page in sorted(DOCS.rglob("*.md")):
+        for block in re.findall(r"```yaml\n(.*?)```", page.read_text(), re.S):
+            data = yaml.safe_load(block)
+            if isinstance(data, dict) and "run" in data and "steps" in data:
+                RunConfig.model_validate(data)
+                checked += 1
+    assert checked >= 1
