@@ -51,7 +51,8 @@ nav:
   - Tutorials:
       - Your first set-up: setup-guide.md
       - Exploring a run: explore.md
-      - Your own aircraft (from JSBSim): models/jsbsim.md
+      - Your own aircraft: models/aircraft-interface.md
+      - An aircraft from JSBSim: models/jsbsim.md
   - Using mops:
       - Running a job: running.md
       - Worst-case search: worst-case.md
