@@ -17,7 +17,7 @@ from models.jsbsim.operating_point import trim_flight as jsbsim_trim
 from models.parameters import ParameterSet
 from models.laws import autoland
 from models.rcam import interface, plugin
-from models.scenarios.landing import LandingModel
+from models.scenarios.landing import ENVIRONMENT_MONTE_CARLO, LandingModel, monte_carlo
 from models.scenarios.level_flight import LevelFlight
 from models.trim import trim
 
@@ -112,6 +112,18 @@ def test_the_landing_takes_the_aircraft_s_reference_speed_and_stand_in():
     del no_autopilot.AUTOPILOT
     with pytest.raises(TypeError, match="no AUTOPILOT"):
         LandingModel(aircraft=no_autopilot)
+
+
+def test_the_monte_carlo_set_takes_the_aircraft_s_own_distributions():
+    from models.scenarios.landing import AUTOLAND_MONTE_CARLO
+
+    assert AUTOLAND_MONTE_CARLO == monte_carlo("rcam") == {**interface.MONTE_CARLO, **ENVIRONMENT_MONTE_CARLO}
+    assert set(interface.MONTE_CARLO) <= set(interface.PARAMETERS.names)
+    table = interface.PARAMETERS  # the environment's draws touch no known or uncertain aircraft parameter
+    assert not [n for n in ENVIRONMENT_MONTE_CARLO if n in table and table[n].kind != "environment"]
+    bare = rcam_copy()
+    del bare.MONTE_CARLO
+    assert monte_carlo(bare) == ENVIRONMENT_MONTE_CARLO
 
 
 JSBSIM_ACTUATORS = [  # assumption: test values of the order of a transport's surface and engine actuators

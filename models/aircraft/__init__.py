@@ -78,6 +78,8 @@ class Aircraft(AircraftModel, Protocol):
     ``aircraft_function(ground_effect=True, backlash=True, limits=True, name=None)`` takes the options
     the scenarios switch (ground effect, throttle backlash, actuator limits; an aircraft without one
     ignores it). Its outputs must not depend on its inputs (the commands drive actuator states).
+    Optional members: ``AUTOPILOT``, the landing's controller when none is given, and ``MONTE_CARLO``,
+    distributions (:mod:`models.montecarlo`) of its own parameters for the landing's Monte Carlo set.
     """
 
     NAME: str

@@ -5,7 +5,8 @@ inputs are actuator commands (``dA_c, dT_c, dR_c`` [rad] to the surface actuator
 [rad, RCAM throttle scale] to the throttle servos), the NDI surfaces ``dA, dT, dR``, the limits of
 :mod:`models.rcam.actuators`, the thrust map ``thrust_i = dth_i M_REF G`` (docs/models/rcam.md sec. 3),
 the 8 inverse-model tolerances the thesis tunes, the approach reference speed, the trim helper
-(:func:`models.rcam.operating_point.trim_flight`) and the RCAM's stand-in autopilot.
+(:func:`models.rcam.operating_point.trim_flight`), the RCAM's stand-in autopilot and the distributions
+of its parameters in the autoland's Monte Carlo set.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from collections.abc import Mapping
 
 import casadi as ca
 
+from models.environment.units import DEG
+from models.montecarlo import Uniform
 from models.ndi import MomentInversion, aircraft_moment_inversion
 from models.rcam import aircraft, autopilot_standin
 from models.rcam.airframe import G, M_REF
@@ -22,7 +25,7 @@ from models.rcam.operating_point import trim_flight
 
 __all__ = ["NAME", "STATE_NAMES", "INPUT_NAMES", "OUTPUT_NAMES", "DISTURBANCE_NAMES", "PARAMETERS", "INPUT_KIND",
            "GRAVITY", "SURFACES", "TRIM_POSITIONS", "POSITION_LIMITS", "ENGINE_COMMANDS", "THROTTLE_LIMITS",
-           "INVERSE_MODEL_TOLERANCES", "REFERENCES", "APPROACH_GUESS", "AUTOPILOT", "aircraft_function",
+           "INVERSE_MODEL_TOLERANCES", "REFERENCES", "APPROACH_GUESS", "AUTOPILOT", "MONTE_CARLO", "aircraft_function",
            "symbolic_model", "thrust_per_weight", "throttle_for_thrust", "onboard_engine_states", "trim_flight",
            "rcam_moment_inversion"]
 
@@ -50,6 +53,13 @@ APPROACH_GUESS = {"u": 70.0, "w": 7.0, "theta": 0.05, "dT": -0.25, "dT_c": -0.25
 """A typical RCAM approach [m/s, rad] (assumption: the trim's starting point only)."""
 AUTOPILOT = autopilot_standin
 """The RCAM-only stand-in autopilot, the landing's controller when none is given."""
+MONTE_CARLO = {  # docs/models/autoland.md sec. 5, the project's default distributions (assumed)
+    "mass": Uniform(100_000.0, 150_000.0),
+    "x_cg": Uniform(0.15, 0.31),
+    "throttle_backlash": Uniform(0.2 * DEG, 0.5 * DEG),
+    "tau_engine": Uniform(1.2, 1.8),
+}
+"""The RCAM's own parameters drawn per landing (models.scenarios.landing.monte_carlo adds the environment's)."""
 
 
 def thrust_per_weight(throttle: ca.SX, mass: ca.SX) -> ca.SX:

@@ -57,8 +57,9 @@ from models.scenarios.composition import Composition, Frame
 from models.simulation import SimulationResult, simulate_reference
 from models.trim import SymbolicModel, TrimError, TrimFunction, trim_function
 
-__all__ = ["AUTOLAND_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult", "TOUCHDOWN_NAMES",
-           "approach_parameters", "approach_speed", "autoland_landing_model", "diverged_at_touchdown", "landing_model"]
+__all__ = ["ENVIRONMENT_MONTE_CARLO", "LandingBatch", "LandingModel", "LandingResult", "TOUCHDOWN_NAMES",
+           "approach_parameters", "approach_speed", "autoland_landing_model", "diverged_at_touchdown", "landing_model",
+           "monte_carlo"]
 
 
 def approach_parameters(aircraft: Aircraft) -> ParameterSet:
@@ -76,17 +77,9 @@ def approach_parameters(aircraft: Aircraft) -> ParameterSet:
     ])
 
 
-def __getattr__(name: str):
-    if name == "APPROACH_PARAMETERS":  # the default aircraft's, found when first asked for
-        return approach_parameters(find_aircraft())
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
+ENVIRONMENT_MONTE_CARLO: dict[str, Distribution] = {
     # docs/models/autoland.md sec. 5, the project's default distributions (assumed); the turbulence intensity
     # follows from the drawn mean wind (models.environment.turbulence), the seeds from the landing index
-    "mass": Uniform(100_000.0, 150_000.0),
-    "x_cg": Uniform(0.15, 0.31),
     "wind_head_20ft": Normal(5 * KT, 7 * KT, -10 * KT, 25 * KT),
     "wind_cross_20ft": Normal(0.0, 7 * KT, -15 * KT, 15 * KT),
     "runway_slope": Uniform(-0.008, 0.008),
@@ -97,13 +90,27 @@ AUTOLAND_MONTE_CARLO: dict[str, Distribution] = {
     "bias_radio_altimeter": Normal(0.0, 0.3, -3.0, 3.0),
     "approach_speed_error": Normal(0.0, 1.3, -10.0, 10.0),
     "bias_alpha": Normal(0.0, 0.2 * DEG, -2 * DEG, 2 * DEG),
-    "throttle_backlash": Uniform(0.2 * DEG, 0.5 * DEG),
-    "tau_engine": Uniform(1.2, 1.8),
     "wind_shear_rate": Uniform(0.0, 8 * KT / (100 * FT)),
     "fcc_delay_frames": IntegerUniform(2, 4),
 }
-"""The 16 operational parameters drawn per landing (thesis Ch. 6; docs/models/autoland.md sec. 5); mass,
-x_cg, throttle_backlash and tau_engine are the RCAM's parameters, by name."""
+"""The operational parameters of the environment, the ILS, the sensors and the flown speed drawn per
+landing (thesis Ch. 6; docs/models/autoland.md sec. 5); the aircraft adds its own (:func:`monte_carlo`)."""
+
+
+@lru_cache(maxsize=8)
+def monte_carlo(aircraft: Aircraft | str | None = None) -> dict[str, Distribution]:
+    """The distributions drawn per landing of ``aircraft`` (None: the default): its ``MONTE_CARLO`` (its
+    own parameters, e.g. the RCAM's mass, CG, throttle backlash and engine lag; none if it declares
+    none) and :data:`ENVIRONMENT_MONTE_CARLO`. The default aircraft's is the module's ``AUTOLAND_MONTE_CARLO``."""
+    return {**getattr(find_aircraft(aircraft), "MONTE_CARLO", {}), **ENVIRONMENT_MONTE_CARLO}
+
+
+def __getattr__(name: str):
+    if name == "APPROACH_PARAMETERS":  # the default aircraft's, found when first asked for
+        return approach_parameters(find_aircraft())
+    if name == "AUTOLAND_MONTE_CARLO":  # the default aircraft's 16 parameters drawn per landing
+        return monte_carlo()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 TOUCHDOWN_NAMES = ("touched", "x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60", "htp60_set",
                    "gear_clearance_prev", "x_gear_prev", "y_gear_prev", "phi_prev")
