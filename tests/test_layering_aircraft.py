@@ -1,4 +1,4 @@
-"""Layering of the flight-control side of ``models/`` (docs/architecture.md "The aircraft interface"):
+"""Layering of the flight-control side of ``models/`` (docs/architecture.md "The aircraft model"):
 the NDI generator, the laws, the sensors and the scenarios import no aircraft package, and the laws do
 not import the scenarios (the arrows run laws -> scenarios -> set-ups). Every import counts, those
 inside functions and relative ones included."""
