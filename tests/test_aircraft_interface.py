@@ -50,6 +50,7 @@ def test_the_rcam_is_found_by_its_plugin_name_and_meets_both_parts():
     ({"TRIM_POSITIONS": {"dA_c": "dA"}}, "TRIM_POSITIONS must map every input"),
     ({"ENGINE_COMMANDS": ("dth1_c",)}, "every input must be a surface command"),
     ({"REFERENCES": {"approach_speed": 70.0}}, "approach_mass"),
+    ({"throttle_for_thrust": lambda tw, mass: tw * mass / 200_000.0}, "not the inverse of thrust_per_weight"),
 ])
 def test_a_declaration_that_disagrees_with_the_model_is_named(change, message):
     with pytest.raises(TypeError, match=message):

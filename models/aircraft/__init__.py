@@ -29,6 +29,7 @@ from importlib import metadata
 from typing import Any, Literal, Protocol
 
 import casadi as ca
+import numpy as np
 
 from models.parameters import ParameterSet
 from models.trim import SymbolicModel, TrimPoint
@@ -158,7 +159,8 @@ def check_aircraft(aircraft: object) -> None:
 def check_controls(aircraft: object) -> None:
     """Raise ``TypeError`` naming what ``aircraft`` lacks of the flight-control declarations (module
     doc) or where they disagree with its model: commands as inputs, surfaces and trim positions among
-    its states, limits and tolerances among its parameters, outputs free of the inputs."""
+    its states, limits and tolerances among its parameters, the thrust map's inverse, outputs free of
+    the inputs."""
     missing = [n for n in _CONTROL_MEMBERS if not hasattr(aircraft, n)]
     if missing:
         raise TypeError(f"aircraft {_label(aircraft)} lacks the flight-control declarations {missing}")
@@ -185,6 +187,13 @@ def check_controls(aircraft: object) -> None:
         if set(inputs) != {n for n, s in aircraft.TRIM_POSITIONS.items() if s in aircraft.SURFACES}
         | set(aircraft.ENGINE_COMMANDS) else "",
     ]
+    throttle, mass = ca.SX.sym("throttle"), ca.SX.sym("mass")
+    round_trip = ca.Function("round_trip", [throttle, mass],
+                             [aircraft.throttle_for_thrust(aircraft.thrust_per_weight(throttle, mass), mass)])
+    m0 = params["mass"].nominal if "mass" in params else 1.0e5
+    lo, hi = (params[n].nominal if n in params else np.nan for n in aircraft.THROTTLE_LIMITS)
+    if not np.allclose([float(round_trip(t, m0)) for t in (lo, hi)], [lo, hi], rtol=1e-12, atol=1e-15):
+        problems.append("throttle_for_thrust is not the inverse of thrust_per_weight at the throttle limits")
     f = aircraft.aircraft_function()
     x, u, w, p, h = (ca.SX.sym(n, f.size1_in(i)) for i, n in enumerate(("x", "u", "wind", "p", "h_ground")))
     if ca.depends_on(f(x, u, w, p, h)[1], u):
