@@ -2,6 +2,7 @@
 schema, and the data sheets list every model parameter the code declares."""
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -157,6 +158,10 @@ def _extreme(path: str, key: str, pick) -> float:
     return pick(c["value"] for c in _tuned(path)["criteria"] if c["key"] == key)
 
 
+def _criterion(path: str, key: str, case: str, field: str = "value") -> float:
+    return next(c[field] for c in _tuned(path)["criteria"] if c["key"] == key and c["case"] == case)
+
+
 FLUTTER, FLUTTER_BASE = "setups/regress/flutter_damping.result.json", "setups/regress/flutter_damping.baseline.json"
 SCA, SCA_BASE = "setups/results/sca_lateral.result.json", "setups/regress/sca_lateral.baseline.json"
 AUTOLAND = "setups/results/autoland.result.json"
@@ -173,6 +178,11 @@ CLAIMS = [
     ("docs/flutter.md", "modulus **{:.2f} rad/s**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.OMEGA", max)),
     ("docs/sca.md", "min-max **{:.3f}**\n(`setups/results/sca_lateral.result.json`)", SCA, lambda p: _step(p, "controller3")["minmax"]),
     ("docs/sca.md", "re-evaluates at **{:.3f}**", SCA_BASE, lambda p: _tuned(p)["minmax"]),
+    ("docs/sca.md", "phrt {:.2f} s on the\nnominal case", SCA_BASE, lambda p: _criterion(p, "sca.phrt", "nominal")),
+    ("docs/sca.md", "nominal case ({:.2f}, an inequality)", SCA_BASE, lambda p: _criterion(p, "sca.phrt", "nominal", "scaled")),
+    ("docs/sca.md", "pmada {:.1f} deg (0.87)", SCA_BASE, lambda p: _criterion(p, "sca.pmada", "worst3")),
+    ("docs/sca.md", "pher {:.2f} deg in worst2", SCA_BASE, lambda p: math.degrees(_criterion(p, "sca.pher", "worst2"))),
+    ("docs/sca.md", "worst\ndamping {:.2f}.", SCA_BASE, lambda p: _extreme(p, "sca.damp", min)),
     ("docs/sca.md", "ends at **{:.3f}**", SCA, lambda p: _step(p, "controller2")["minmax"]),
     ("docs/sca.md", "ends at **{:.4f}** on its case", SCA, lambda p: _step(p, "controller1")["minmax"]),
     ("docs/sca.md", "min-max **{:.4f}** on three loading cases", "setups/results/sca_longitudinal.result.json",
