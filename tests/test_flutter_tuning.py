@@ -17,6 +17,8 @@ RUN_FILE = Path(__file__).resolve().parents[1] / "setups" / "flutter_damping.yam
 def test_short_tuning_run_reaches_damping_and_draws(tmp_path):
     spec = yaml.safe_load(RUN_FILE.read_text())
     spec["steps"] = spec["steps"][:1]  # nominal mass, 10 airspeeds, SQP from zero gains
+    # one start of the run file's four (they agree: tests/test_flutter_multistart.py, mops bench flutter)
+    spec["steps"][0]["solver"]["options"]["starts"] = 1
     spec["report"] = {"figures": []}
     path = tmp_path / "short.yaml"
     path.write_text(yaml.safe_dump(spec))

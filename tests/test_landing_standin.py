@@ -1,5 +1,7 @@
-"""The landing set-up: batched landings equal single calls, shared preparation, the run end to end."""
+"""The landing set-up: batched landings equal single calls, shared preparation, batches in worker processes,
+the run end to end (killed, resumed)."""
 
+import io
 import json
 import os
 import signal
@@ -11,12 +13,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from conftest import reproducible
 from models.scenarios.landing import landing_model
 from models.parameters import ParameterError
 from mops.cases import Case
 from mops.recorder import read_history
+from mops.runner import run
 from setups.landing_standin import QUANTITIES, landings
 
 ROOT = Path(__file__).parents[1]
@@ -67,13 +71,17 @@ def test_designs_share_the_samples_disturbances_and_start(monkeypatch):
     assert other.disturbances is b.disturbances  # the same samples' disturbances, prepared once
 
 
-def _small_run(tmp_path: Path) -> Path:
+def _small_run(tmp_path: Path, first_step_only: bool = False) -> Path:
     text = (ROOT / "setups" / "landing_standin.yaml").read_text()
     for old, new in (("n: 400, seed: 1, duration: 80.0, x_start: -3500.0", "n: 12, seed: 1, duration: 20.0, x_start: -700.0"),
                      ("args: {n: 100}", "args: {n: 6}"), ("max_evals: 40,", "max_evals: 14,"),
                      ("max_evals: 60}", "max_evals: 48}")):
         assert text.count(old) == 1, old
         text = text.replace(old, new)
+    if first_step_only:
+        run_file = yaml.safe_load(text)
+        run_file["steps"] = run_file["steps"][:1]
+        text = yaml.safe_dump(run_file, sort_keys=False)
     path = tmp_path / "landing_small.yaml"
     path.write_text(text)
     return path
@@ -97,13 +105,19 @@ def _count(out: Path, step: str | None = None) -> int:
         return 0
 
 
+def test_landing_batches_in_two_worker_processes_give_the_serial_result(tmp_path):
+    path = _small_run(tmp_path, first_step_only=True)  # its gradients go out as batches of designs
+    serial = run(path, tmp_path / "serial", report=False, progress=None, live_report_every=None)
+    stream = io.StringIO()
+    parallel = run(path, tmp_path / "parallel", report=False, progress=stream, live_report_every=None, jobs=2)
+    assert "mc: chunk 2/2 done" in stream.getvalue()  # the batches went out in two chunks
+    assert reproducible(parallel) == reproducible(serial)
+
+
 @pytest.mark.slow
 def test_landing_run_end_to_end_resumes_after_a_kill_and_reports(tmp_path):
     path = _small_run(tmp_path)
-    full = _mops("run", str(path), "--out", str(tmp_path / "full"), "--no-report", "--jobs", "2")
-    _, err = full.communicate(timeout=600)
-    assert full.returncode == 0, err
-    assert "mc: chunk 2/2 done" in err  # the batches went out in two chunks
+    run(path, tmp_path / "full", report=False, progress=None, live_report_every=None)  # uninterrupted, in-process
     n_full, n_one = _count(tmp_path / "full"), _count(tmp_path / "full", "sqp_100")
     assert n_one == json.loads((tmp_path / "full" / "result.json").read_text())["steps"][0]["nfev"]
     assert n_full > n_one + 20
@@ -124,7 +138,7 @@ def test_landing_run_end_to_end_resumes_after_a_kill_and_reports(tmp_path):
     assert _count(out) == n_full  # nothing recomputed twice
     a = json.loads((tmp_path / "full" / "result.json").read_text())
     b = json.loads((out / "result.json").read_text())
-    assert reproducible(a) == reproducible(b)  # in-process and resumed = two parallel chunks, uninterrupted
+    assert reproducible(a) == reproducible(b)  # in-process and killed-then-resumed command lines
     assert [s["name"] for s in b["steps"]] == ["sqp_100", "pattern_400"]
     names = {c["name"] for c in b["steps"][1]["criteria"]}
     assert names == {"meanXTD", "stdevXTD", "limXTD", "limXTDlow", "meanVZTD", "stdevVZTD", "limVZTD", "FAIL"}

@@ -9,8 +9,11 @@ import pytest
 from models.bench_sim import main
 
 
+# The stand-in laws only: the autoland frame takes 20 s to 36 s to compile in its two forms here, and its
+# vector path is checked against the scalar one on whole landings in tests/test_vector_sim.py; the
+# benchmark itself runs it (`mops bench sim`, --laws autoland by default).
 @pytest.mark.filterwarnings("ignore:All-NaN slice")  # 1 s ends before touchdown: the touchdown deviations are NaN
-@pytest.mark.parametrize("laws", ["standin", "autoland"])
+@pytest.mark.parametrize("laws", ["standin"])
 def test_tiny_benchmark_reports_its_figures(tmp_path, laws):
     r = main(["--n", "2", "--duration", "1", "--n-ref", "1", "--repeats", "1", "--cache-dir", str(tmp_path),
               "--laws", laws])
