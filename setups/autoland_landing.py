@@ -50,9 +50,9 @@ from scipy.signal import lfilter
 
 from criteria.rare import regenerate, subset_simulation
 from criteria.types import SampleSet, TimeResponse
-from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel
+from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel, autoland_landing_model
 from models.landing_inputs import LandingInputs, prepare
-from models.laws.autoland import NO_STEP_T, autoland_landing_model
+from models.laws.autoland import NO_STEP_T
 from models.montecarlo import draw
 from models.parameters import ParameterError
 from mops.batching import analysis_threads, batched
