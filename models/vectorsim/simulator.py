@@ -31,6 +31,8 @@ class VectorBatch:
         libs = ("-lmvec", "-lm") if math == "vector" and self.target.name != "generic" else ("-lm",)
         source = driver_source(kernels, n_log, self.target.name, self.target.lanes, math)
         self.build: Build = build(source, cache_dir, self.target, libs)
+        if name != "generic" and self.build.isa != name:  # the prelude's branch the compiler took
+            raise RuntimeError(f"the {name} build of {self.build.path.name} compiled the {self.build.isa} branch")
         self.lanes = self.build.lanes
         fn = self.build.library.mops_run
         fn.restype = None
