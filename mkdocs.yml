@@ -38,7 +38,7 @@ plugins:
             filters: ["!^_"]
             heading_level: 2
 hooks:
-  - docs/gen_reference.py   # the command reference and the criteria glossary, generated at build time
+  - docs/gen_reference.py   # the command reference, the criteria glossary and the solver options, made at build time
 exclude_docs: |
   *.py
 nav:
@@ -59,6 +59,7 @@ nav:
       - Assessment: assess.md
       - Regression of tuned designs: regress.md
       - Solvers: solvers.md
+      - Solver options: solver-options.md
       - Simulation-scale runs: simulation-scale.md
   - Applications:
       - Flutter damping: flutter.md

@@ -1,7 +1,8 @@
 """The generated reference pages of the documentation site: a MkDocs hook (``hooks:`` in ``mkdocs.yml``).
 
 ``commands.md`` comes from the ``mops`` command line's own parsers (and the registered benchmarks and
-models), ``criteria.md`` from the criteria of the run files ``setups/*.yaml``. They are made at every
+models), ``criteria.md`` from the criteria of the run files ``setups/*.yaml``, ``solver-options.md``
+from the option schemas of the registered min-max back-ends. They are made at every
 ``mkdocs build`` and never committed, so they cannot drift from the code; ``tests/test_docs_reference.py``
 checks what they hold.
 """
@@ -115,7 +116,32 @@ def criteria_page() -> str:
     return "\n".join(lines) + "\n"
 
 
-PAGES = {"commands.md": commands_page, "criteria.md": criteria_page}
+def _option_rows(options: dict) -> list[str]:
+    rows = ["| option | default | meaning |", "|---|---|---|"]
+    rows += [f"| `{name}` | `{o.default!r}` | {o.doc.replace('|', chr(92) + '|')} |" for name, o in options.items()]
+    return rows
+
+
+def solver_options_page() -> str:
+    """The options of every registered min-max back-end, from their option schemas."""
+    from mops.solvers import COMMON_OPTIONS, solvers
+
+    lines = ["# Solver options", "",
+             "Generated from the option schemas of the registered back-ends at every build of this site",
+             "([solvers](solvers.md) says how they are used). A run file sets them under",
+             "`steps[i].solver.options` (and `max_evals` beside `method`); `mops.solve_minmax` takes them as",
+             "`options=`. An unknown option, or one of another back-end, is an error.", "",
+             "## Every back-end", "", *_option_rows(COMMON_OPTIONS), ""]
+    for name, solver in solvers().items():
+        budget = inspect.getdoc(getattr(solver, "default_max_evals", None)) or "-"
+        caps = solver.capabilities
+        lines += [f"## `{name}`", "", f"Default `max_evals` for n free tunables: {' '.join(budget.split())}.".replace("..", "."),
+                  f"Needs finite bounds: {caps.needs_finite_bounds}; handles equalities: {caps.handles_equalities};",
+                  f"declared deterministic: {caps.deterministic}.", "", *_option_rows(dict(solver.options)), ""]
+    return "\n".join(lines)
+
+
+PAGES = {"commands.md": commands_page, "criteria.md": criteria_page, "solver-options.md": solver_options_page}
 
 
 def on_files(files: Files, config: MkDocsConfig) -> Files:

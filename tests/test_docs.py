@@ -27,7 +27,7 @@ def _generated() -> set[str]:
     """File names a run writes, as docs/run-folder.md documents them, and the site's generated pages
 (not files of the repository)."""
     text = (DOCS / "run-folder.md").read_text()
-    site = {"commands.md", "criteria.md"}   # pages docs/gen_reference.py makes at every site build
+    site = {"commands.md", "criteria.md", "solver-options.md"}   # pages docs/gen_reference.py makes at every site build
     return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text)) | site
 
 

@@ -114,3 +114,13 @@ def test_run_file_examples_of_the_docs_are_valid_run_files():
                 RunConfig.model_validate(data)
                 checked += 1
     assert checked >= 1
+
+
+def test_solver_options_page_lists_every_option_with_its_default():
+    from mops.solvers import COMMON_OPTIONS, solvers
+
+    page = _generator().solver_options_page()
+    for name, solver in solvers().items():
+        assert f"\n## `{name}`\n" in page
+        for key, option in {**COMMON_OPTIONS, **solver.options}.items():
+            assert f"| `{key}` | `{option.default!r}` |" in page, f"{name}: {key}"
