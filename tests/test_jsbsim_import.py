@@ -188,8 +188,9 @@ def test_an_aircraft_from_a_users_folder(tmp_path, capsys):
 
 
 def test_the_compiled_batch_simulator_runs_the_imported_model(tmp_path):
-    """The tables' selects compile with the rest of the frame (models.simulation.Simulator, C code
-    through gcc) and give the virtual machine's response to the last bit."""
+    """The tables' selects compile with the rest of the frame (models.simulation.Simulator, the vectorised
+    C code through gcc, with the C library's scalar math per lane: its bit-for-bit mode) and give the
+    virtual machine's response to the last bit."""
     from models.jsbsim.operating_point import trim_flight
     from models.jsbsim.response import frame_model, respond
     from models.simulation import Simulator
@@ -199,7 +200,7 @@ def test_the_compiled_batch_simulator_runs_the_imported_model(tmp_path):
     inputs = np.tile(point.u, (600, 1))
     inputs[60:180, 0] += 0.02
     inputs[180:300, 0] -= 0.02
-    sim = Simulator(frame_model(model), log=["theta", "n2_1"], n_frames=600, cache_dir=tmp_path)
+    sim = Simulator(frame_model(model), log=["theta", "n2_1"], n_frames=600, cache_dir=tmp_path, math="scalar")
     compiled = sim.run(np.tile(point.x[:, None], (1, 2)), np.tile(point.p[:, None], (1, 2)),
                        np.tile(inputs[None], (2, 1, 1)))
     vm = respond(model, point.x, inputs, point.p)
