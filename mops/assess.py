@@ -431,12 +431,14 @@ def _subset_cost(probability: float, n: int, p0: float = SUBSET_P0) -> int:
     return int(1.2 * n * (1 + (levels - 1) * (1 - p0)))
 
 
-def _margin(q: AssessQuantityConfig, values: Mapping[str, np.ndarray], failed: np.ndarray) -> np.ndarray:
-    """The limit state of quantity ``q`` [its unit]: limit - x (upper side) or x - limit (lower), NaN for
-    a failed landing (the estimator counts it as beyond the limit: conservative)."""
+def _margin(q: AssessQuantityConfig, values: Mapping[str, np.ndarray], failed: np.ndarray,
+            failed_beyond: bool = True) -> np.ndarray:
+    """The limit state of quantity ``q`` [its unit]: limit - x (upper side) or x - limit (lower); a failed
+    landing NaN (the estimator counts it as beyond the limit: conservative) or, not ``failed_beyond``,
+    +inf (within the limit)."""
     x = np.asarray(values[q.sample], dtype=float)
     m = q.limit - x if q.side == "upper" else x - q.limit
-    return np.where(np.asarray(failed, dtype=bool) | ~np.isfinite(x), np.nan, m)
+    return np.where(np.asarray(failed, dtype=bool) | ~np.isfinite(x), np.nan if failed_beyond else np.inf, m)
 
 
 class LandingRecord(MutableMapping[str, np.ndarray]):
@@ -446,8 +448,10 @@ class LandingRecord(MutableMapping[str, np.ndarray]):
     level is the same landings for all). A batch is written from ``pending["batch"]``, the scalars the
     limit state last flew."""
 
-    def __init__(self, folder: Path, shared: Path, q: AssessQuantityConfig, pending: dict[str, Any]):
+    def __init__(self, folder: Path, shared: Path, q: AssessQuantityConfig, pending: dict[str, Any],
+                 failed_beyond: bool = True):
         self.folder, self.shared, self.q, self.pending = folder, shared, q, pending
+        self.failed_beyond = failed_beyond
         for f in (folder, shared):
             f.mkdir(parents=True, exist_ok=True)
 
@@ -468,7 +472,7 @@ class LandingRecord(MutableMapping[str, np.ndarray]):
 
     def __getitem__(self, key: str) -> np.ndarray:
         values, failed = self.batch(key)
-        return np.where(np.isnan(m := _margin(self.q, values, failed)), -np.inf, m)
+        return np.where(np.isnan(m := _margin(self.q, values, failed, self.failed_beyond)), -np.inf, m)
 
     def __setitem__(self, key: str, value: np.ndarray) -> None:
         values, failed = self.pending.pop("batch")
@@ -505,6 +509,7 @@ class SubsetAssessment:
     normal: Assessment | None
     landings_total: int
     seconds: dict[str, float] = field(default_factory=dict)
+    failed_landings: str = "beyond"
 
     @property
     def passed(self) -> bool:
@@ -515,7 +520,8 @@ class SubsetAssessment:
     def summary(self) -> dict[str, Any]:
         """The ``--json`` line: per quantity ``p_``, ``cov_``, ``p95_`` (cov None and p None when only
         bounded), ``landings_total``, ``seed``, the normal-model ``lim_`` beside, ``pass``."""
-        out: dict[str, Any] = {"method": "subset", "seed": self.seed, "landings_total": self.landings_total}
+        out: dict[str, Any] = {"method": "subset", "seed": self.seed, "failed_landings": self.failed_landings,
+                               "landings_total": self.landings_total}
         for r in self.rows:
             out.update({f"p_{r['quantity']}": r["p"], f"cov_{r['quantity']}": r["cov"],
                         f"p95_{r['quantity']}": r["p95"]})
@@ -540,7 +546,8 @@ def _rare_path(loaded: LoadedRun, block: AssessmentConfig) -> tuple[Any, dict[st
 
 def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings: int = 60_000,
                   seed: int | None = None, allow_tuning_seed: bool = False, landings: int | None = None,
-                  normal: bool = True, stream: TextIO | None = sys.stderr) -> SubsetAssessment:
+                  normal: bool = True, failed_landings: str = "beyond", quantities: list[str] | None = None,
+                  stream: TextIO | None = sys.stderr) -> SubsetAssessment:
     """P(beyond the limit) of every quantity of a run's assessment block at its final design by subset
     simulation (docs/rare-events.md), resumable from ``RUN_DIR/assess/subset/``.
 
@@ -557,6 +564,11 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
         Seeds the chains; default the block's seed (a tuning seed is refused unless ``allow_tuning_seed``).
     landings, normal
         The normal-model assessment beside (:func:`assess` on ``landings``), unless ``normal`` is False.
+    failed_landings
+        ``"beyond"``: a failed landing counts as beyond every limit (conservative); ``"within"``: as
+        within (P of the quantity among landings that touched down; records in ``<quantity>_n<N>_within``).
+    quantities
+        The block's quantities to estimate (default all).
     stream
         Progress lines (None: none).
 
@@ -590,18 +602,25 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     dimension = int(rare.dimension(**args))
     root = folder.path / "assess" / "subset" / f"seed{seed}"
     level0, t0 = set(), time.perf_counter()
-    names = list(block.quantities)
+    if failed_landings not in ("beyond", "within"):
+        raise AssessError(f"failed landings count as 'beyond' or 'within' the limits, not {failed_landings!r}")
+    beyond = failed_landings == "beyond"
+    names = list(block.quantities) if quantities is None else list(quantities)
+    unknown = set(names) - set(block.quantities)
+    if unknown:
+        raise AssessError(f"no quantities {sorted(unknown)} in the assessment block ({sorted(block.quantities)})")
     spent = {"total": 0}
 
     def estimate(name: str, n: int, budget: int) -> tuple[Any, LandingRecord, float]:
         q = block.quantities[name]
         pending: dict[str, Any] = {}
-        record = LandingRecord(root / f"{name}_n{n}", root / f"level0_n{n}", q, pending)
+        record = LandingRecord(root / f"{name}_n{n}{'' if beyond else '_within'}", root / f"level0_n{n}", q, pending,
+                               beyond)
 
         def limit_state(u: np.ndarray) -> np.ndarray:
             values, failed, _ = rare(design, case_params, u, **args)
             pending["batch"] = (values, failed)
-            return _margin(q, values, failed)
+            return _margin(q, values, failed, beyond)
 
         shared = n if n in level0 else 0
         _say(stream, f"{name}: subset simulation, N = {n} per level, at most {budget} landings, d = {dimension} ...")
@@ -623,18 +642,26 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
         budget = (max_landings - spent["total"]) // (2 * (len(names) - k))
         done_q[name] = estimate(name, SUBSET_PROBE_N, budget)
     again = [nm for nm in names if not done_q[nm][0].bounded and done_q[nm][0].cov > target_cov]
+    first = {nm: done_q[nm][0] for nm in again}
     for name in again:
         p = done_q[name][0].probability
         n = subset_n_per_level(p, target_cov)
         budget = min(max_landings - spent["total"], _subset_cost(p, n))
+        if budget < n * (2.0 - SUBSET_P0):  # not even level 0 and one more: the first estimate stays
+            _say(stream, f"{name}: no second estimate (N = {n}): {budget} landings left")
+            continue
         res, record, sec = estimate(name, n, budget)
         if not res.bounded or done_q[name][0].bounded:
             done_q[name] = (res, record, sec + done_q[name][2])
     normal_rows = {r["quantity"]: r for r in beside.rows} if beside else {}
     rows = [_subset_row(name, block.quantities[name], *done_q[name][:2], rare, design, case_params, args, block,
                         normal_rows.get(name), done_q[name][2]) for name in names]
+    for row in rows:
+        if (r1 := first.get(row["quantity"])) is not None:
+            row["first_estimate"] = {"p": r1.probability, "cov": r1.cov, "p95": float(r1.upper95),
+                                     "landings": int(r1.evaluations), "n_per_level": int(r1.n_per_level)}
     return SubsetAssessment(loaded.config.run, done.name, case, seed, target_cov, max_landings, rows, beside,
-                            spent["total"], {"subset": time.perf_counter() - t0})
+                            spent["total"], {"subset": time.perf_counter() - t0}, failed_landings)
 
 
 def _subset_row(name: str, q: AssessQuantityConfig, res: Any, record: LandingRecord, rare: Any,
@@ -670,7 +697,8 @@ def subset_table(a: SubsetAssessment) -> str:
     """The subset assessment's table (markdown): per quantity P(beyond the limit), CoV, the one-sided 95 %
     bound that decides, the landings, and the normal-model and GPD limits beside."""
     lines = [f"# Subset simulation of {a.run}: step {a.step}, case {a.case}, chains' seed {a.seed}, target CoV "
-             f"{a.target_cov:g}, {a.landings_total} landings", "",
+             f"{a.target_cov:g}, {a.landings_total} landings, failed landings counted {a.failed_landings} the limits",
+             "",
              f"Verdict: {'PASS' if a.passed else 'FAIL'} (each quantity's one-sided 95 % bound below its probability).",
              "", "| quantity | limit | probability | P(beyond) | CoV | 95 % bound (decides) | landings | N per level "
              "| failed landings flown | normal-model limit | GPD limit | met |", "|---" * 12 + "|"]

@@ -109,3 +109,13 @@ def test_written_files_and_the_panels_subset_marks(run_dir, assessed):
     fig = assess_mod.exceedance_figure(assessed.normal)
     gids = {line.get_gid() for ax in fig.axes for line in ax.lines}
     assert {"subset", "subset_p95", "normal_model"} <= gids
+
+
+def test_limit_state_sides_and_failed_landings():
+    from mops.config import AssessQuantityConfig
+
+    upper = AssessQuantityConfig(sample="x", limit=900.0, unit="m")
+    lower = AssessQuantityConfig(sample="x", limit=60.0, side="lower", unit="m")
+    values, failed = {"x": np.array([850.0, 950.0, np.nan])}, np.array([False, False, True])
+    np.testing.assert_array_equal(assess_mod._margin(upper, values, failed), [50.0, -50.0, np.nan])
+    np.testing.assert_array_equal(assess_mod._margin(lower, values, failed, False), [790.0, 890.0, np.inf])
