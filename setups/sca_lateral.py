@@ -9,6 +9,10 @@ Analyses for the run files (``f(tunables, case, **args)``; tunables by the law's
 * :func:`simulation`: one of the thesis's simulations (:data:`SIMULATIONS`) as a
   :class:`criteria.types.TimeResponse` (SI, rad), with the command sizes and step time in ``meta``.
 
+Both take ``aircraft`` (a ``models`` plug-in name, default ``"rcam"``; a run file names it in the
+analysis's ``args``), the aircraft the level flight flies (:func:`models.scenarios.level_flight.level_flight`).
+The study helpers below work on the RCAM's tolerance table.
+
 Study helpers: :func:`worst_corners` (the worst corners of the tolerances for a design, by the linear
 criteria or by damping alone: how the run file's worst cases were chosen), :func:`refine_worst` (from a
 worst corner into the continuous box), :func:`worst_damping` (both, by damping: the search for the
@@ -33,7 +37,6 @@ from models.environment.units import DEG
 from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import sample_generator
 from models.rcam import aircraft
-from models.rcam.airframe import G
 from models.scenarios.level_flight import LevelFlight, level_flight
 from mops.cases import Case
 from mops.minmax import solve_minmax
@@ -74,32 +77,33 @@ LOG = ("t", "phi", "theta", "psi", "psi_dot", "beta", "dA", "dT", "dR", "dA_c", 
 """Signals of every simulation (SI, rad)."""
 
 
-def _scenario(case: Case) -> LevelFlight:
-    return level_flight()
+def _scenario(aircraft: str) -> LevelFlight:
+    return level_flight(aircraft=aircraft)
 
 
-def _law_tunables(tunables: Mapping[str, float]) -> dict[str, float]:
+def _law_tunables(tunables: Mapping[str, float], aircraft: str) -> dict[str, float]:
     """The tunables without the other autoland functions' parameters (TECS, glide slope, flare, ...), which
     the level flight has no use for: a run tuning the whole autoland (setups/autoland.yaml) passes all."""
-    own = set(level_flight().parameters.names)
+    own = set(_scenario(aircraft).parameters.names)
     return {k: v for k, v in tunables.items() if k in own or k not in _AUTOLAND_PARAMETERS}
 
 
-def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1) -> LinearLoop:
-    """Analysis: the closed loop of the level-flight scenario linearised at the case's trim."""
-    return LinearLoop(*_scenario(case).linear_loop(dict(case.params), _law_tunables(tunables), pade_order=pade_order))
+def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1, aircraft: str = "rcam") -> LinearLoop:
+    """Analysis: the closed loop of the level-flight scenario of ``aircraft`` linearised at the case's trim."""
+    return LinearLoop(*_scenario(aircraft).linear_loop(dict(case.params), _law_tunables(tunables, aircraft),
+                                                       pade_order=pade_order))
 
 
-def simulation(tunables: Mapping[str, float], case: Case, sim: str) -> TimeResponse:
+def simulation(tunables: Mapping[str, float], case: Case, sim: str, aircraft: str = "rcam") -> TimeResponse:
     """Analysis: simulation ``sim`` of :data:`SIMULATIONS` (nonlinear, 50 Hz FCC, limits on, noise-free
-    quantised sensors) from the case's trim; with a ``seed``, Dryden turbulence from its streams (start in
-    the stationary state). Meta: ``t_cmd`` [s] and ``command_phi``, ``command_psi``, ``command_psi_dot``,
-    ``command_theta`` [rad, rad/s] where the simulation commands them."""
+    quantised sensors) of ``aircraft`` from the case's trim; with a ``seed``, Dryden turbulence from its
+    streams (start in the stationary state). Meta: ``t_cmd`` [s] and ``command_phi``, ``command_psi``,
+    ``command_psi_dot``, ``command_theta`` [rad, rad/s] where the simulation commands them."""
     spec = SIMULATIONS[sim]
-    lf = _scenario(case)
+    lf = _scenario(aircraft)
     params = dict(case.params)
     trim = lf.trim(params)
-    p = lf.parameter_vector(params, _law_tunables(tunables), spec["scenario"])
+    p = lf.parameter_vector(params, _law_tunables(tunables, aircraft), spec["scenario"])
     n = int(round(spec["duration"] / lf.dt))
     seed = spec.get("seed")
     turbulence = None if seed is None else stationary_state(sample_generator(seed, 0, TURBULENCE_START_STREAM))
@@ -112,7 +116,7 @@ def simulation(tunables: Mapping[str, float], case: Case, sim: str) -> TimeRespo
     meta = {"t_cmd": 1.0}
     if scen.get("cmd_phi"):
         meta["command_phi"] = scen["cmd_phi"]
-        meta["command_psi_dot"] = G * np.tan(scen["cmd_phi"]) / trim.point.values()["Vtas"]
+        meta["command_psi_dot"] = lf.aircraft.GRAVITY * np.tan(scen["cmd_phi"]) / trim.point.values()["Vtas"]
     if scen.get("cmd_psi"):
         meta["command_psi"] = scen["cmd_psi"]
     if scen.get("cmd_theta"):
@@ -169,7 +173,7 @@ def worst_corners(tunables: Mapping[str, float], n_influential: int = 9, n_cases
         influence[n] = max(linear_worst(tunables, {**base, n: v}, criteria)[0] for v in (q.lower, q.upper)) - nominal
     chosen = sorted(tolerances, key=lambda n: -influence[n])[:n_influential]
     corners = []
-    lf = level_flight()
+    lf = _scenario("rcam")
     for upper in itertools.product((False, True), repeat=len(chosen)):
         corner = tolerance_corner(chosen, upper, base)
         corners.append((*linear_worst(tunables, corner, criteria), corner))
@@ -187,7 +191,7 @@ def refine_worst(tunables: Mapping[str, float], start: Mapping[str, float], crit
     a worst corner of :func:`worst_corners`) with ``budget`` linear analyses per start (``starts`` > 1:
     also from ``starts - 1`` Sobol points of the box, seeded). Returns ``scaled``,
     ``criterion``, ``value`` (raw) and ``params`` of the worst point, and ``evaluations``."""
-    lf = level_flight()
+    lf = _scenario("rcam")
 
     def params_at(x: np.ndarray) -> dict[str, float]:
         return {**start, **dict(zip(tolerances, map(float, x), strict=True))}
@@ -229,7 +233,7 @@ def fresh_corner_damping(tunables: Mapping[str, float], n: int = 64, seed: int =
     :data:`LATERAL_TOLERANCES` (each at its lower or upper bound, seeded), a grid not used in tuning
     (the thesis's assessment after synthesis, Sec. 5.5)."""
     rng = np.random.default_rng(seed)
-    lf = level_flight()
+    lf = _scenario("rcam")
     worst: tuple[float, dict[str, float]] = (np.inf, {})
     for upper in rng.integers(0, 2, size=(n, len(LATERAL_TOLERANCES))):
         corner = tolerance_corner(LATERAL_TOLERANCES, upper.astype(bool), base)
