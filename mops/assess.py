@@ -657,7 +657,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     rows = [_subset_row(name, block.quantities[name], *done_q[name][:2], rare, design, case_params, args, block,
                         normal_rows.get(name), done_q[name][2]) for name in names]
     for row in rows:
-        if (r1 := first.get(row["quantity"])) is not None:
+        if (r1 := first.get(row["quantity"])) is not None and r1 is not done_q[row["quantity"]][0]:
             row["first_estimate"] = {"p": r1.probability, "cov": r1.cov, "p95": float(r1.upper95),
                                      "landings": int(r1.evaluations), "n_per_level": int(r1.n_per_level)}
     return SubsetAssessment(loaded.config.run, done.name, case, seed, target_cov, max_landings, rows, beside,
