@@ -12,6 +12,10 @@ the block's ``log`` signals. :func:`write` puts the table of limits (markdown an
 landings, the closest landings and the figures into ``RUN_DIR/assess/``: the exceedance panels drawn
 here, the touchdowns and the time histories by the views set-ups register (:mod:`mops.registry`).
 
+:func:`assess_subset` (``mops assess --method subset``) measures each quantity's probability of passing
+its limit by subset simulation instead (docs/rare-events.md), through the analysis's standard-normal
+path (its ``from_normals`` attribute, which brings the estimator), the normal-model assessment beside.
+
 The analysis result must give ``result[sample]`` (one value per landing, landings 0 .. n - 1 of the
 seed) and, where it flags them, ``result.failed``; this module imports nothing from ``criteria``,
 ``models`` or ``setups``.
@@ -720,7 +724,7 @@ def subset_table(a: SubsetAssessment) -> str:
 
 
 def write_subset(a: SubsetAssessment, run_dir: str | Path) -> list[Path]:
-    """Write ``assess/subset.md``, ``assess/subset.json`` and, with the normal-model assessment beside,
+    """Write ``subset.md`` and ``subset.json`` into ``RUN_DIR/assess/`` and, with the normal-model assessment beside,
     its files with the exceedance panels carrying the subset estimates."""
     out = Path(run_dir) / "assess"
     out.mkdir(exist_ok=True)
