@@ -31,6 +31,12 @@ def _generated() -> set[str]:
     return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text)) | site
 
 
+def _run_folders() -> set[str]:
+    """The sub-folders of a run folder that docs/run-folder.md documents (``report``, ``assess``, ...):
+    a path under one of them is a file a run writes."""
+    return set(re.findall(r"`([\w-]+)/`", (DOCS / "run-folder.md").read_text()))
+
+
 def _resolves(token: str, where: Path, paths: set[str]) -> bool:
     if token.startswith("/"):
         return False   # a path of this machine
@@ -57,11 +63,13 @@ def _dangling(text: str, where: Path, paths: set[str], generated: set[str]) -> l
     bad = []
     if where == ROOT / "mkdocs.yml":
         where = DOCS / where.name   # the site's navigation names pages relative to docs/
+    run_folders = _run_folders()
     for m in TOKEN.finditer(text):
         token, section = m.group(1), m.group(2)
         name = token.rsplit("/", 1)[-1]
         literal = where.suffix == ".py" and (f'"{token}"' in text or f"'{token}'" in text)  # a file the code writes
-        if name in PLACEHOLDERS or token in generated or name in generated or literal:
+        in_run = token.split("/")[0] in run_folders and token.count("/") == 1   # e.g. assess/limits.md
+        if name in PLACEHOLDERS or token in generated or name in generated or literal or in_run:
             continue
         at = f"{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
         if not _resolves(token, where, paths):
