@@ -42,7 +42,7 @@ from mops.cases import Case
 from mops.minmax import solve_minmax
 from mops.scaling import Scaling
 
-__all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "linear", "simulation",
+__all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "logged", "linear", "simulation",
            "LINEAR_CRITERIA", "linear_worst", "tolerance_corner", "worst_corners", "refine_worst", "worst_damping",
            "fresh_corner_damping", "bench"]
 
@@ -74,7 +74,9 @@ SIMULATIONS: dict[str, dict] = {
 }
 LOG = ("t", "phi", "theta", "psi", "psi_dot", "beta", "dA", "dT", "dR", "dA_c", "dT_c", "dR_c", "Vcas", "phi_ref",
        "psi_ref", "psi_dot_ref", "theta_ref", "q", "nz")
-"""Signals of every simulation (SI, rad)."""
+"""Signals of every simulation (SI, rad), by the RCAM's names; for another aircraft, its roll, pitch and yaw
+surfaces and their commands by its own names (:func:`logged`)."""
+_RCAM_SURFACES = ("dA", "dT", "dR")  # the roll, pitch and yaw surfaces as LOG names them
 
 
 def _scenario(aircraft: str) -> LevelFlight:
@@ -88,31 +90,44 @@ def _law_tunables(tunables: Mapping[str, float], aircraft: str) -> dict[str, flo
     return {k: v for k, v in tunables.items() if k in own or k not in _AUTOLAND_PARAMETERS}
 
 
+def logged(aircraft: str = "rcam") -> tuple[str, ...]:
+    """:data:`LOG` with the surfaces ``dA, dT, dR`` and their commands ``dA_c, dT_c, dR_c`` renamed to
+    ``aircraft``'s ``SURFACES`` and the inputs whose ``TRIM_POSITIONS`` they are."""
+    ac = _scenario(aircraft).aircraft
+    command = {state: name for name, state in ac.TRIM_POSITIONS.items()}
+    names = {**dict(zip(_RCAM_SURFACES, ac.SURFACES)),
+             **{f"{k}_c": command[s] for k, s in zip(_RCAM_SURFACES, ac.SURFACES)}}
+    return tuple(names.get(n, n) for n in LOG)
+
+
 def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1, aircraft: str = "rcam") -> LinearLoop:
     """Analysis: the closed loop of the level-flight scenario of ``aircraft`` linearised at the case's trim."""
     return LinearLoop(*_scenario(aircraft).linear_loop(dict(case.params), _law_tunables(tunables, aircraft),
                                                        pade_order=pade_order))
 
 
-def simulation(tunables: Mapping[str, float], case: Case, sim: str, aircraft: str = "rcam") -> TimeResponse:
+def simulation(tunables: Mapping[str, float], case: Case, sim: str, aircraft: str = "rcam",
+               scenario: Mapping[str, float] | None = None) -> TimeResponse:
     """Analysis: simulation ``sim`` of :data:`SIMULATIONS` (nonlinear, 50 Hz FCC, limits on, noise-free
     quantised sensors) of ``aircraft`` from the case's trim; with a ``seed``, Dryden turbulence from its
-    streams (start in the stationary state). Meta: ``t_cmd`` [s] and ``command_phi``, ``command_psi``,
-    ``command_psi_dot``, ``command_theta`` [rad, rad/s] where the simulation commands them."""
+    streams (start in the stationary state). ``scenario``: settings of the level flight's scenario
+    parameters that replace the simulation's (e.g. another aircraft's crosswind step ``wind_step_y``
+    [m/s]). Meta: ``t_cmd`` [s] and ``command_phi``, ``command_psi``, ``command_psi_dot``,
+    ``command_theta`` [rad, rad/s] where the simulation commands them."""
     spec = SIMULATIONS[sim]
+    scen = {**spec["scenario"], **(scenario or {})}
     lf = _scenario(aircraft)
     params = dict(case.params)
     trim = lf.trim(params)
-    p = lf.parameter_vector(params, _law_tunables(tunables, aircraft), spec["scenario"])
+    p = lf.parameter_vector(params, _law_tunables(tunables, aircraft), scen)
     n = int(round(spec["duration"] / lf.dt))
     seed = spec.get("seed")
     turbulence = None if seed is None else stationary_state(sample_generator(seed, 0, TURBULENCE_START_STREAM))
     x0 = lf.initial_state(trim, p, turbulence)
-    res = lf.simulator(LOG, n).run(x0[:, None], p[:, None], lf.disturbances(n, seed))
+    res = lf.simulator(logged(aircraft), n).run(x0[:, None], p[:, None], lf.disturbances(n, seed))
     if res.failed[0]:
         raise ValueError(f"simulation {sim!r} diverged")
     signals = {k: v[0] for k, v in res.logs.items()}
-    scen = spec["scenario"]
     meta = {"t_cmd": 1.0}
     if scen.get("cmd_phi"):
         meta["command_phi"] = scen["cmd_phi"]
