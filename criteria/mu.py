@@ -35,7 +35,8 @@ import scipy.optimize
 
 __all__ = ["UncertainLoop", "BoundaryLine", "mu_upper_ab13md", "mu_upper_dg", "dg_certifies", "boundary_matrix",
            "certify_line", "LineCertificate", "damping_of", "worst_damping", "guaranteed_damping",
-           "guaranteed_max_real_part", "max_real_part_of", "worst_max_real_part", "stability_margin", "RobustBound"]
+           "guaranteed_max_real_part", "max_real_part_of", "worst_max_real_part", "stability_margin", "RobustBound",
+           "robust_damping"]
 
 MAX_SPLITS = 10  # halvings of a line interval before the certificate is refused
 COUPLING_TOL = 1e-6  # relative size below which a coupling counts as none (trim residuals, rounding)
@@ -246,7 +247,8 @@ def _grid(loop: UncertainLoop, points: int) -> np.ndarray:
     return np.unique(np.concatenate([[0.0], t, lam]))
 
 
-def certify_line(loop: UncertainLoop, line: BoundaryLine, *, points: int = 40, method: str = "hybrid") -> LineCertificate:
+def certify_line(loop: UncertainLoop, line: BoundaryLine, *, points: int = 40, method: str = "hybrid",
+                 between: str = "interval") -> LineCertificate:
     """Prove mu(M(s)) < 1 on the whole line (module doc), or find where the bound reaches 1.
 
     Parameters
@@ -262,6 +264,13 @@ def certify_line(loop: UncertainLoop, line: BoundaryLine, *, points: int = 40, m
     method
         ``ab13md`` (repeated parameters as independent copies), ``dg`` (the LMI keeping repetitions at
         the points) or ``hybrid`` (AB13MD first, the LMI where AB13MD's point bound reaches 1).
+    between
+        ``interval``: every interval proven as an LFT in the line parameter (module doc; its cost grows
+        with the states and channels: minutes for the lateral SCA's 18 states and 15 channels);
+        ``refine``: each local maximum of the point bounds on the grid refined by a bounded scalar
+        search between its neighbours (xatol 1e-3 relative), certified when every refined maximum and
+        the bound at infinity (M = d) stay below 1. This finds a peak between grid points but is no
+        proof that none is missed.
 
     Returns
     -------
@@ -290,6 +299,8 @@ def certify_line(loop: UncertainLoop, line: BoundaryLine, *, points: int = 40, m
         point_mu(float(tk))
     if not line.inside(poles):
         return _certificate(False, mus, count, "a nominal pole is not inside the region")
+    if between == "refine":
+        return _refined(loop, sizes, t, mus, point_mu)
     intervals = [(float(t[i]), float(t[i + 1]), 0) for i in range(len(t) - 1)] + [(float(t[-1]), np.inf, 0)]
     while intervals:
         lo, hi, depth = intervals.pop()
@@ -308,6 +319,26 @@ def certify_line(loop: UncertainLoop, line: BoundaryLine, *, points: int = 40, m
             return _certificate(False, mus, count, f"interval [{lo:.4g}, {hi:.4g}] not certified")
         intervals += [(lo, mid, depth + 1), (mid, hi, depth + 1)]
     return _certificate(True, mus, count, "")
+
+
+def _refined(loop: UncertainLoop, sizes: list[int], t: np.ndarray, mus: dict[float, float],
+             point_mu: Callable[[float], float]) -> LineCertificate:
+    """The ``between="refine"`` check of :func:`certify_line`."""
+    values = [mus[float(tk)] for tk in t]
+    for i in range(len(t)):
+        left, right = values[i - 1] if i else -np.inf, values[i + 1] if i + 1 < len(t) else -np.inf
+        if values[i] < max(left, right):
+            continue
+        lo, hi = float(t[max(i - 1, 0)]), float(t[min(i + 1, len(t) - 1)])
+        if hi > lo:
+            scipy.optimize.minimize_scalar(lambda x: -point_mu(float(x)), bounds=(lo, hi), method="bounded",
+                                           options={"xatol": 1e-3 * max(hi, 1e-9)})
+    at_inf = mu_upper_ab13md(loop.d, sizes) if loop.d.size else 0.0
+    peak = max(mus.values())
+    if peak >= 1.0 - LEVEL_MARGIN or at_inf >= 1.0 - LEVEL_MARGIN:
+        where = min(mus, key=lambda k: -mus[k])
+        return _certificate(False, mus, len(mus), f"point bound {max(peak, at_inf):.4g} at t = {where:.4g}")
+    return _certificate(True, mus, len(mus), "")
 
 
 def _certificate(ok: bool, mus: dict[float, float], count: int, reason: str) -> LineCertificate:
@@ -399,23 +430,33 @@ def _bisect(ok: Callable[[float], LineCertificate], good: float, bad: float, tol
 
 
 def guaranteed_damping(loop: UncertainLoop, *, tol: float = 1e-3, method: str = "hybrid", points: int = 40,
-                       starts: int = 64, seed: int = 0, lowest: float = -0.99) -> RobustBound:
+                       starts: int = 64, seed: int = 0, lowest: float = -0.99, between: str = "interval",
+                       below: float = 0.1) -> RobustBound:
     """Bracket on the lowest damping ratio [-] over the box: the largest zeta whose sector line mu
-    certifies (bisection to ``tol``; ``lowest`` is tried first and must be certified), and the search's
-    lowest damping (:func:`worst_damping`)."""
+    certifies (bisection to ``tol``, from ``below`` under the found value where that is certified, else
+    from ``lowest``, which must be), and the search's lowest damping (:func:`worst_damping`)."""
     found, delta = worst_damping(loop, starts=starts, seed=seed)
-    g, cert, count = _bisect(lambda z: certify_line(loop, BoundaryLine.damping(z), points=points, method=method),
-                             lowest, min(found, damping_of(loop.a)), tol)
+    top = min(found, damping_of(loop.a))
+
+    def line(z: float) -> LineCertificate:
+        return certify_line(loop, BoundaryLine.damping(z), points=points, method=method, between=between)
+
+    start = max(lowest, top - below)
+    try:
+        g, cert, count = _bisect(line, start, top, tol)
+    except ValueError:
+        g, cert, count = _bisect(line, lowest, start, tol)
     return RobustBound(g, found, delta, loop.names, cert, count, dict(zip(loop.names, map(float, delta))))
 
 
 def guaranteed_max_real_part(loop: UncertainLoop, *, tol: float = 1e-3, method: str = "hybrid", points: int = 40,
-                             starts: int = 64, seed: int = 0, highest: float = 1e3) -> RobustBound:
+                             starts: int = 64, seed: int = 0, highest: float = 1e3, between: str = "interval"
+                             ) -> RobustBound:
     """Bracket on the largest real part [rad/s] over the box: the smallest sigma whose vertical line mu
     certifies (bisection to ``tol``, from ``highest``), and the search's largest real part."""
     found, delta = worst_max_real_part(loop, starts=starts, seed=seed)
-    g, cert, count = _bisect(lambda s: certify_line(loop, BoundaryLine.real_part(s), points=points, method=method),
-                             highest, found, tol)
+    g, cert, count = _bisect(lambda s: certify_line(loop, BoundaryLine.real_part(s), points=points, method=method,
+                                                    between=between), highest, found, tol)
     return RobustBound(g, found, delta, loop.names, cert, count, dict(zip(loop.names, map(float, delta))))
 
 
@@ -426,3 +467,19 @@ def stability_margin(loop: UncertainLoop, *, tol: float = 1e-3, method: str = "h
     k, cert, _ = _bisect(lambda k: certify_line(loop.scaled(k), BoundaryLine.real_part(0.0), points=points,
                                                 method=method), 1e-3, highest, tol)
     return k, cert
+
+
+def robust_damping(loop: object, states: Sequence[str] | None = None, *, tol: float = 2e-3, points: int = 30,
+                   between: str = "refine", method: str = "ab13md") -> dict:
+    """The bracket on :func:`criteria.linear.min_damping` [-] over the box of an uncertain loop (any object
+    with :class:`UncertainLoop`'s fields; physical values by its ``parameters(delta)`` where it has one),
+    its lateral subsystem chosen as the criterion chooses its modes (:meth:`UncertainLoop.coupled_to`
+    ``states``); the bound of ``mops robust`` (keys in :mod:`mops.robust`)."""
+    full = UncertainLoop.of(loop)
+    sub = full.coupled_to(states) if states else full
+    b = guaranteed_damping(sub, tol=tol, points=points, between=between, method=method)
+    physical = getattr(loop, "parameters", None)
+    return {"found": b.found, "guaranteed": b.guaranteed, "frequency": b.certificate.t_peak,
+            "perturbation": physical(b.delta) if callable(physical) else b.perturbation,
+            "certified": b.certificate.certified, "t": b.certificate.t.tolist(), "mu": b.certificate.mu.tolist(),
+            "evaluations": b.evaluations}

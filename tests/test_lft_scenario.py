@@ -31,7 +31,8 @@ def test_lateral_loop_lft_is_the_linearisation_over_the_box():
     box = {n: (aircraft.PARAMETERS[n].lower, aircraft.PARAMETERS[n].upper) for n in LATERAL_TOLERANCES}
     lft = level_flight_loop(tunables, Case("nominal", {"mass": 120000.0}), box, corners_checked=2)
     assert lft.trim_shift < 1e-9  # the lateral tolerances do not move the wings-level trim
-    assert all(s >= 1 for s in lft.sizes)
+    # each coefficient tolerance on one channel, the inverse inertia on the ranks of its coefficient matrices
+    assert dict(zip(lft.names, lft.sizes)) == {**{n: 1 for n in LATERAL_TOLERANCES}, "tol_Ixz": 2}
     loop = UncertainLoop.of(lft)
     lateral = loop.coupled_to(["v", "p", "r", "phi"])
     assert {"v", "p", "r", "phi", "psi", "dA", "dR", "int_p", "int_r"} <= set(lateral.states)

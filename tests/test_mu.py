@@ -136,3 +136,15 @@ def test_dg_certifies_is_a_proof_not_a_guess():
     M = np.array([[0.0, 2.0], [0.6, 0.0]])  # real, repeated: mu = sqrt(1.2) for delta I_2
     assert not dg_certifies(M, [2], beta=1.0)
     assert dg_certifies(M, [2], beta=1.2)
+
+
+def test_refined_grid_finds_the_spring_mass_damper_bracket():
+    """The cheap check between grid points (a local search from each grid maximum) gives the same
+    bracket as the interval proof on the spring-mass-damper's closed form."""
+    m, k0, c0 = 2.0, 50.0, 4.0
+    loop = loop_of(lambda p: ca.vertcat(ca.horzcat(0, 1), ca.horzcat(-p[0] / m, -p[1] / m)), [k0, c0], [15.0, 1.6])
+    exact = (c0 - 1.6) / (2.0 * np.sqrt((k0 + 15.0) * m))
+    bound = guaranteed_damping(loop, between="refine", points=12, starts=8)
+    assert bound.certificate.certified
+    assert 0.98 * exact <= bound.guaranteed <= exact * (1 + 1e-6)
+    assert bound.found == pytest.approx(exact, abs=1e-6)

@@ -6,9 +6,12 @@ An :class:`LFT` represents a matrix function of the normalised parameters delta 
 
 where ``channels[j]`` = k(j) names the parameter on channel j (an upper LFT in the sense of Zhou, Doyle
 and Glover, *Robust and Optimal Control*, 1996, Ch. 10). Sums, products and inverses of LFTs are LFTs
-(ibid. Sec. 10.2); :meth:`LFT.reduced` removes, parameter by parameter, the channels no input reaches
-and the channels no output sees (the one-dimensional Kalman decomposition applied to each repeated
-block in turn, exact up to the rank tolerance; the result is near-minimal, not always minimal).
+(ibid. Sec. 10.2); :meth:`LFT.reduced` removes the channels no input reaches and the channels no output
+sees by the structured Kalman decomposition of Beck and D'Andrea (*Minimality, controllability and
+observability for uncertain systems*, ACC 1997): the smallest direct sum of per-parameter subspaces that
+holds the range of B and is invariant under A, then the same for the transpose. It is exact up to the rank
+tolerance, and minimal as a realisation in non-commuting parameters; with commuting real scalars it is
+near-minimal (a commuting realisation can sometimes be smaller).
 """
 
 from __future__ import annotations
@@ -94,9 +97,7 @@ class LFT:
         lft = self.balanced()
         while True:
             before = len(lft.channels)
-            for k in sorted(set(lft.channels)):
-                lft = _restrict(lft, k, observe=False)
-                lft = _restrict(lft, k, observe=True)
+            lft = _transpose(_reachable_part(_transpose(_reachable_part(lft))))
             if len(lft.channels) == before:
                 return lft
 
@@ -147,35 +148,39 @@ def _orth(X: np.ndarray, scale: float) -> np.ndarray:
     return U[:, s > RANK_TOL * scale]
 
 
-def _restrict(lft: LFT, k: int, observe: bool) -> LFT:
-    """Keep, of parameter k's channels, the subspace reachable from every other signal (observe False)
-    or the one seen by every other signal (observe True)."""
+def _reachable_part(lft: LFT) -> LFT:
+    """The LFT restricted to its structured reachable subspace: the smallest V = V_1 + ... + V_n (V_k in
+    the channels of parameter k) that contains the range of B and A V (Beck and D'Andrea's Kalman
+    decomposition of an uncertain system). V is invariant under A and Delta, so the restriction is exact."""
     ch = np.asarray(lft.channels, dtype=int)
-    own, rest = np.flatnonzero(ch == k), np.flatnonzero(ch != k)
-    if observe:
-        lft_t = LFT(lft.A.T, lft.C.T, lft.B.T, lft.D.T, lft.channels)
-        return _transpose(_restrict(lft_t, k, observe=False))
-    A_kk = lft.A[np.ix_(own, own)]
-    drive = np.hstack([lft.A[np.ix_(own, rest)], lft.B[own]])
-    # rank decisions relative to the block's own signals (entries of a Jacobian span many decades)
-    basis = _orth(drive, np.linalg.norm(drive, 2) if drive.size else 0.0)
-    while basis.shape[1] and np.any(A_kk):  # Krylov subspace of (A_kk, drive)
-        new = A_kk @ basis
-        new -= basis @ (basis.T @ new)
-        extra = _orth(new, np.linalg.norm(A_kk @ basis, 2))
-        if not extra.shape[1]:
-            break
-        basis = _orth(np.hstack([basis, extra]), 1.0)
-    if basis.shape[1] == len(own):
+    blocks = [np.flatnonzero(ch == k) for k in sorted(set(lft.channels))]
+    # rank decisions relative to each block's own signals (entries of a Jacobian span many decades)
+    scales = [np.linalg.norm(np.hstack([lft.A[idx], lft.B[idx]]), 2) for idx in blocks]
+    bases = [_orth(lft.B[idx], s) for idx, s in zip(blocks, scales, strict=True)]
+    grown = True
+    while grown:
+        grown = False
+        V = np.zeros((len(ch), sum(q.shape[1] for q in bases)))
+        col = 0
+        for idx, q in zip(blocks, bases, strict=True):
+            V[idx, col:col + q.shape[1]] = q
+            col += q.shape[1]
+        AV = lft.A @ V
+        for i, (idx, s) in enumerate(zip(blocks, scales, strict=True)):
+            q = bases[i]
+            new = AV[idx] - q @ (q.T @ AV[idx])
+            extra = _orth(new, s)
+            if extra.shape[1]:
+                bases[i] = _orth(np.hstack([q, extra]), 1.0)
+                grown = bases[i].shape[1] > q.shape[1] or grown
+    if sum(q.shape[1] for q in bases) == len(ch):
         return lft
-    K = basis
-    order = np.concatenate([rest, own])  # rest first, then the reduced block of k
-    A_rr = lft.A[np.ix_(rest, rest)]
-    A = np.block([[A_rr, lft.A[np.ix_(rest, own)] @ K], [K.T @ lft.A[np.ix_(own, rest)], K.T @ A_kk @ K]])
-    B = np.vstack([lft.B[rest], K.T @ lft.B[own]])
-    C = np.hstack([lft.C[:, rest], lft.C[:, own] @ K])
-    channels = tuple(int(c) for c in ch[order[:len(rest)]]) + (k,) * K.shape[1]
-    return LFT(A, B, C, lft.D, channels)
+    T = scipy.linalg.block_diag(*bases) if bases else np.zeros((0, 0))
+    order = np.concatenate(blocks) if blocks else np.zeros(0, dtype=int)
+    T_full = np.zeros((len(ch), T.shape[1]))
+    T_full[order] = T
+    channels = tuple(int(ch[idx[0]]) for idx, q in zip(blocks, bases, strict=True) for _ in range(q.shape[1]))
+    return LFT(T_full.T @ lft.A @ T_full, T_full.T @ lft.B, lft.C @ T_full, lft.D, channels)
 
 
 def _transpose(lft: LFT) -> LFT:

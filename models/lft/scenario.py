@@ -13,7 +13,7 @@ commands and measurements only) and closed with the law's linear form.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -53,20 +53,74 @@ class UncertainClosedLoop:
         return {n: self.centre[n] + self.half_width[n] * float(x) for n, x in zip(self.names, delta, strict=True)}
 
 
+InertiaOf = Callable[[Mapping[str, ca.SX]], tuple[ca.SX, ca.SX, ca.SX, ca.SX]]
+"""Ixx, Iyy, Izz, Ixz [kg m^2] of a parameter dict (the body inertia [[Ixx, 0, -Ixz], [0, Iyy, 0], [-Ixz, 0, Izz]])."""
+
+RATE_STATES = ("p", "q", "r")
+"""The body rates whose derivatives the moment equations give (I omega' = M - omega x I omega)."""
+
+INERTIA_TOL = 1e-9  # relative residual of E(delta) J(delta) = N(delta_rest) allowed at the checked points
+
+
+def _inertia_matrix(inertia: InertiaOf, p: Mapping[str, ca.SX]) -> ca.SX:
+    Ixx, Iyy, Izz, Ixz = inertia(p)
+    return ca.vertcat(ca.horzcat(Ixx, 0, -Ixz), ca.horzcat(0, Iyy, 0), ca.horzcat(-Ixz, 0, Izz))
+
+
 def _jacobian_lft(comp: Composition, xc: np.ndarray, u: np.ndarray, p_vec: np.ndarray, names: list[str],
-                  centre: np.ndarray, half: np.ndarray) -> LFT:
-    """The LFT of [[A, B], [C, D]] of the sensed aircraft at (xc, u) in delta of the named parameters."""
+                  centre: np.ndarray, half: np.ndarray, inertia: InertiaOf | None = None, checks: int = 4) -> LFT:
+    """The LFT of [[A, B], [C, D]] of the sensed aircraft at (xc, u) in delta of the named parameters.
+
+    With ``inertia``, the Jacobian is taken as E(delta)^-1 N(delta), E the identity with the body inertia
+    in the rows of :data:`RATE_STATES`' derivatives and N = E J the moment Jacobian, whose LFTs are built
+    apart and multiplied as matrices: the inverse inertia then occupies 1, 1 and 2 channels for Ixx, Izz
+    and Ixz (their coefficient matrices' ranks), where the entry-by-entry walk gives each entry its own
+    copy of 1/det(I). This needs N free of the inertia parameters (true where omega = 0 at the trim: the
+    gyroscopic term's Jacobian vanishes); it is checked at ``checks`` seeded points of the box and a
+    residual above INERTIA_TOL raises ValueError."""
     model = comp.sensed_model()
-    index = [list(comp.parameters.names).index(n) for n in names]
+    all_names = list(comp.parameters.names)
+    index = [all_names.index(n) for n in names]
     x, uu, delta = ca.SX.sym("x", len(xc)), ca.SX.sym("u", len(u)), ca.SX.sym("delta", len(names))
-    p = ca.SX(ca.DM(p_vec))
-    for k, i in enumerate(index):
-        p[i] = delta[k]  # the LFT maps delta -> centre + half * delta
-    xdot, y = model.function(x, uu, ca.SX(0, 1), p)
-    jac = ca.Function("plant_jacobians", [x, uu, delta], [ca.vertcat(ca.horzcat(ca.jacobian(xdot, x), ca.jacobian(xdot, uu)),
+
+    def with_parameters(values: ca.SX) -> ca.SX:
+        p = ca.SX(ca.DM(p_vec))
+        for k, i in enumerate(index):
+            p[i] = values[k]  # the LFT maps delta -> centre + half * delta
+        return p
+
+    p_all = ca.SX.sym("p", len(p_vec))
+    xdot, y = model.function(x, uu, ca.SX(0, 1), p_all)
+    jac = ca.Function("plant_jacobians", [x, uu, p_all], [ca.vertcat(ca.horzcat(ca.jacobian(xdot, x), ca.jacobian(xdot, uu)),
                                                          ca.horzcat(ca.jacobian(y, x), ca.jacobian(y, uu)))])
-    at_trim = ca.Function("jac_delta", [delta], [jac(ca.DM(xc), ca.DM(u), delta)])
-    return lft_of(at_trim.expand(), centre, half)
+
+    def jacobian(p: ca.SX) -> ca.SX:
+        return jac(ca.DM(xc), ca.DM(u), p)
+
+    J = jacobian(with_parameters(delta))
+    if inertia is None:
+        return lft_of(ca.Function("jac_delta", [delta], [J]).expand(), centre, half)
+    p_sym = with_parameters(delta)
+    I_b = _inertia_matrix(inertia, dict(zip(all_names, ca.vertsplit(p_sym), strict=True)))
+    moved = [k for k in range(len(names)) if ca.depends_on(I_b, delta[k])]
+    rows = [list(model.states).index(s) for s in RATE_STATES]
+    E = ca.SX.eye(J.shape[0])
+    E[rows, rows] = I_b
+    held = ca.vertcat(*[ca.SX(centre[k]) if k in moved else delta[k] for k in range(len(names))])
+    E0 = ca.substitute(E, delta, held)
+    N = ca.mtimes(E0, jacobian(with_parameters(held)))
+    E_fun, N_fun = ca.Function("E", [delta], [E]), ca.Function("N", [delta], [N])
+    J_fun = ca.Function("J", [delta], [J])
+    rng = np.random.default_rng(0)
+    for d in rng.uniform(-1.0, 1.0, (checks, len(names))):
+        p = centre + half * d
+        lhs, rhs = np.asarray(E_fun(p) @ J_fun(p)), np.asarray(N_fun(p))
+        if np.abs(lhs - rhs).max() > INERTIA_TOL * max(np.abs(rhs).max(), 1.0):
+            raise ValueError("the inertia enters the Jacobian beyond I^-1 (omega != 0 at the trim?): "
+                             f"residual {np.abs(lhs - rhs).max():.3g}")
+    E_lft = lft_of(E_fun.expand(), centre, half)
+    N_lft = lft_of(N_fun.expand(), centre, half)
+    return (E_lft.inverse() @ N_lft).reduced()
 
 
 def _pade(delay: float, order: int) -> tuple[np.ndarray, ...]:
@@ -75,14 +129,14 @@ def _pade(delay: float, order: int) -> tuple[np.ndarray, ...]:
 
 
 def uncertain_plant(comp: Composition, xc: np.ndarray, u: np.ndarray, p_vec: np.ndarray, box: Box, *,
-                    dropped: tuple[str, ...] = (), pade_order: int = 1, hold_frames: float = 0.5
-                    ) -> tuple[control.StateSpace, list[int]]:
+                    dropped: tuple[str, ...] = (), pade_order: int = 1, hold_frames: float = 0.5,
+                    inertia: InertiaOf | None = None) -> tuple[control.StateSpace, list[int]]:
     """The plant of :meth:`Composition.linear_plant` with the uncertainty channels: inputs the commands and
     ``w0 .. w{m-1}``, outputs the channels and ``z0 ..``; and the parameter index of each channel."""
     names = list(box)
     centre = np.array([0.5 * (lo + hi) for lo, hi in box.values()])
     half = np.array([0.5 * (hi - lo) for lo, hi in box.values()])
-    lft = _jacobian_lft(comp, xc, u, p_vec, names, centre, half)
+    lft = _jacobian_lft(comp, xc, u, p_vec, names, centre, half, inertia)
     model = comp.sensed_model()
     nx, nu = len(model.states), len(model.inputs)
     m = len(lft.channels)
@@ -122,11 +176,12 @@ def uncertain_plant(comp: Composition, xc: np.ndarray, u: np.ndarray, p_vec: np.
 
 def uncertain_loop(comp: Composition, xc: np.ndarray, u: np.ndarray, p_vec: np.ndarray,
                    controller: control.StateSpace, box: Box, *, dropped: tuple[str, ...] = (), pade_order: int = 1,
-                   hold_frames: float = 0.5, trim_shift: float = 0.0) -> UncertainClosedLoop:
+                   hold_frames: float = 0.5, trim_shift: float = 0.0, inertia: InertiaOf | None = None
+                   ) -> UncertainClosedLoop:
     """The closed loop of :func:`uncertain_plant` and ``controller`` (positive interconnection by signal
     names, its other inputs at zero), from w to z, as an :class:`UncertainClosedLoop`."""
     plant, channels = uncertain_plant(comp, xc, u, p_vec, box, dropped=dropped, pade_order=pade_order,
-                                      hold_frames=hold_frames)
+                                      hold_frames=hold_frames, inertia=inertia)
     m = len(channels)
     w, z = [f"w{k}" for k in range(m)], [f"z{k}" for k in range(m)]
     cl = control.interconnect([plant, controller], inputs=w, outputs=z, check_unused=False)
@@ -153,6 +208,7 @@ def level_flight_loop(tunables: Mapping[str, float], case: object, box: Box, pad
     """The level-flight scenario's closed loop (:meth:`LevelFlight.linear_loop`) at ``case.params`` as an
     LFT over ``box`` (uncertain case parameters -> [low, high]); the trim of ``corners_checked`` seeded
     corners of the box is compared with the nominal one (``trim_shift``)."""
+    from models.rcam import airframe  # noqa: PLC0415 - the level flight's aircraft
     from models.scenarios.level_flight import _DROPPED, level_flight  # noqa: PLC0415 - the scenario's own constant
 
     lf = level_flight()
@@ -173,17 +229,21 @@ def level_flight_loop(tunables: Mapping[str, float], case: object, box: Box, pad
     _, controller = lf.linear_loop(at_centre, law, pade_order=pade_order)
     p_vec = lf.parameter_vector(at_centre, law)
     return uncertain_loop(lf, tr.point.x, tr.point.u, p_vec, controller, box, dropped=_DROPPED,
-                          pade_order=pade_order, trim_shift=shift)
+                          pade_order=pade_order, trim_shift=shift, inertia=airframe.inertia)
 
 
 @dataclass(frozen=True)
 class RobustAnalysis:
-    """Declares that the analysis function ``analysis`` ("module:name", as a run file names it) has an
-    uncertain form ``build(tunables, case, box, **analysis args) -> UncertainClosedLoop`` (for ``mops robust``)."""
+    """A ``robust`` plug-in (:mod:`mops.robust`): the analysis function ``analysis`` ("module:name", as a run
+    file names it) has the uncertain form ``build(tunables, case, box, **analysis args) -> UncertainClosedLoop``,
+    and ``bounds`` maps criterion functions of its results to the functions that bound them over the box."""
 
     analysis: str
-    build: object
+    build: Callable[..., UncertainClosedLoop]
+    bounds: Mapping[str, str]
 
 
-LEVEL_FLIGHT = RobustAnalysis("setups.sca_lateral:linear", level_flight_loop)
-"""The lateral SCA's linear analysis (``setups.sca_lateral:linear``) as an LFT of the level flight."""
+LEVEL_FLIGHT = RobustAnalysis("setups.sca_lateral:linear", level_flight_loop,
+                              {"criteria.linear:min_damping": "criteria.mu:robust_damping"})
+"""The lateral SCA's linear analysis (``setups.sca_lateral:linear``) as an LFT of the level flight; its
+damping criterion bounded by :func:`criteria.mu.robust_damping`."""
