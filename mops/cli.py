@@ -174,11 +174,17 @@ def _cmd_worst(a: argparse.Namespace) -> int:
 
 
 def _cmd_assess(a: argparse.Namespace) -> int:
-    from mops.assess import assess, write
+    from mops.assess import assess, assess_subset, write, write_subset
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
-        outcome = assess(a.run_dir, landings=a.landings, seed=a.seed, allow_tuning_seed=a.allow_tuning_seed)
-        files = write(outcome, a.run_dir)
+        if a.method == "subset":
+            outcome = assess_subset(a.run_dir, target_cov=a.target_cov, max_landings=a.max_landings, seed=a.seed,
+                                    allow_tuning_seed=a.allow_tuning_seed, landings=a.landings,
+                                    failed_landings=a.failed_landings)
+            files = write_subset(outcome, a.run_dir)
+        else:
+            outcome = assess(a.run_dir, landings=a.landings, seed=a.seed, allow_tuning_seed=a.allow_tuning_seed)
+            files = write(outcome, a.run_dir)
     if a.json:
         _emit(outcome.summary, True)
     else:
@@ -280,6 +286,13 @@ def _parser() -> argparse.ArgumentParser:
     ass.add_argument("--landings", type=int, help="Monte Carlo landings (default the block's, 2000)")
     ass.add_argument("--seed", type=int, help="Monte Carlo seed (default the block's; a tuning seed is refused)")
     ass.add_argument("--allow-tuning-seed", action="store_true", help="accept a seed the run tuned with")
+    ass.add_argument("--method", choices=["subset"],
+                     help="subset: P(beyond each limit) by subset simulation, the normal model beside (docs/rare-events.md)")
+    ass.add_argument("--target-cov", type=float, default=0.3, help="--method subset: CoV aimed at (default 0.3)")
+    ass.add_argument("--max-landings", type=int, default=60_000,
+                     help="--method subset: most landings of all quantities (default 60000)")
+    ass.add_argument("--failed-landings", choices=["beyond", "within"], default="beyond",
+                     help="--method subset: a failed landing counts as beyond every limit (default) or within")
     ass.add_argument("--json", action="store_true",
                      help="print one JSON line: landings, seed, failed, lim_<quantity>..., p_<probability>..., pass")
     sub.add_parser("trim", help="trim a registered model (mops trim MODEL --help)", add_help=False)
