@@ -41,6 +41,9 @@ __all__ = ["UncertainLoop", "BoundaryLine", "mu_upper_ab13md", "mu_upper_dg", "d
 MAX_SPLITS = 10  # halvings of a line interval before the certificate is refused
 COUPLING_TOL = 1e-6  # relative size below which a coupling counts as none (trim residuals, rounding)
 LEVEL_MARGIN = 1e-9  # certified: interval bound below 1 - LEVEL_MARGIN
+REFINED = 5  # best starting points of the box search refined locally
+LOCAL_SEARCH = (("L-BFGS-B", {"ftol": 1e-12, "gtol": 1e-10}), ("Powell", {"xtol": 1e-8}),
+                ("L-BFGS-B", {"ftol": 1e-12, "gtol": 1e-10}))  # the local searches, in turn, from each
 
 
 @dataclass(frozen=True)
@@ -362,8 +365,8 @@ def max_real_part_of(a: np.ndarray) -> float:
 
 
 def _search(loop: UncertainLoop, value: Callable[[np.ndarray], float], starts: int, seed: int) -> tuple[float, np.ndarray]:
-    """Smallest ``value(A(delta))`` over the box: the nominal, the seeded random corners and the best of
-    them refined by bounded local searches (L-BFGS-B, then Powell)."""
+    """Smallest ``value(A(delta))`` over the box: the nominal, the seeded random corners and the REFINED
+    best of them refined by bounded local searches (LOCAL_SEARCH)."""
     n = len(loop.sizes)
     rng = np.random.default_rng(seed)
     candidates = [np.zeros(n), *rng.choice([-1.0, 1.0], size=(starts, n))]
@@ -374,12 +377,12 @@ def _search(loop: UncertainLoop, value: Callable[[np.ndarray], float], starts: i
         except np.linalg.LinAlgError:
             return np.inf
 
-    ranked = sorted(candidates, key=f)[:3]
+    ranked = sorted(candidates, key=f)[:REFINED]
     best = (f(ranked[0]), ranked[0])
     for x0 in ranked:
         x = x0
-        for method in ("L-BFGS-B", "Powell"):
-            res = scipy.optimize.minimize(f, x, method=method, bounds=[(-1.0, 1.0)] * n)
+        for method, options in LOCAL_SEARCH:
+            res = scipy.optimize.minimize(f, x, method=method, bounds=[(-1.0, 1.0)] * n, options=options)
             x = np.clip(res.x, -1.0, 1.0)
         best = min(best, (f(x), x), key=lambda b: b[0])
     return best
@@ -470,14 +473,14 @@ def stability_margin(loop: UncertainLoop, *, tol: float = 1e-3, method: str = "h
 
 
 def robust_damping(loop: object, states: Sequence[str] | None = None, *, tol: float = 2e-3, points: int = 30,
-                   between: str = "refine", method: str = "ab13md") -> dict:
+                   between: str = "refine", method: str = "ab13md", starts: int = 1024) -> dict:
     """The bracket on :func:`criteria.linear.min_damping` [-] over the box of an uncertain loop (any object
     with :class:`UncertainLoop`'s fields; physical values by its ``parameters(delta)`` where it has one),
     its lateral subsystem chosen as the criterion chooses its modes (:meth:`UncertainLoop.coupled_to`
     ``states``); the bound of ``mops robust`` (keys in :mod:`mops.robust`)."""
     full = UncertainLoop.of(loop)
     sub = full.coupled_to(states) if states else full
-    b = guaranteed_damping(sub, tol=tol, points=points, between=between, method=method)
+    b = guaranteed_damping(sub, tol=tol, points=points, between=between, method=method, starts=starts)
     physical = getattr(loop, "parameters", None)
     return {"found": b.found, "guaranteed": b.guaranteed, "frequency": b.certificate.t_peak,
             "perturbation": physical(b.delta) if callable(physical) else b.perturbation,
