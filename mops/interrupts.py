@@ -171,8 +171,9 @@ def abandon_on_signal() -> Iterator[None]:
 
 
 def _note_batch_signal(signum: int, frame: FrameType | None) -> None:
-    """The first SIGINT in a batch inside NOMAD is noted (the batch ends, NOMAD is told); a second one
-    abandons a batch that does not return (its workers died) and ends the process at once: every
+    """The first SIGINT in a batch inside NOMAD is noted (the batch ends, NOMAD is told) and, while the batch
+    is awaited (:func:`abandon_on_signal`), gives the wait up; a second one abandons a batch that does
+    not return (its workers died) and ends the process at once: every
     evaluation was committed as it completed, and an exception cannot pass through NOMAD's callback
     (PyNomad swallows it, or crashes)."""
     global _batch_signal, _noted_in_batch, _abandonable
