@@ -43,8 +43,9 @@ INVERSE_MODEL_TOLERANCES = ("k_CYb", "k_Clb", "k_Cnb", "k_Clp", "k_Clr", "k_Cnr"
 on the 737's functions of the same derivative (737.xml: CYb, Clb, Cnb, Clp, Clr, Cnr, Cndr)."""
 DROPPED_TOLERANCES = {"tol_Cn_p": "737.xml has no yaw moment due to roll rate (no Cnp function)"}
 REFERENCES = {
-    # 140 kt calibrated: the approach at which issue 28 measured JSBSim's own trim of this file (flaps full,
-    # gear down, -3 deg); mass: 737.xml's loaded mass (empty weight, point masses, tank contents)
+    # assumption: 140 kt calibrated, the approach of the import's validation against JSBSim's own trim (flaps
+    # full, gear down, -3 deg; docs/models/jsbsim.md sec. 6); mass: 737.xml's loaded mass (empty weight, point
+    # masses, tank contents)
     "approach_speed": 72.0222,
     "approach_mass": 48534.4,
 }

@@ -47,6 +47,10 @@ class FlownJSBSim:
 
     INPUT_KIND = "commands"
     SURFACES = ("aileron", "elevator", "rudder")
+    CONTROL_AFFINE = False
+    """A JSBSim file's moments need not be affine in the surfaces (737.xml's ``CDde`` reads |elevator|,
+    which acts on the moments through the transfer to the CG): the NDI generator is asked to invert the
+    tangent at zero surfaces (an affine model's inversion is the same)."""
 
     def __init__(self, model: JSBSimModel, actuators: Sequence[Actuator], *, ils: Sequence[float],
                  radio_altimeter: Sequence[float], tolerances: Sequence[str], references: Mapping[str, float],
