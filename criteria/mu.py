@@ -36,7 +36,7 @@ import scipy.optimize
 __all__ = ["UncertainLoop", "BoundaryLine", "mu_upper_ab13md", "mu_upper_dg", "dg_certifies", "boundary_matrix",
            "certify_line", "LineCertificate", "damping_of", "worst_damping", "guaranteed_damping",
            "guaranteed_max_real_part", "max_real_part_of", "worst_max_real_part", "stability_margin", "RobustBound",
-           "robust_damping"]
+           "robust_damping", "sector_mu"]
 
 MAX_SPLITS = 10  # halvings of a line interval before the certificate is refused
 COUPLING_TOL = 1e-6  # relative size below which a coupling counts as none (trim residuals, rounding)
@@ -486,3 +486,16 @@ def robust_damping(loop: object, states: Sequence[str] | None = None, *, tol: fl
             "perturbation": physical(b.delta) if callable(physical) else b.perturbation,
             "certified": b.certificate.certified, "t": b.certificate.t.tolist(), "mu": b.certificate.mu.tolist(),
             "evaluations": b.evaluations}
+
+
+def sector_mu(loop: object, zeta: float, states: Sequence[str] | None = None, points: int = 20) -> float:
+    """Criterion: the peak mu upper bound [-] along the sector line of damping ``zeta`` [-] over the box of an
+    uncertain loop (its subsystem coupled to ``states``, as :func:`robust_damping`); below 1, every model
+    in the box keeps its damping above ``zeta`` (up to the refined grid's check, :func:`certify_line`). A
+    nominal pole already outside the sector counts as 1 plus how far its damping falls short."""
+    full = UncertainLoop.of(loop)
+    sub = full.coupled_to(states) if states else full
+    short = zeta - damping_of(sub.a)
+    if short >= 0.0:
+        return 1.0 + short
+    return certify_line(sub, BoundaryLine.damping(zeta), points=points, method="ab13md", between="refine").peak

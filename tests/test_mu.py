@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from criteria.mu import (BoundaryLine, UncertainLoop, certify_line, damping_of, dg_certifies, guaranteed_damping,
-                         mu_upper_ab13md, mu_upper_dg, stability_margin, worst_max_real_part)
+                         mu_upper_ab13md, mu_upper_dg, sector_mu, stability_margin, worst_max_real_part)
 from models.lft.graph import lft_of
 
 
@@ -148,3 +148,13 @@ def test_refined_grid_finds_the_spring_mass_damper_bracket():
     assert bound.certificate.certified
     assert 0.98 * exact <= bound.guaranteed <= exact * (1 + 1e-6)
     assert bound.found == pytest.approx(exact, abs=1e-6)
+
+
+def test_sector_mu_criterion_is_below_one_exactly_inside_the_guarantee():
+    m, k0, c0 = 2.0, 50.0, 4.0
+    loop = loop_of(lambda p: ca.vertcat(ca.horzcat(0, 1), ca.horzcat(-p[0] / m, -p[1] / m)), [k0, c0], [15.0, 1.6])
+    exact = (c0 - 1.6) / (2.0 * np.sqrt((k0 + 15.0) * m))
+    assert sector_mu(loop, 0.97 * exact, points=12) < 1.0
+    assert sector_mu(loop, 1.03 * exact, points=12) >= 1.0
+    nominal = c0 / (2.0 * np.sqrt(k0 * m))
+    assert sector_mu(loop, nominal + 0.1, points=12) == pytest.approx(1.1, abs=1e-9)
