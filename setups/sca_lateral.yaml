@@ -44,6 +44,24 @@ cases:
                     tol_CY_beta: 0.7, tol_Cl_beta: 1.3, tol_Cn_r: 0.7, tol_Cl_dR: 0.7}}
   worst3: {params: {mass: 120000.0, tol_Cl_p: 0.7, tol_Ixx: 1.1, tol_Cn_p: 1.3, tol_Cl_dA: 0.7, tol_Cn_dR: 0.7,
                     tol_CY_beta: 0.7, tol_Cl_beta: 1.3, tol_Cn_r: 1.3, tol_Cl_dR: 1.3}}
+# the 14 lateral tolerances of thesis eq. 5.16 (setups.sca_lateral.LATERAL_TOLERANCES) with the ranges of the
+# RCAM's parameter table (models/rcam/aircraft.py: 30 % on the coefficients and Ixz, 10 % on Ixx and Izz):
+# the box of `mops worst` and `mops robust` (docs/robustness.md)
+uncertain:
+  tol_CY_beta: [0.7, 1.3]
+  tol_CY_dR: [0.7, 1.3]
+  tol_Cl_beta: [0.7, 1.3]
+  tol_Cl_p: [0.7, 1.3]
+  tol_Cl_r: [0.7, 1.3]
+  tol_Cl_dA: [0.7, 1.3]
+  tol_Cl_dR: [0.7, 1.3]
+  tol_Cn_beta: [0.7, 1.3]
+  tol_Cn_p: [0.7, 1.3]
+  tol_Cn_r: [0.7, 1.3]
+  tol_Cn_dR: [0.7, 1.3]
+  tol_Ixx: [0.9, 1.1]
+  tol_Izz: [0.9, 1.1]
+  tol_Ixz: [0.7, 1.3]
 analyses:
   lin: {function: "setups.sca_lateral:linear"}
   roll: {function: "setups.sca_lateral:simulation", args: {sim: roll}}
