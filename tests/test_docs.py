@@ -175,6 +175,14 @@ SCA, SCA_BASE = "setups/results/sca_lateral.result.json", "setups/regress/sca_la
 AUTOLAND = "setups/results/autoland.result.json"
 # (page, the text as the page states it with {} for the number, the committed file, the number from it)
 CLAIMS = [
+    ("README.md", "The committed design reaches min-max **{:.3f}**", FLUTTER, lambda p: _step(p, -1)["minmax"]),
+    ("README.md", "worst damping **{:.3f}**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.DAMP", min)),
+    ("README.md", "largest real part **{:.3f} rad/s**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.SIGMA", max)),
+    ("README.md", "oscillatory modulus **{:.2f} rad/s**", FLUTTER_BASE, lambda p: _extreme(p, "flutter.OMEGA", max)),
+    *[("README.md", f"| `setups/{run}.yaml` | {{:.{digits}f}}", f"setups/regress/{run}.baseline.json",
+       lambda p: next(iter(_json(p)["designs"].values()))["minmax"])
+      for run, digits in [("flutter_damping", 3), ("example", 3), ("sca_lateral", 3), ("sca_longitudinal", 4),
+                          ("tecs", 3), ("glideslope", 3), ("flare", 3), ("autoland", 3)]],
     ("docs/flutter.md", "`nominal_mass` ends at\nmin-max **{:.3f}**", FLUTTER, lambda p: _step(p, "nominal_mass")["minmax"]),
     ("docs/flutter.md", "`fuel_mass` at **{:.3f}**", FLUTTER, lambda p: _step(p, "fuel_mass")["minmax"]),
     ("docs/flutter.md", "k_h = {:.3f} rad/m", FLUTTER, lambda p: _step(p, -1)["tunables"]["k_h"]),
