@@ -1,7 +1,7 @@
 """The ``mops`` command line.
 
 ``mops run FILE.yaml [--out DIR] [--resume] [--force] [--jobs N] [--backend loky|dask --scheduler ADDR]
-[--cache-mb MB] [--live-report-every S | --no-live-report] [--json]``
+[--live-report-every S | --no-live-report] [--json]``
 ``mops report RUN_DIR``
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
@@ -73,7 +73,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
-                     scheduler=a.scheduler, report=not a.no_report, cache_mb=a.cache_mb,
+                     scheduler=a.scheduler, report=not a.no_report,
                      live_report_every=None if a.no_live_report else a.live_report_every)
     summary = {"run": result["run"], "steps": [{**{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
                                                                       "success", "message")},
@@ -254,8 +254,6 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for expensive analyses (-1: all cores)")
     r.add_argument("--backend", choices=["loky", "dask"], default="loky")
     r.add_argument("--scheduler", help="dask scheduler address, with --backend dask (default: a local cluster)")
-    r.add_argument("--cache-mb", type=float, default=1024.0,
-                   help="analysis cache limit [MiB] (numpy arrays of the results; default 1024)")
     r.add_argument("--no-report", action="store_true", help="skip writing report/")
     r.add_argument("--live-report-every", type=float, default=10.0, metavar="S",
                    help="rewrite report/ from the record at most every S seconds while the run goes (default 10)")

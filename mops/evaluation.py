@@ -1,9 +1,9 @@
 """Evaluation of a step's criteria for batches of tunable vectors.
 
-Each needed (analysis, case) is computed once per tunable vector, whoever needs it, and kept in an
-analysis cache keyed by (analysis, case, tunable values) and bounded in bytes (``cache_mb``: the numpy
-arrays of the results). Cheap one-pair analyses run in-process, one call per pair. The uncached pairs
-of a whole batch (an SQP gradient or a NOMAD block) of a ``batched`` analysis go to it in one call
+Each needed (analysis, case) is computed once per tunable vector, whoever needs it; an evaluation is
+kept by its tunable values, its analysis results are handed on and not kept (no analysis result was
+ever asked for twice within a step: each evaluation is computed once). Cheap one-pair analyses run
+in-process, one call per pair. The pairs of a whole batch (an SQP gradient or a NOMAD block) of a ``batched`` analysis go to it in one call
 (:mod:`mops.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
 into one contiguous chunk per job and sent as one joblib call (loky, or a Dask cluster through
 joblib's dask backend) when more than one job is asked for: the workers keep what they built (compiled
@@ -19,8 +19,6 @@ import importlib
 import math
 import time
 import traceback
-import types
-from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any, TextIO
@@ -35,12 +33,12 @@ from mops.interrupts import BatchAbandoned, abandon_on_signal, ignore_in_worker,
 from mops.problem import AnalysisSpec, StepProblem
 from mops.scaling import ScalingVector
 
-__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "result_nbytes", "parallel_note",
+__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "parallel_note",
            "single_threaded_blas"]
 
 
 class AnalysisFailure:
-    """Stands in the cache for an analysis that raised; carries the error text."""
+    """Stands for the result of an analysis that raised; carries the error text."""
 
     def __init__(self, error: str):
         self.error = error
@@ -138,31 +136,6 @@ def _remote_chunk(spec: AnalysisSpec, modules: Sequence[str], points: Sequence[M
         return _run_chunk(local, points, cases), time.perf_counter() - t0
 
 
-_CODE = (types.FunctionType, types.MethodType, types.BuiltinFunctionType, types.ModuleType, type)
-
-
-def result_nbytes(result: Any) -> int:
-    """Bytes of the numpy arrays a result holds (in dicts, sequences, dataclasses, object attributes),
-    each array counted once: the size of a result in the analysis cache."""
-    seen: set[int] = set()
-    total = 0
-    stack = [result]
-    while stack:
-        obj = stack.pop()
-        if id(obj) in seen or obj is None or isinstance(obj, (str, bytes, int, float, complex, bool, type)):
-            continue
-        seen.add(id(obj))
-        if isinstance(obj, np.ndarray):
-            total += obj.nbytes
-        elif isinstance(obj, Mapping):
-            stack.extend(obj.values())
-        elif isinstance(obj, (list, tuple, set, frozenset)):
-            stack.extend(obj)
-        elif hasattr(obj, "__dict__") and not isinstance(obj, _CODE):
-            stack.extend(vars(obj).values())
-    return total
-
-
 def parallel_note(analyses: Iterable[Any], jobs: int) -> str | None:
     """The line that says ``--jobs`` cannot help a run whose analyses (objects with ``cost``) are all
     cheap (they run in-process); None when it can, or with one job."""
@@ -179,21 +152,17 @@ class Evaluator:
     ``seconds`` sums the wall time of each analysis's calls [s] (a batch counted once),
     ``criteria_seconds`` that of the criterion functions.
     ``on_evaluation`` is called with each newly computed evaluation (the recorder commits it);
-    ``cache_mb`` bounds the analysis cache (the numpy arrays its results hold, :func:`result_nbytes`);
     ``stream`` gets a progress line per finished parallel chunk.
     """
 
     def __init__(self, problem: StepProblem, *, jobs: int = 1, backend: str = "loky",
-                 scheduler: str | None = None, cache_mb: float = 1024.0,
+                 scheduler: str | None = None,
                  on_evaluation: Callable[[Evaluation], None] | None = None, stream: TextIO | None = None):
         self.problem = problem
         self.jobs = jobs
         self.backend = backend
         self.scheduler = scheduler
-        self.cache_bytes = int(cache_mb * 2**20)
         self.stream = stream
-        self._cache: OrderedDict[tuple, tuple[Any, int]] = OrderedDict()  # key -> (result, nbytes)
-        self._cached_bytes = 0
         self._evaluations: dict[tuple, Evaluation] = {}
         self._client: Any = None
         self._abandoned = False  # a batch was given up after a SIGINT: no more go out
@@ -246,7 +215,8 @@ class Evaluator:
 
     # -- evaluation --------------------------------------------------------------------------------
     def evaluate_many(self, points: Sequence[Mapping[str, float]]) -> list[Evaluation]:
-        """Evaluate tunable dictionaries (physical values); analyses shared, cached, batched."""
+        """Evaluate tunable dictionaries (physical values); analyses shared, batched; an evaluation already
+        made is returned as it was."""
         keys = [tunables_key(p) for p in points]
         todo = [(k, dict(p)) for k, p in dict(zip(keys, points, strict=True)).items() if k not in self._evaluations]
         if todo:
@@ -293,19 +263,14 @@ class Evaluator:
         pending: dict[str, list[tuple[int, str]]] = {}  # analysis -> (point index, case) of the batch
         for i, (tk, p) in enumerate(todo):
             for analysis, case in prob.needed:
-                key = (analysis, case, tk)
                 spec = prob.analyses[analysis]
-                if key in self._cache:
-                    self._cache.move_to_end(key)
-                    out[i][(analysis, case)] = self._cache[key][0]
-                elif spec.batched or self._parallel_for(spec):
+                if spec.batched or self._parallel_for(spec):
                     pending.setdefault(analysis, []).append((i, case))
                 else:
                     self.calls[analysis] += 1
                     t0 = time.perf_counter()
-                    out[i][(analysis, case)] = res = _run_analysis(spec.call, p, prob.cases[case], spec.args)
+                    out[i][(analysis, case)] = _run_analysis(spec.call, p, prob.cases[case], spec.args)
                     self.seconds[analysis] += time.perf_counter() - t0
-                    self._store(key, res)
         for analysis, pairs in pending.items():
             spec = prob.analyses[analysis]
             points = [todo[i][1] for i, _ in pairs]
@@ -316,28 +281,10 @@ class Evaluator:
             for (i, case), res in zip(pairs, results, strict=True):
                 self.calls[analysis] += 1
                 out[i][(analysis, case)] = res
-                self._store((analysis, case, todo[i][0]), res)
         return out
-
-    @property
-    def cache_info(self) -> tuple[int, int]:
-        """(entries, bytes) held by the analysis cache."""
-        return len(self._cache), self._cached_bytes
 
     def _parallel_for(self, spec: AnalysisSpec) -> bool:
         return spec.cost == "expensive" and self.jobs != 1
-
-    def _store(self, key: tuple, value: Any) -> None:
-        """Cache a result, dropping the least recently used ones beyond ``cache_mb`` (a result larger
-        than the whole cache is not kept)."""
-        size = result_nbytes(value)
-        if size > self.cache_bytes:
-            return
-        self._cache[key] = (value, size)
-        self._cached_bytes += size
-        while self._cached_bytes > self.cache_bytes:
-            _, (_, dropped) = self._cache.popitem(last=False)
-            self._cached_bytes -= dropped
 
     @signals_held()  # the evaluations of a batch during which SIGINT came are not recorded
     def _parallel(self, spec: AnalysisSpec, points: list[dict[str, float]], cases: list[Case]) -> list[Any]:

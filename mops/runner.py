@@ -179,8 +179,7 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 
 def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False, force: bool = False,
         jobs: int = 1, backend: str = "loky", scheduler: str | None = None, report: bool = True,
-        progress: bool | TextIO | None = True, live_report_every: float | None = 10.0,
-        cache_mb: float = 1024.0) -> dict[str, Any]:
+        progress: bool | TextIO | None = True, live_report_every: float | None = 10.0) -> dict[str, Any]:
     """Run the run file at ``path`` into the folder ``out`` (default ``runs/<run name>``).
 
     Returns the ``result.json`` content. ``resume`` continues a killed run from its record; with
@@ -214,8 +213,6 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     live_report_every : float or None, default 10.0
         Rewrite ``report/`` from the record at most this often [s] while the run goes
         (:class:`mops.report.LiveReport`); None: no live report (nor without ``report``).
-    cache_mb : float, default 1024
-        Bound of each step's analysis cache [MiB] (the numpy arrays its results hold).
 
     Returns
     -------
@@ -240,7 +237,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
             live = LiveReport(out, live_report_every if report else None)
             started = time.perf_counter()
             result = _run_steps(loaded, folder, state, guard, stream, live,
-                                dict(jobs=jobs, backend=backend, scheduler=scheduler, cache_mb=cache_mb, stream=stream),
+                                dict(jobs=jobs, backend=backend, scheduler=scheduler, stream=stream),
                                 load_start)
             if report:
                 write_report(out)

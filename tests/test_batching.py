@@ -11,7 +11,7 @@ from conftest import TOY_RUN, reproducible
 from mops.batching import analysis_threads, per_pair, worker_threads
 from mops.cases import Case
 from mops.config import ConfigError, load_run
-from mops.evaluation import Evaluator, result_nbytes
+from mops.evaluation import Evaluator
 from mops.errors import StartPointFailure
 from mops.problem import build_step
 from mops.record import RunFolder
@@ -115,25 +115,6 @@ def test_recorded_layout_sees_the_analysis_args(toy_run, tmp_path):
     rec.close()
 
 
-def test_result_nbytes_counts_each_array_once():
-    a = np.zeros(100)
-    assert result_nbytes({"x": a, "y": [a, np.ones(10, dtype=np.float32)], "z": 3.0, "s": "text"}) == 840
-    assert result_nbytes(toy_setup.point({"a": 1.0, "b": 0.0}, Case("n"))) == 0
-
-
-def test_cache_is_bounded_in_bytes(toy_run):
-    text = _with('pt: {function: "toy_setup:points", batched: true, args: {payload: 131072}}')  # 1 MiB each
-    loaded = load_run(toy_run(text))
-    problem = build_step(loaded, 0, {"a": 1.5, "b": 0.5, "c": 0.5})
-    ev = Evaluator(problem, cache_mb=3.5)
-    ev.evaluate_many([{"a": 0.1 * i, "b": 0.0, "c": 0.5} for i in range(6)])
-    entries, nbytes = ev.cache_info
-    assert entries == 3 and nbytes == 3 * 2**20
-    small = Evaluator(problem, cache_mb=0.5)  # a result larger than the whole cache is not kept
-    small.evaluate_many([{"a": 0.3, "b": 0.0, "c": 0.5}])
-    assert small.cache_info == (0, 0)
-
-
 def test_jobs_on_a_cheap_run_says_it_cannot_help(toy_run, tmp_path):
     stream = io.StringIO()
     run(toy_run(), tmp_path / "cheap", report=False, progress=stream, jobs=2)
@@ -167,10 +148,10 @@ def test_workers_run_single_threaded():
         worker_threads(None)
 
 
-def test_cli_takes_cache_mb_and_says_when_jobs_cannot_help(toy_run, tmp_path, capsys):
+def test_cli_says_when_jobs_cannot_help(toy_run, tmp_path, capsys):
     from mops.cli import main
 
     assert main(["run", str(toy_run()), "--out", str(tmp_path / "c"), "--no-report", "--jobs", "2",
-                 "--cache-mb", "0.25", "--json"]) == 0
+                 "--json"]) == 0
     out, err = capsys.readouterr()
     assert json.loads(out)["run"] == "toy" and err.count("--jobs 2 cannot help") == 1
