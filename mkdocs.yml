@@ -64,6 +64,7 @@ nav:
   - Applications:
       - Flutter damping: flutter.md
       - SCA: sca.md
+      - Lateral SCA on the 737: b737.md
       - Autoland: autoland-results.md
       - Autoland set-ups: autoland-setups.md
       - Rare events: rare-events.md

@@ -58,12 +58,15 @@ class MomentInversion:
 
 
 def moment_inversion(rhs: ca.Function, state_names: Sequence[str], rates: Sequence[str],
-                     controls: Sequence[str], name: str = "ndi") -> MomentInversion:
+                     controls: Sequence[str], name: str = "ndi", tangent: bool = False) -> MomentInversion:
     """The inversion of ``rhs(x, u, wind, p, h_ground) -> (xdot, ...)`` for the body rates named
     ``rates`` (states) by the surfaces named ``controls`` (states, as many as rates).
 
     Raises :class:`NotControlAffine` when the Jacobian of the rate derivatives with respect to the
-    controls depends on the controls, ``ValueError`` for unknown names or a non-square inversion.
+    controls depends on the controls, unless ``tangent``: then the model is inverted by its tangent
+    at zero controls (G taken there; e.g. a drag term in |elevator| that reaches the moments through
+    the offset of the aerodynamic reference point). ``ValueError`` for unknown names or a non-square
+    inversion.
     """
     state_names = list(state_names)
     unknown = [n for n in (*rates, *controls) if n not in state_names]
@@ -80,7 +83,9 @@ def moment_inversion(rhs: ca.Function, state_names: Sequence[str], rates: Sequen
     x_delta = ca.vertcat(*[delta[ci.index(i)] if i in ci else x[i] for i in range(x.numel())])
     omega_dot = rhs(x_delta, u, wind, p, h_ground)[0][ri]
     G = ca.jacobian(omega_dot, delta)
-    if ca.depends_on(G, delta):
+    if ca.depends_on(G, delta) and tangent:
+        G = ca.substitute(G, delta, ca.DM.zeros(len(ci)))
+    elif ca.depends_on(G, delta):
         raise NotControlAffine(f"d({', '.join(rates)})'/d({', '.join(controls)}) depends on the controls: "
                                "the inversion would need a root finder")
     f = ca.substitute(omega_dot, delta, ca.DM.zeros(len(ci)))
@@ -93,14 +98,15 @@ def moment_inversion(rhs: ca.Function, state_names: Sequence[str], rates: Sequen
 
 def aircraft_moment_inversion(aircraft: Aircraft, ground_effect: bool = False) -> MomentInversion:
     """The inversion of an aircraft (interface of :mod:`models.aircraft`): rates (p, q, r) by its
-    ``SURFACES``, from its ``aircraft_function`` without backlash and limits (p: its ``PARAMETERS``).
+    ``SURFACES``, from its ``aircraft_function`` without backlash and limits (p: its ``PARAMETERS``);
+    by the tangent at zero surfaces where the aircraft declares ``CONTROL_AFFINE = False``.
 
     The on-board model has no ground effect by default (the law is designed for flight away from
     the ground; thesis Sec. 5.3 removes the terrain from the inverse model)."""
     rhs = aircraft.aircraft_function(ground_effect=ground_effect, backlash=False, limits=False,
                                      name=f"{aircraft.NAME}_onboard")
     return moment_inversion(rhs, aircraft.STATE_NAMES, ("p", "q", "r"), aircraft.SURFACES,
-                            name=f"{aircraft.NAME}_ndi")
+                            name=f"{aircraft.NAME}_ndi", tangent=not getattr(aircraft, "CONTROL_AFFINE", True))
 
 
 def engagement_offset(inv: MomentInversion, x, wind, p, h_ground=0.0):

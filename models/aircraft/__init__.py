@@ -79,8 +79,10 @@ class Aircraft(AircraftModel, Protocol):
     ``aircraft_function(ground_effect=True, backlash=True, limits=True, name=None)`` takes the options
     the scenarios switch (ground effect, throttle backlash, actuator limits; an aircraft without one
     ignores it). Its outputs must not depend on its inputs (the commands drive actuator states).
-    Optional members: ``AUTOPILOT``, the landing's controller when none is given, and ``MONTE_CARLO``,
-    distributions (:mod:`models.montecarlo`) of its own parameters for the landing's Monte Carlo set.
+    Optional members: ``AUTOPILOT``, the landing's controller when none is given, ``MONTE_CARLO``,
+    distributions (:mod:`models.montecarlo`) of its own parameters for the landing's Monte Carlo set,
+    and ``CONTROL_AFFINE`` (default True): False where the rate derivatives are not affine in the
+    surfaces, so that the NDI inverts the tangent at zero surfaces (:func:`models.ndi.moment_inversion`).
     """
 
     NAME: str
