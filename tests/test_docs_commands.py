@@ -134,8 +134,7 @@ def test_the_checker_reads_fenced_and_indented_blocks_only():
 @pytest.mark.parametrize("argv", sorted(SHORT))
 def test_short_documented_commands_run(argv):
     documented = {tuple(shlex.split(c)[1:]) for _, _, c in DOCUMENTED}
-    if argv not in documented:
-        pytest.skip(f"mops {' '.join(argv)} is not shown in the docs")
+    assert argv in documented, f"mops {' '.join(argv)} is cheap to run but not shown in the docs"
     out = io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.suppress(SystemExit):
         code = cli.main(list(argv))
