@@ -1,4 +1,4 @@
-"""Benchmark of the criteria library (issue 4): ``mops bench criteria [--repeats N]``.
+"""Benchmark of the criteria library: ``mops bench criteria [--repeats N]``.
 
 Linear set: plant ``control.rss(20, 4, 4)`` drawn under ``numpy.random.seed(0)`` (numpy's global
 random state is restored afterwards) with the static controller -0.05 I; gain and phase margins at

@@ -1,6 +1,6 @@
 """The YAML run file: schema (pydantic), loading with file/line/key error messages, cross-checks.
 
-Shape (issue 2, normative): ``run``, ``modules``, ``tunables``, ``cases``, ``analyses``, ``setups``
+Shape (normative, docs/run-file.md): ``run``, ``modules``, ``tunables``, ``cases``, ``analyses``, ``setups``
 (each with its ``tunables`` and ``criteria``), ``steps`` and optionally ``report`` and ``assessment``.
 Every error names the file, the line and the key path, and all of them are raised before any computation.
 """

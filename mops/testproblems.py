@@ -109,7 +109,7 @@ PROBLEMS, SOURCES = load_problems()
 
 
 # -- solver comparison (the `mops bench minmax` figures) --------------------------------------------
-SQP_TOL = 1e-4  # solved: |f - f*| <= tol max(1, |f*|) (issue 2)
+SQP_TOL = 1e-4  # solved: |f - f*| <= tol max(1, |f*|)
 PATTERN_TOL = 1e-2
 
 

@@ -1,4 +1,4 @@
-"""Flutter damping augmentation set-up: analyses on the typical section (issue 5, docs/models/flutter.md).
+"""Flutter damping augmentation set-up: analyses on the typical section (docs/models/flutter.md).
 
 Controller (paper eq. 15): a static state feedback on the wing states added to the aileron command,
 zeta_c_total = zeta_c + k_h h + k_theta theta + k_hdot h_dot + k_thetadot theta_dot, with the

@@ -1,4 +1,4 @@
-# Robust flutter damping augmentation of a wing section (issue 5; docs/models/flutter.md; Carl & Gojny).
+# Robust flutter damping augmentation of a wing section (docs/models/flutter.md; Carl & Gojny).
 # A static state feedback on the four wing states, added to the aileron command, is tuned by
 # min-max over a family of airspeeds (step 1, nominal mass) and then airspeeds x fuel mass (step 2)
 # so that every closed-loop pole lies in the region Gamma: damping >= 0.10, real part <= -1.13 rad/s,

@@ -1,4 +1,4 @@
-"""LMI regional pole placement for the flutter family: the comparison design (issue 5, item 6).
+"""LMI regional pole placement for the flutter family: the comparison design (docs/flutter.md).
 
 Static state feedback u = K x with K restricted to the four wing states, one common Lyapunov matrix
 for all model cases (Chilali & Gahinet, "H-infinity design with pole placement constraints: an LMI

@@ -1,4 +1,4 @@
-# Monte Carlo landings of the RCAM with the stand-in autopilot (issue 8; setups/landing_standin.py).
+# Monte Carlo landings of the RCAM with the stand-in autopilot (setups/landing_standin.py).
 # The stand-in's pitch and flare gains are tuned so that the touchdown distance and sink rate meet
 # their 1e-6 limits (thesis Sec. 6.4, eq. 6.8; docs/autoland-setups.md: touchdown within 60 to
 # 900 m past the threshold; sink rate below the structural 3.05 m/s assumed for the RCAM), over 400

@@ -23,7 +23,7 @@ entries:
       "*": {abs: 1.0e-9, rel: 1.0e-6}
       # the gust response is a fixed-step simulation: rounding differs slightly between machines
       "flutter.DZmax": {abs: 1.0e-6, rel: 1.0e-5}
-  # the SCA set-ups (issue 13): their tuned results live in setups/results/ (README there); one
+  # the SCA set-ups: their tuned results live in setups/results/ (README there); one
   # re-evaluation takes about 9 s (lateral: 4 cases x (linear set + 3 simulations)) and 7 s (longitudinal)
   # of CPU with a cold compile cache
   sca_lateral:
@@ -41,7 +41,7 @@ entries:
     baseline: regress/sca_longitudinal.baseline.json
     tolerances:
       "*": {abs: 1.0e-9, rel: 1.0e-6}
-  # the autoland set-ups (issues 15, 16): landings are fixed-step simulations (tolerances as sca.*); the
+  # the autoland set-ups: landings are fixed-step simulations (tolerances as sca.*); the
   # Monte Carlo criteria fly the step's landings of seed 1 (common random numbers: the same draws at every
   # evaluation). The whole suite took 19 s with a warm compile cache and 46 s with a cold one (2026-12-21).
   tecs:

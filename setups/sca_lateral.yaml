@@ -1,4 +1,4 @@
-# Lateral SCA of the thesis (Ch. 5, Table 5.1; issue 13): incremental NDI attitude control of the RCAM
+# Lateral SCA of the thesis (Ch. 5, Table 5.1): incremental NDI attitude control of the RCAM
 # in symmetric level flight at 1000 ft, 70 m/s CAS, 120 t. Tunables are the law's parameter names
 # (models/laws/sca.py): 6 gains, the bank command model's frequency and the 8 inverse-model tolerances
 # p*_u (bounded by the model's 30 %).
@@ -72,31 +72,31 @@ setups:
     description: "lateral SCA, the 22 criteria of thesis Table 5.1"
     tunables: [sca_K_phi, sca_K_psi, sca_Kpp, sca_Kip, sca_Kpr, sca_Kir, sca_w_phi]
     criteria:
-      # issue 13 / thesis Fig. 5.8: 6 dB good, 4 dB bad
+      # 6 dB good, 4 dB bad: the thesis's scaling example (Sec. 6.4)
       gmada: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: dA_c}, unit: "dB",
                good_low: 6.0, bad_low: 4.0, description: "gain margin at the aileron actuator command"}
-      # issue 13: 60 deg good, 45 deg bad
+      # 60 deg good (thesis Table 6.4, pmAD), 45 deg bad (assumption)
       pmada: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: dA_c}, unit: "deg",
                good_low: 60.0, bad_low: 45.0, description: "phase margin at the aileron actuator command"}
-      # issue 13 / thesis Fig. 5.8: 6 dB good, 4 dB bad
+      # 6 dB good, 4 dB bad: the thesis's scaling example (Sec. 6.4)
       gmadr: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: dR_c}, unit: "dB",
                good_low: 6.0, bad_low: 4.0, description: "gain margin at the rudder actuator command"}
-      # issue 13: 60 deg good, 45 deg bad
+      # 60 deg good (thesis Table 6.4, pmAD), 45 deg bad (assumption)
       pmadr: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: dR_c}, unit: "deg",
                good_low: 60.0, bad_low: 45.0, description: "phase margin at the rudder actuator command"}
-      # issue 13 / thesis Fig. 5.8: 6 dB good, 4 dB bad
+      # 6 dB good, 4 dB bad: the thesis's scaling example (Sec. 6.4)
       gmasp: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: p}, unit: "dB",
                good_low: 6.0, bad_low: 4.0, description: "gain margin at the roll-rate sensor"}
-      # issue 13: 60 deg good, 45 deg bad
+      # 60 deg good (thesis Table 6.4, pmAD), 45 deg bad (assumption)
       pmasp: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: p}, unit: "deg",
                good_low: 60.0, bad_low: 45.0, description: "phase margin at the roll-rate sensor"}
-      # issue 13 / thesis Fig. 5.8: 6 dB good, 4 dB bad
+      # 6 dB good, 4 dB bad: the thesis's scaling example (Sec. 6.4)
       gmasr: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: r}, unit: "dB",
                good_low: 6.0, bad_low: 4.0, description: "gain margin at the yaw-rate sensor"}
-      # issue 13: 60 deg good, 45 deg bad
+      # 60 deg good (thesis Table 6.4, pmAD), 45 deg bad (assumption)
       pmasr: {analysis: lin, function: "criteria.linear:phase_margin_deg", args: {break_at: r}, unit: "deg",
                good_low: 60.0, bad_low: 45.0, description: "phase margin at the yaw-rate sensor"}
-      # issue 13: 0.5 good, 0.4 bad (0.25 scales to 2.5 as in the thesis)
+      # 0.5 good, 0.4 bad (assumption; a damping of 0.25 then scales to 2.5)
       damp: {analysis: lin, function: "criteria.linear:min_damping", args: {states: [v, p, r, phi, psi, dA, dR, int_p, int_r, beta_hat, beta_int]}, unit: "-",
                good_low: 0.5, bad_low: 0.4, description: "minimum damping of the lateral closed-loop modes"}
       # thesis: 2.5 s demanded as an inequality (c^ <= 1 at 2.5 s)

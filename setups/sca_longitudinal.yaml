@@ -1,4 +1,4 @@
-# Longitudinal SCA of the thesis (Sec. 6.3, Table 6.1 as reconstructed in docs/autoland-setups.md; issue 13):
+# Longitudinal SCA of the thesis (Sec. 6.3, Table 6.1 as reconstructed in docs/autoland-setups.md):
 # the pitch law q'_cmd = K_q (q_ref - q) + K_iq int(q_ref - q), q_ref from K_theta (theta_ref - theta)
 # through the kinematics, with the incremental NDI of models/laws/sca.py, in level flight at 1000 ft,
 # 70 m/s CAS. The inverse model's longitudinal parameters stay nominal (the thesis did not need them:

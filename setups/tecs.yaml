@@ -58,7 +58,7 @@ setups:
                 unit: rad/s, role: passive, description: mean absolute throttle command rate in turbulence}
       THCturb: {analysis: turbulence, function: "criteria.landing:activity", args: {signal: ctrl_theta_ref, after: 5.0},
                 unit: rad/s, role: passive, description: mean absolute pitch command rate in turbulence}
-      # stability margins and damping of the approach as the SCA's (issue 13 / thesis Fig. 5.8): 6 dB good,
+      # stability margins and damping of the approach as the SCA's (the thesis's scaling example, Sec. 6.4): 6 dB good,
       # 4 dB bad; 60 deg good, 45 deg bad; damping 0.5 good, 0.4 bad. At the speed sensor (the loop TECS closes)
       gmSV: {analysis: lin, function: "criteria.linear:gain_margin_db", args: {break_at: Vcas}, unit: "dB",
              good_low: 6.0, bad_low: 4.0, description: gain margin at the speed sensor (Vcas)}

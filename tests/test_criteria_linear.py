@@ -1,5 +1,5 @@
 """Linear criteria: margins of textbook loops (hand values and control.stability_margins), loop
-breaking in a MIMO loop, eigenvalue criteria, the pole region and norms (issue 4 acceptance)."""
+breaking in a MIMO loop, eigenvalue criteria, the pole region and norms."""
 
 from __future__ import annotations
 

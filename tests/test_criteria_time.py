@@ -1,4 +1,4 @@
-"""Time-domain criteria against closed forms and dense numerical references (issue 4 acceptance)."""
+"""Time-domain criteria against closed forms and dense numerical references."""
 
 from __future__ import annotations
 

@@ -121,7 +121,7 @@ def test_signal_at_random_moments_then_resume_gives_the_uninterrupted_result(toy
         resumed = _run(path, out, resume=True)
         assert reproducible(resumed) == reproducible(ref), f"trial {trial}: interrupted after {k} evaluations"
         assert _count(out) == n_ref        # every evaluation recorded once
-    if setup == "failing":                 # issue 17: resumed with failed evaluations in the record
+    if setup == "failing":                 # resumed with failed evaluations in the record
         assert any(c["error"] for h in read_history(out / "history.sqlite") for c in h["criteria"])
 
 

@@ -91,7 +91,7 @@ def test_forced_resume_reruns_the_changed_step_and_every_later_one(toy_run, tmp_
 
 
 def test_forced_resume_after_a_changed_criterion_reruns_with_the_new_values(toy_run, tmp_path):
-    # issue 17: the criterion 'left' of step one changes its target point and its scaling
+    # the criterion 'left' of step one changes its target point and its scaling
     path, out = toy_run(), tmp_path / "out"
     first = _run(path, out)
     changed = TOY_RUN.replace('left:  {analysis: pt, function: "toy_setup:sq_dist", args: {a0: 1.0}, unit: "-"}',

@@ -1,4 +1,4 @@
-"""Typical wing section with an actuated aileron (flutter damping augmentation, issue 5)."""
+"""Typical wing section with an actuated aileron (flutter damping augmentation; docs/models/flutter.md)."""
 
 from models.flutter.flutter import Crossing, divergence_speed, flutter_speed
 from models.flutter.section import (ACTUATORS, INPUTS, OUTPUTS, PARAMETERS, STATES, WING_STATES,

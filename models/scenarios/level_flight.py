@@ -56,7 +56,7 @@ _SC = "scenario definition (thesis Table 5.1: level flight at 1000 ft; steps at 
 _ENG = "computed from the trim (engagement), not a user setting"
 _AT = "assumption: stand-in speed hold (project choice; the SCA set-up does not tune it)"
 SCENARIO_PARAMETERS = ParameterSet([
-    Parameter("trim_Vcas", 70.0, "m/s", "known", "docs/autoland-setups.md / issue 13: 70 m/s CAS", 50.0, 120.0,
+    Parameter("trim_Vcas", 70.0, "m/s", "known", "docs/autoland-setups.md: 70 m/s CAS", 50.0, 120.0,
               "calibrated airspeed of the trim and of the speed hold"),
     Parameter("h_trim", 1000 * FT, "m", "known", _SC, 10.0, 3000.0, "CG height of the trim"),
     Parameter("trim_theta", 0.0, "rad", "known", _ENG, -1.0, 1.0, "pitch attitude at engagement"),

@@ -5,7 +5,7 @@ bounds, with finite-difference Jacobians computed here: ONE call of ``objectives
 feeds every constraint row, the points of one Jacobian go out as one batch, and every evaluation is
 cached by x (SLSQP asks for the same point several times).
 
-Why plain SLSQP did not converge on the flutter set-up (issue 10; 4 gains, 30 objectives, 300 calls),
+Why plain SLSQP did not converge on the flutter set-up (4 gains, 30 objectives, 300 calls),
 measured on ``setups/flutter_damping.yaml`` step 1: the finite differences were fine (forward and
 central differences agree to 4 digits for steps 1e-4 to 1e-10) and no SLSQP run ended on the
 iteration limit. Every SLSQP run "converged" at alpha = 23: on a plateau of DAMP, whose damping
