@@ -182,6 +182,10 @@ def parallel_coordinates(folder: RunFolder) -> Any:
 
 
 _GROUPED_TOP = 3.0  # scaled values above are drawn at the top of the grouped axes (thesis Fig. 6.12 style)
+_PNG_DPI = 110  # resolution of the PNGs [dots per inch]
+_PNG_WIDTH_IN = 8.0  # width of the PNGs [in]: 880 px, shown at about 800 px in the docs
+_PNG_FONT_PT = 10.0  # tick, label and legend font size [pt]: at least 9 pt at 800 px
+_AXES_PER_ROW = 36  # criterion axes per row of the grouped PNG: labels of _PNG_FONT_PT side by side
 
 
 def _grouped_values(folder: RunFolder, groups: Mapping[str, Sequence[str]]) -> tuple[list[tuple[str, list[str]]], list[str], np.ndarray]:
@@ -222,36 +226,65 @@ def grouped_parallel_coordinates(folder: RunFolder, groups: Mapping[str, Sequenc
     return fig
 
 
+def _criterion_labels(names: Sequence[str]) -> list[str]:
+    """Axis labels of ``setup.criterion`` names: the criterion code alone where no other set-up has that code,
+    else ``setup.code``."""
+    codes = [n.split(".", 1)[1] for n in names]
+    return [c if codes.count(c) == 1 else n for n, c in zip(names, codes, strict=True)]
+
+
+def _rows_of_groups(grouped: Sequence[tuple[str, list[str]]], width: int) -> list[list[tuple[str, list[str]]]]:
+    """The groups packed in order into rows of at most ``width`` axes (a larger group fills a row alone)."""
+    rows: list[list[tuple[str, list[str]]]] = [[]]
+    for group in grouped:
+        if rows[-1] and sum(len(m) for _, m in rows[-1]) + len(group[1]) > width:
+            rows.append([])
+        rows[-1].append(group)
+    return rows
+
+
 def grouped_parallel_png(folder: RunFolder, groups: Mapping[str, Sequence[str]], path: Path) -> Path:
-    """The grouped parallel coordinates of :func:`grouped_parallel_coordinates` as a PNG (matplotlib):
-    group labels above their axes, a line per step with a marker, c^ = 1 in red."""
+    """The grouped parallel coordinates of :func:`grouped_parallel_coordinates` as a PNG (matplotlib), sized
+    for a page 800 px wide: the groups in rows of at most ``_AXES_PER_ROW`` axes, each group's name above its
+    axes, a line per step with a marker (one colour per step), c^ = 1 in red, the legend below the rows."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     grouped, names, values = _grouped_values(folder, groups)
-    fig, ax = plt.subplots(figsize=(max(8.0, 0.22 * len(names) + 2.0), 4.6), layout="constrained")
-    x = np.arange(len(names))
-    for i, (s, row) in enumerate(zip(folder.steps, values, strict=True)):
-        ax.plot(x, np.minimum(row, _GROUPED_TOP), "-", marker="os^vD*"[i % 6], ms=3.5, lw=1.1,
-                color=_STEP_COLOURS[i % len(_STEP_COLOURS)], label=f"step {s.name}")
-    ax.axhline(1.0, color="#d62728", lw=1.0, label="c^ = 1")
-    start = 0
-    for label, members in grouped:
-        ax.axvline(start - 0.5, color="k", lw=0.8)
-        ax.text(start + (len(members) - 1) / 2, _GROUPED_TOP * 1.04, label, ha="center", va="bottom", fontsize=9,
-                fontweight="bold")
-        start += len(members)
-    ax.set_xticks(x, [n.split(".", 1)[1] for n in names], rotation=90, fontsize=6.5)
-    ax.set_xlim(-0.7, len(names) - 0.3)
-    ax.set_ylim(0.0, _GROUPED_TOP * 1.12)
-    ax.set_ylabel(f"worst-case scaled value c^ [-] (>= {_GROUPED_TOP:g} drawn at {_GROUPED_TOP:g})")
-    ax.grid(alpha=0.3, axis="y")
-    ax.legend(fontsize=7, loc="upper left", ncol=3)
+    label_of = dict(zip(names, _criterion_labels(names), strict=True))
+    column = {n: j for j, n in enumerate(names)}
+    rows = _rows_of_groups(grouped, _AXES_PER_ROW)
+    width = max(_AXES_PER_ROW, *(sum(len(m) for _, m in row) for row in rows))
+    fig, axs = plt.subplots(len(rows), 1, figsize=(_PNG_WIDTH_IN, 3.3 * len(rows) + 0.9), layout="constrained",
+                            squeeze=False)
+    for ax, row in zip(axs[:, 0], rows, strict=True):
+        members = [n for _, m in row for n in m]
+        x = np.arange(len(members))
+        cols = [column[n] for n in members]
+        for i, (s, line) in enumerate(zip(folder.steps, values[:, cols], strict=True)):
+            ax.plot(x, np.minimum(line, _GROUPED_TOP), "-", marker="os^vD*"[i % 6], ms=4, lw=1.1,
+                    color=_STEP_COLOURS[i % len(_STEP_COLOURS)], label=f"step {s.name}")
+        ax.axhline(1.0, color="#d62728", lw=1.0, label="c^ = 1 (criterion just met)")
+        start = 0
+        for label, group in row:
+            if start:
+                ax.axvline(start - 0.5, color="k", lw=0.8)
+            ax.text(start + (len(group) - 1) / 2, 1.02, label, transform=ax.get_xaxis_transform(), ha="center",
+                    va="bottom", fontsize=_PNG_FONT_PT, fontweight="bold")
+            start += len(group)
+        ax.set_xticks(x, [label_of[n] for n in members], rotation=90, fontsize=_PNG_FONT_PT)
+        ax.tick_params(axis="y", labelsize=_PNG_FONT_PT)
+        ax.set_xlim(-0.7, width - 0.3)
+        ax.set_ylim(0.0, _GROUPED_TOP * 1.05)
+        ax.set_ylabel("worst-case c^ [-]", fontsize=_PNG_FONT_PT)
+        ax.grid(alpha=0.3, axis="y")
+    handles, labels = axs[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=_PNG_FONT_PT, frameon=False)
     note = _state(folder)
-    ax.set_title(f"run {folder.name}: each step's result (thesis Fig. 6.12 layout)" + (f"; {note}" if note else ""),
-                 fontsize=9, pad=18)
+    fig.suptitle(f"run {folder.name}: each step's result (thesis Fig. 6.12 layout; c^ >= {_GROUPED_TOP:g} drawn "
+                 f"at {_GROUPED_TOP:g})" + (f"; {note}" if note else ""), fontsize=_PNG_FONT_PT + 1)
     _save_png(fig, path)
     plt.close(fig)
     return path
@@ -324,7 +357,9 @@ def _tunable_axis(folder: RunFolder, name: str, col: np.ndarray) -> dict[str, An
             "ticktext": [f"{v:g}" for v in ticks]}
 
 
-_STEP_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2", "#7f7f7f"]
+_STEP_COLOURS = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
+                 "#aec7e8", "#98df8a", "#c5b0d5", "#ffbb78", "#9edae5", "#c49c94", "#f7b6d2", "#dbdb8d"]
+"""Step colours (matplotlib's tab10 and tab20 without the reds, which mark c^ = 1): one per step up to 17."""
 _FLOOR = 1e-3  # scaled values below are drawn at this value on the log axes
 
 
@@ -348,25 +383,27 @@ def _pngs(folder: RunFolder, out: Path) -> list[Path]:
     names = scaled_names(steps)
     note = _state(folder)
     files = []
-    fig, ax = plt.subplots(figsize=(max(6.5, 0.5 * len(names) + 2.5), 4.5), layout="constrained")
+    fig, ax = plt.subplots(figsize=(max(_PNG_WIDTH_IN, 0.5 * len(names) + 2.5), 5.0), layout="constrained")
     worst = [worst_case(s.criteria, scaled_only=names) for s in steps]
     top = 10.0 * max([1.0, *(v for w in worst for v in w.values() if np.isfinite(v) and v < 1e6)])
     for i, (s, w) in enumerate(zip(steps, worst, strict=True)):
         ax.plot(range(len(names)), _log_clip(np.array([w.get(n, np.nan) for n in names]), top), "o-",
                 color=_STEP_COLOURS[i % len(_STEP_COLOURS)], label=f"step {s.name}", alpha=0.85)
     ax.axhline(1.0, color="r", lw=1.2, label="c^ = 1 (criterion just met)")
-    ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=8)
+    ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=_PNG_FONT_PT)
+    ax.tick_params(axis="y", labelsize=_PNG_FONT_PT)
     ax.set_yscale("log")
     ax.set_ylim(_bottom([v for w in worst for v in w.values()]), top * 1.5)
     ax.set_ylabel(f"worst-case scaled value c^ [-] (clipped to {_FLOOR:g}..{top:g})")
     ax.grid(alpha=0.3, which="major")
-    ax.legend(fontsize=8)
-    ax.set_title(f"run {folder.name}: scaled criteria at each step's result" + (f"\n{note}" if note else ""), fontsize=9)
+    fig.legend(loc="outside right upper", fontsize=_PNG_FONT_PT)
+    ax.set_title(f"run {folder.name}: scaled criteria at each step's result" + (f"\n{note}" if note else ""),
+                 fontsize=_PNG_FONT_PT)
     files.append(out / "scaled_criteria.png")
     _save_png(fig, files[-1])
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(7.0, 4.3), layout="constrained")
+    fig, ax = plt.subplots(figsize=(_PNG_WIDTH_IN, 5.0), layout="constrained")
     series = _convergence(folder)
     finite = [v for _, _, mm, _ in series for v in mm if np.isfinite(v)]
     top = 10.0 * max([1.0, *np.quantile(finite, [0.9])]) if finite else 10.0
@@ -381,8 +418,9 @@ def _pngs(folder: RunFolder, out: Path) -> list[Path]:
     ax.set_xlabel("evaluation within step [-]")
     ax.set_ylabel(f"min-max value (max scaled objective) [-]\n(clipped to {_FLOOR:g}..{top:.3g})")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(f"run {folder.name}: convergence" + (f"\n{note}" if note else ""), fontsize=9)
+    ax.tick_params(labelsize=_PNG_FONT_PT)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=_PNG_FONT_PT)
+    ax.set_title(f"run {folder.name}: convergence" + (f"\n{note}" if note else ""), fontsize=_PNG_FONT_PT)
     files.append(out / "convergence.png")
     _save_png(fig, files[-1])
     plt.close(fig)
@@ -468,7 +506,7 @@ def _save_png(fig: Any, path: Path) -> None:
     import io
 
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=_PNG_DPI)
     _atomic_write(path, buf.getvalue())
 
 

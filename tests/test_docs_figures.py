@@ -18,11 +18,11 @@ SAVED_DPI = 100   # the resolution the figure modules save at
 UNIT = re.compile(r"\[[^\]]+\]")
 
 
-def problems(fig: plt.Figure) -> list[str]:
-    """What makes ``fig`` hard to read at SHOWN_PX: small tick labels, axis labels without a unit, legends
-    inside an axes."""
-    fig.canvas.draw()
-    scale = min(1.0, SHOWN_PX / (fig.get_figwidth() * SAVED_DPI))
+def problems(fig: plt.Figure, dpi: float = SAVED_DPI) -> list[str]:
+    """What makes ``fig``, saved at ``dpi``, hard to read at SHOWN_PX: small tick labels, axis labels without
+    a unit, legends over an axes' data area (an axes' legend or the figure's)."""
+    fig.draw_without_rendering()
+    scale = min(1.0, SHOWN_PX / (fig.get_figwidth() * dpi))
     found = []
     for i, ax in enumerate(fig.axes):
         for label in [*ax.get_xticklabels(), *ax.get_yticklabels()]:
@@ -32,8 +32,9 @@ def problems(fig: plt.Figure) -> list[str]:
         for text in (ax.get_xlabel(), ax.get_ylabel()):
             if text and not UNIT.search(text):
                 found.append(f"axes {i}: axis label {text!r} has no [unit]")
-        if ax.get_legend() is not None:
-            found.append(f"axes {i}: legend inside the axes")
+        for legend in [ax.get_legend(), *fig.legends]:
+            if legend is not None and legend.get_window_extent().overlaps(ax.get_window_extent()):
+                found.append(f"axes {i}: legend inside the axes")
     return found
 
 
