@@ -173,6 +173,22 @@ def _cmd_worst(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_robust(a: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from mops.robust import draw, robust, table
+
+    with _stdout_to_stderr() if a.json else contextlib.nullcontext():
+        outcome = robust(a.run_dir, a.step, a.parameters)
+        files = draw(outcome, Path(a.run_dir) / "report")
+    if a.json:
+        _emit(outcome.summary(), True)
+        return 0
+    print(table(outcome))
+    print("\n".join(f"figure: {f}" for f in files))
+    return 0
+
+
 def _cmd_assess(a: argparse.Namespace) -> int:
     from mops.assess import assess, assess_subset, write, write_subset
 
@@ -279,6 +295,12 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for the cases of expensive analyses (-1: all cores)")
     w.add_argument("--json", action="store_true",
                    help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
+    rb = sub.add_parser("robust", help="guaranteed and found worst values of a step's criteria over the uncertain box (mu)")
+    rb.add_argument("run_dir")
+    rb.add_argument("--step", help="the step (default: the last completed)")
+    rb.add_argument("--parameters", nargs="+", metavar="PATTERN", help="uncertain parameters (default: the whole box)")
+    rb.add_argument("--json", action="store_true", help="print one JSON line: step, criteria (name, found, "
+                    "guaranteed, frequency), seconds")
     ass = sub.add_parser("assess", help="the certification assessment of a run's final design (its assessment: block)")
     ass.add_argument("run_dir")
     ass.add_argument("--landings", type=int, help="Monte Carlo landings (default the block's, 2000)")
@@ -338,6 +360,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_regress(a)
         if a.command == "worst":
             return _cmd_worst(a)
+        if a.command == "robust":
+            return _cmd_robust(a)
         if a.command == "assess":
             return _cmd_assess(a)
         if a.command == "schema":
