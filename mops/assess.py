@@ -164,6 +164,19 @@ def _say(stream: TextIO | None, text: str) -> None:
         print(f"assess: {text}", file=stream, flush=True)
 
 
+def _assessed(run_dir: str | Path) -> tuple[RunFolder, LoadedRun, AssessmentConfig]:
+    """The run folder, its run file and its ``assessment:`` block; AssessError where it has no block or no
+    completed step."""
+    folder = RunFolder(run_dir)
+    loaded = load_run(folder.path / "run.yaml")
+    block = loaded.config.assessment
+    if block is None:
+        raise AssessError(f"{folder.path / 'run.yaml'} declares no assessment: block (docs/assess.md)")
+    if not folder.steps:
+        raise AssessError(f"{folder.path}: no completed step, no design to assess")
+    return folder, loaded, block
+
+
 def assess(run_dir: str | Path, *, landings: int | None = None, seed: int | None = None,
            allow_tuning_seed: bool = False, histories: bool = True, stream: TextIO | None = sys.stderr) -> Assessment:
     """Assess the final design of a run folder on Monte Carlo landings (module doc).
@@ -186,13 +199,7 @@ def assess(run_dir: str | Path, *, landings: int | None = None, seed: int | None
     -------
     Assessment
     """
-    folder = RunFolder(run_dir)
-    loaded = load_run(folder.path / "run.yaml")
-    block = loaded.config.assessment
-    if block is None:
-        raise AssessError(f"{folder.path / 'run.yaml'} declares no assessment: block (docs/assess.md)")
-    if not folder.steps:
-        raise AssessError(f"{folder.path}: no completed step, no design to assess")
+    folder, loaded, block = _assessed(run_dir)
     done = folder.step(-1)
     seed = block.seed if seed is None else int(seed)
     used = tuning_seeds(loaded.config, block.analysis)
@@ -609,13 +616,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     """
     if not 0.0 < target_cov < 1.0:
         raise AssessError(f"--target-cov must lie in (0, 1), not {target_cov}")
-    folder = RunFolder(run_dir)
-    loaded = load_run(folder.path / "run.yaml")
-    block = loaded.config.assessment
-    if block is None:
-        raise AssessError(f"{folder.path / 'run.yaml'} declares no assessment: block (docs/assess.md)")
-    if not folder.steps:
-        raise AssessError(f"{folder.path}: no completed step, no design to assess")
+    folder, loaded, block = _assessed(run_dir)
     seed = block.seed if seed is None else int(seed)
     used = tuning_seeds(loaded.config, block.analysis)
     if seed in used and not allow_tuning_seed:
