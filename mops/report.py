@@ -117,6 +117,9 @@ def _state(folder: RunFolder) -> str:
             f"{len(folder.evaluations)} evaluations recorded")
 
 
+PARCOORDS_FONT_PX = 16  # text size of the plotly figure [px]: 9.6 pt when its 1000 px PNG is shown 800 px wide
+
+
 def _axis_label(folder: RunFolder, name: str) -> str:
     tunables = folder.config.tunables
     return f"{name} [{tunables[name].unit}]" if name in tunables else f"{name} c^"
@@ -166,7 +169,7 @@ def parallel_coordinates(folder: RunFolder) -> Any:
         absent = -0.08 * top
         clipped = bool((col[np.isfinite(col)] > top).any())
         ticks = [absent, 0.0, 0.5 * top, 1.0, top] if top > 2.0 else [absent, 0.0, 0.5, 1.0, 1.5, 2.0]
-        dims.append({"name": name, "label": _axis_label(folder, name) + (" (worse at top)" if clipped else ""),
+        dims.append({"name": name, "label": _axis_label(folder, name) + " [-]" + (" (worse at top)" if clipped else ""),
                      "values": np.where(np.isfinite(col), np.minimum(col, top), absent), "range": [absent, top],
                      "tickvals": ticks, "ticktext": ["not in step" if t == absent else "1 (limit)" if t == 1.0
                                                      else f"{t:.3g}" for t in ticks]})
@@ -174,11 +177,14 @@ def parallel_coordinates(folder: RunFolder) -> Any:
     fig = go.Figure(go.Parcoords(
         line={"color": colour, "colorscale": scale, "cmin": -0.5, "cmax": n - 0.5, "showscale": True,
               "colorbar": {"tickvals": list(range(n)), "ticktext": labels, "title": {"text": "line"}}},
-        dimensions=dims, labelangle=-15))
+        dimensions=dims, labelangle=-15, labelfont={"size": PARCOORDS_FONT_PX},
+        tickfont={"size": PARCOORDS_FONT_PX}, rangefont={"size": PARCOORDS_FONT_PX}))
     note = _state(folder)
     fig.update_layout(title=f"Run {folder.name}: tunables and worst-case scaled criteria c^ (c^ <= 1: met)"
-                      + (f"<br><sub>{note}</sub>" if note else ""), margin={"t": 110})
+                      + (f"<br><sub>{note}</sub>" if note else ""), margin={"t": 150},
+                      font={"size": PARCOORDS_FONT_PX})
     return fig
+
 
 
 _GROUPED_TOP = 3.0  # scaled values above are drawn at the top of the grouped axes (thesis Fig. 6.12 style)

@@ -100,3 +100,16 @@ def test_exceedance_figure_reads_at_its_size():
     limit = next(line for line in bank.get_lines() if line.get_gid() == "limit")
     assert limit.get_xdata()[0] == pytest.approx(np.degrees(a.block.quantities["phitd_rad"].limit))
     plt.close(fig)
+
+
+def test_plotly_parallel_coordinates_read_at_their_size(autoland_run):
+    """The interactive parallel coordinates (their PNG in docs/explore.md is exported 1000 px wide and shown
+    800 px wide): text of at least 9 pt there, and a unit on every axis."""
+    fig = report.parallel_coordinates(RunFolder(autoland_run))
+    shown_pt = report.PARCOORDS_FONT_PX * 800 / 1000 * 72 / 96  # px of the export -> pt at the shown width
+    assert shown_pt >= 9.0
+    trace = fig.data[0]
+    assert {trace.labelfont.size, trace.tickfont.size, trace.rangefont.size, fig.layout.font.size} == {
+        report.PARCOORDS_FONT_PX}
+    labels = [d.label for d in trace.dimensions]
+    assert labels and all("[" in label and "]" in label for label in labels), labels
