@@ -544,7 +544,7 @@ def min_damping(sys: System, *, states: Sequence[str] | None = None, band: tuple
     states : sequence of str, optional
         Keep only modes in which these states participate.
     band : (float, float), optional
-        Keep only modes with |lambda| in [low, high] [rad/s].
+        Keep only modes with ``low <= |lambda| <= high`` [rad/s].
     participation : float, default 0.1
         Least summed participation of ``states`` for a mode to count [-].
 
@@ -571,7 +571,7 @@ def max_real_part(sys: System, *, states: Sequence[str] | None = None, band: tup
     states : sequence of str, optional
         Keep only modes in which these states participate.
     band : (float, float), optional
-        Keep only modes with |lambda| in [low, high] [rad/s].
+        Keep only modes with ``low <= |lambda| <= high`` [rad/s].
     participation : float, default 0.1
         Least summed participation of ``states`` for a mode to count [-].
 
