@@ -35,7 +35,8 @@ from models.parameters import ParameterSet
 from models.trim import SymbolicModel, TrimPoint
 
 __all__ = ["AIRCRAFT_STATES", "AIRCRAFT_OUTPUTS", "GEAR_OUTPUTS", "DEFAULT_AIRCRAFT", "AircraftModel", "Aircraft",
-           "check_aircraft", "check_controls", "find_aircraft", "input_vector", "surface_commands"]
+           "check_aircraft", "check_controls", "find_aircraft", "input_vector", "surface_commands",
+           "symbolic_model_of"]
 
 AIRCRAFT_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi", "x", "y", "h")
 """States every aircraft model has: body velocity over ground [m/s] (first), body rates [rad/s], Euler
@@ -124,6 +125,19 @@ class Aircraft(AircraftModel, Protocol):
                     ground_effect: bool = True) -> tuple[SymbolicModel, TrimPoint]:
         """Steady flight at ``airspeed`` [m/s, TAS unless ``cas``], ``gamma``, ``bank`` [rad], CG height
         ``altitude`` [m above the threshold]; raises :class:`models.trim.TrimError` beyond the limits."""
+
+
+
+def symbolic_model_of(aircraft: Any, function: ca.Function) -> SymbolicModel:
+    """``function`` (x, u, wind, p, h_ground) -> (xdot, y) of ``aircraft`` (its names and parameter
+    table) as the :class:`~models.trim.SymbolicModel` of trim and linearisation (d = wind_x, wind_y,
+    wind_z, h_ground)."""
+    x, u, d = ca.SX.sym("x", len(aircraft.STATE_NAMES)), ca.SX.sym("u", len(aircraft.INPUT_NAMES)), ca.SX.sym("d", 4)
+    p = ca.SX.sym("p", len(aircraft.PARAMETERS))
+    xdot, y = function(x, u, d[0:3], p, d[3])
+    fun = ca.Function(function.name() + "_model", [x, u, d, p], [xdot, y], ["x", "u", "d", "p"], ["xdot", "y"])
+    return SymbolicModel(fun, aircraft.STATE_NAMES, aircraft.INPUT_NAMES, aircraft.OUTPUT_NAMES,
+                         aircraft.DISTURBANCE_NAMES)
 
 
 def _label(aircraft: object) -> str:

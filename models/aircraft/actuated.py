@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from models.aircraft import AircraftModel
+from models.aircraft import AircraftModel, symbolic_model_of
 from models.aircraft.actuators import lag_rate
 from models.parameters import Parameter, ParameterSet
 from models.trim import SymbolicModel
@@ -85,9 +85,4 @@ class Actuated:
 
     def symbolic_model(self, limits: bool = False) -> SymbolicModel:
         """The model for trim and linearisation (d = wind_x, wind_y, wind_z, h_ground), limits off by default."""
-        f = self.aircraft_function(limits=limits)
-        x, u, d = ca.SX.sym("x", len(self.STATE_NAMES)), ca.SX.sym("u", len(self.INPUT_NAMES)), ca.SX.sym("d", 4)
-        p = ca.SX.sym("p", len(self.PARAMETERS))
-        xdot, y = f(x, u, d[0:3], p, d[3])
-        fun = ca.Function(f.name() + "_model", [x, u, d, p], [xdot, y], ["x", "u", "d", "p"], ["xdot", "y"])
-        return SymbolicModel(fun, self.STATE_NAMES, self.INPUT_NAMES, self.OUTPUT_NAMES, self.DISTURBANCE_NAMES)
+        return symbolic_model_of(self, self.aircraft_function(limits=limits))

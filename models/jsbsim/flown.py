@@ -27,6 +27,7 @@ from collections.abc import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
+from models.aircraft import symbolic_model_of
 from models.aircraft.actuated import Actuated, Actuator
 from models.jsbsim.definition import body_offset
 from models.jsbsim.model import JSBSimModel
@@ -97,12 +98,7 @@ class FlownJSBSim:
 
     def symbolic_model(self, limits: bool = False) -> SymbolicModel:
         """The model for trim and linearisation (d = wind_x, wind_y, wind_z, h_ground), limits off by default."""
-        f = self.aircraft_function(limits=limits)
-        x, u, d = ca.SX.sym("x", len(self.STATE_NAMES)), ca.SX.sym("u", len(self.INPUT_NAMES)), ca.SX.sym("d", 4)
-        p = ca.SX.sym("p", len(self.PARAMETERS))
-        xdot, y = f(x, u, d[0:3], p, d[3])
-        fun = ca.Function(f.name() + "_model", [x, u, d, p], [xdot, y], ["x", "u", "d", "p"], ["xdot", "y"])
-        return SymbolicModel(fun, self.STATE_NAMES, self.INPUT_NAMES, self.OUTPUT_NAMES, self.DISTURBANCE_NAMES)
+        return symbolic_model_of(self, self.aircraft_function(limits=limits))
 
     def trim_flight(self, airspeed: float, gamma: float = 0.0, altitude: float = 300.0, bank: float = 0.0, *,
                     cas: bool = False, params: Mapping[str, float] | None = None,

@@ -29,6 +29,7 @@ from collections.abc import Mapping
 import casadi as ca
 import numpy as np
 
+from models.aircraft import symbolic_model_of
 from models.environment import atmosphere
 from models.environment.units import FT
 from models.jsbsim.definition import Definition, body_offset
@@ -325,9 +326,4 @@ class JSBSimModel:
 
     def symbolic_model(self) -> SymbolicModel:
         """The model as a :class:`~models.trim.SymbolicModel` (d = wind_x, wind_y, wind_z, h_ground)."""
-        f = self.aircraft_function()
-        x, u, dd = ca.SX.sym("x", len(self.STATE_NAMES)), ca.SX.sym("u", len(self.INPUT_NAMES)), ca.SX.sym("d", 4)
-        p = ca.SX.sym("p", len(self.PARAMETERS))
-        xdot, y = f(x, u, dd[0:3], p, dd[3])
-        fun = ca.Function(f.name() + "_model", [x, u, dd, p], [xdot, y], ["x", "u", "d", "p"], ["xdot", "y"])
-        return SymbolicModel(fun, self.STATE_NAMES, self.INPUT_NAMES, self.OUTPUT_NAMES, DISTURBANCE_NAMES)
+        return symbolic_model_of(self, self.aircraft_function())
