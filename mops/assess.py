@@ -276,7 +276,8 @@ def _display_unit(unit: str) -> tuple[float, str]:
     return (180.0 / np.pi, "deg") if unit == "rad" else (1.0, unit)
 
 
-def _gpd_curve(block: AssessmentConfig, result: Any, q: AssessQuantityConfig, bottom: float) -> tuple[list[float], list[float]]:
+def _gpd_curve(block: AssessmentConfig, result: Any, q: AssessQuantityConfig,
+               bottom: float) -> tuple[list[float], list[float]]:
     """The GPD tail estimate as a curve: (limit x [unit of the quantity], its probability P [-]) for P from
     0.1 down to ``bottom``, by the block's ``tail`` statistic; probabilities it cannot fit are left out."""
     xs, ps = [], []
@@ -335,8 +336,8 @@ def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]
         ax.axvline(f * row["normal"], color="C1", ls="--", lw=1, label=f"normal limit {f * row['normal']:.4g} {unit}",
                    gid="normal_limit")
     region = (q.limit, hi + pad) if upper else (lo - pad, q.limit)
-    ax.axvspan(f * region[0], f * region[1], color="r", alpha=0.12, label=f"forbidden ({sign} {f * q.limit:.4g} {unit})",
-               gid="forbidden")
+    ax.axvspan(f * region[0], f * region[1], color="r", alpha=0.12,
+               label=f"forbidden ({sign} {f * q.limit:.4g} {unit})", gid="forbidden")
     ax.axvline(f * q.limit, color="r", lw=1.2, label=f"limit {f * q.limit:.4g} {unit}", gid="limit")
     ax.axhline(q.probability, color="k", ls=":", lw=1, label=f"P = {q.probability:g}", gid="probability")
     ax.set_yscale("log")

@@ -295,7 +295,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for the cases of expensive analyses (-1: all cores)")
     w.add_argument("--json", action="store_true",
                    help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
-    rb = sub.add_parser("robust", help="guaranteed and found worst values of a step's criteria over the uncertain box (mu)")
+    rb = sub.add_parser("robust",
+                        help="guaranteed and found worst values of a step's criteria over the uncertain box (mu)")
     rb.add_argument("run_dir")
     rb.add_argument("--step", help="the step (default: the last completed)")
     rb.add_argument("--parameters", nargs="+", metavar="PATTERN", help="uncertain parameters (default: the whole box)")
@@ -307,7 +308,8 @@ def _parser() -> argparse.ArgumentParser:
     ass.add_argument("--seed", type=int, help="Monte Carlo seed (default the block's; a tuning seed is refused)")
     ass.add_argument("--allow-tuning-seed", action="store_true", help="accept a seed the run tuned with")
     ass.add_argument("--method", choices=["subset"],
-                     help="subset: P(beyond each limit) by subset simulation, the normal model beside (docs/rare-events.md)")
+                     help="subset: P(beyond each limit) by subset simulation, the normal model beside "
+                          "(docs/rare-events.md)")
     ass.add_argument("--target-cov", type=float, default=0.3, help="--method subset: CoV aimed at (default 0.3)")
     ass.add_argument("--max-landings", type=int, default=60_000,
                      help="--method subset: most landings of all quantities (default 60000)")

@@ -3,8 +3,8 @@
 Each needed (analysis, case) is computed once per tunable vector, whoever needs it; an evaluation is
 kept by its tunable values, its analysis results are handed on and not kept (no analysis result was
 ever asked for twice within a step: each evaluation is computed once). Cheap one-pair analyses run
-in-process, one call per pair. The pairs of a whole batch (an SQP gradient or a NOMAD block) of a ``batched`` analysis go to it in one call
-(:mod:`mops.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
+in-process, one call per pair. The pairs of a whole batch (an SQP gradient or a NOMAD block) of a
+``batched`` analysis go to it in one call (:mod:`mops.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
 into one contiguous chunk per job and sent as one joblib call (loky, or a Dask cluster through
 joblib's dask backend) when more than one job is asked for: the workers keep what they built (compiled
 simulators) between calls and run single-threaded. An analysis or criterion that raises or gives a
@@ -236,7 +236,8 @@ class Evaluator:
         """
         return self._compute([(tunables_key(point), dict(point))])[0]
 
-    def _compute(self, todo: list[tuple[tuple, dict[str, float]]]) -> list[tuple[Evaluation, dict[tuple[str, str], Any]]]:
+    def _compute(self, todo: list[tuple[tuple, dict[str, float]]]
+                 ) -> list[tuple[Evaluation, dict[tuple[str, str], Any]]]:
         """Analyses and criteria of each (tunables key, point) of ``todo``; each evaluation is kept and
         passed to ``on_evaluation``, returned with its analysis results."""
         start = time.perf_counter()

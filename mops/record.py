@@ -292,7 +292,8 @@ class RunFolder:
     def _read_result(self) -> dict[str, Any]:
         result = self.path / "result.json"
         return (json.loads(result.read_text()) if result.exists()
-                else {"run": self.meta.get("run", ""), "sha256": self.meta.get("sha256"), "steps": read_steps(self._db)})
+                else {"run": self.meta.get("run", ""), "sha256": self.meta.get("sha256"),
+                      "steps": read_steps(self._db)})
 
     def refresh(self) -> int:
         """Read what a running run committed since: the steps anew, and only the evaluations after the

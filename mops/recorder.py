@@ -273,8 +273,9 @@ def read_steps(path: str | Path) -> list[dict[str, Any]]:
 
 
 def read_history(path: str | Path, after_id: int = 0) -> list[dict[str, Any]]:
-    """The recorded evaluations with an id above ``after_id`` (default: all): ``{"id", "step", "step_index", "tunables", "minmax", "maxcv", "seconds",
-    "criteria": [{"setup", "name", "case", "role", "unit", "demand", "target", "value", "scaled", "error"}]}``
+    """The recorded evaluations with an id above ``after_id`` (default: all): ``{"id", "step",
+    "step_index", "tunables", "minmax", "maxcv", "seconds", "criteria": [{"setup", "name", "case", "role",
+    "unit", "demand", "target", "value", "scaled", "error"}]}``
     (``value`` None where the criterion failed).
 
     Parameters

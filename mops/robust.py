@@ -188,7 +188,8 @@ def table(outcome: RobustOutcome) -> str:
     for c in outcome.criteria:
         worst = ", ".join(f"{k}={v:.4g}" for k, v in c.perturbation.items())
         lines.append(f"  {c.name:<8} guaranteed {c.guaranteed:.5g}  found {c.found:.5g}  gap {c.gap:.3g} {c.unit}  "
-                     f"critical {c.frequency:.4g} rad/s{'' if c.certified else '  (NOT certified)'}  ({c.seconds:.1f} s)")
+                     f"critical {c.frequency:.4g} rad/s{'' if c.certified else '  (NOT certified)'}"
+                     f"  ({c.seconds:.1f} s)")
         lines.append(f"           found at {worst}")
     return "\n".join(lines)
 
