@@ -477,7 +477,7 @@ def robust_damping(loop: object, states: Sequence[str] | None = None, *, tol: fl
     """The bracket on :func:`criteria.linear.min_damping` [-] over the box of an uncertain loop (any object
     with :class:`UncertainLoop`'s fields; physical values by its ``parameters(delta)`` where it has one),
     its lateral subsystem chosen as the criterion chooses its modes (:meth:`UncertainLoop.coupled_to`
-    ``states``); the bound of ``mops robust`` (keys in :mod:`mops.robust`)."""
+    ``states``); the bound of ``mops robust`` (keys in :mod:`mops.commands.robust`)."""
     full = UncertainLoop.of(loop)
     sub = full.coupled_to(states) if states else full
     b = guaranteed_damping(sub, tol=tol, points=points, between=between, method=method, starts=starts)

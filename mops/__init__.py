@@ -4,7 +4,7 @@ The public entry points: :func:`solve_minmax` (a generic min-max solver), :func:
 file end to end), and the ``mops`` command line.
 """
 
-from mops.minmax import MinmaxResult, solve_minmax
-from mops.runner import run
+from mops.solvers.minmax import MinmaxResult, solve_minmax
+from mops.commands.runner import run
 
 __all__ = ["solve_minmax", "MinmaxResult", "run"]

@@ -69,7 +69,7 @@ def _stdout_to_stderr() -> Iterator[None]:
 
 
 def _cmd_run(a: argparse.Namespace) -> int:
-    from mops.runner import run, unmet
+    from mops.commands.runner import run, unmet
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
@@ -99,7 +99,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 
 def _cmd_report(a: argparse.Namespace) -> int:
-    from mops.report import write_report
+    from mops.commands.report import write_report
 
     files = write_report(a.run_dir)
     if a.json:
@@ -125,7 +125,7 @@ def _cmd_plugins(a: argparse.Namespace) -> int:
 
 
 def _cmd_regress(a: argparse.Namespace) -> int:
-    from mops.regress import changes_table, regress, summary_line, write_junit
+    from mops.commands.regress import changes_table, regress, summary_line, write_junit
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         outcome = regress(a.suite, update=a.update)
@@ -142,9 +142,9 @@ def _cmd_regress(a: argparse.Namespace) -> int:
 
 
 def _cmd_worst(a: argparse.Namespace) -> int:
-    from mops.config import load_run
-    from mops.record import RunFolder
-    from mops.worst import case_entry, find_worst, select, uncertain_box
+    from mops.runfile.config import load_run
+    from mops.record.reader import RunFolder
+    from mops.commands.worst import case_entry, find_worst, select, uncertain_box
 
     folder = RunFolder(a.run_dir)
     try:
@@ -176,7 +176,7 @@ def _cmd_worst(a: argparse.Namespace) -> int:
 def _cmd_robust(a: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from mops.robust import draw, robust, table
+    from mops.commands.robust import draw, robust, table
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         outcome = robust(a.run_dir, a.step, a.parameters)
@@ -190,7 +190,7 @@ def _cmd_robust(a: argparse.Namespace) -> int:
 
 
 def _cmd_assess(a: argparse.Namespace) -> int:
-    from mops.assess import assess, assess_subset, write, write_subset
+    from mops.commands.assess import assess, assess_subset, write, write_subset
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         if a.method == "subset":
@@ -367,7 +367,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if a.command == "assess":
             return _cmd_assess(a)
         if a.command == "schema":
-            from mops.config import json_schema
+            from mops.runfile.config import json_schema
 
             print(json.dumps(json_schema(), indent=1))
             return 0

@@ -66,7 +66,7 @@ __all__ = [
     "sources",
 ]
 
-KINDS = ("models", "benchmarks", "figures", "views", "solvers", "robust")  # robust: see mops.robust
+KINDS = ("models", "benchmarks", "figures", "views", "solvers", "robust")  # robust: see mops.commands.robust
 _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 

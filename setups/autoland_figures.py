@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mops.record import RunFolder
+from mops.record.reader import RunFolder
 from mops.registry import register_figure
-from mops.report import grouped_parallel_coordinates, grouped_parallel_png
+from mops.commands.report import grouped_parallel_coordinates, grouped_parallel_png
 
 __all__ = ["GROUPS", "draw_parallel"]
 

@@ -2,7 +2,7 @@
 
 The landing model (:mod:`models.scenarios.landing`) with the autoland controller (:mod:`models.laws.autoland`:
 SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tunables by name
-(``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...). Two batched analyses (:mod:`mops.batching`):
+(``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...). Two batched analyses (:mod:`mops.core.batching`):
 
 * :func:`nominal`: one deterministic landing per (design, case), in calm air without sensor noise
   (the disturbance inputs zero; biases and the case's parameters as given). Returns a
@@ -55,9 +55,9 @@ from models.landing_inputs import LandingInputs, prepare
 from models.laws.autoland import NO_STEP_T
 from models.montecarlo import draw
 from models.parameters import ParameterError
-from mops.batching import analysis_threads, batched
-from mops.cases import Case
-from mops.record import result_tunables
+from mops.core.batching import analysis_threads, batched
+from mops.core.cases import Case
+from mops.record.reader import result_tunables
 from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",

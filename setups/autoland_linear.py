@@ -25,8 +25,8 @@ from models.laws import autoland
 from models.scenarios.landing import autoland_landing_model
 from models.parameters import ParameterError
 from models.trim import TrimError
-from mops.batching import batched
-from mops.cases import Case
+from mops.core.batching import batched
+from mops.core.cases import Case
 from setups.autoland_landing import with_fixed_tunables
 
 __all__ = ["approach_loop", "continuous_law", "CONTINUOUS_STATES"]

@@ -17,7 +17,7 @@ import numpy as np
 from criteria.loops import interconnect_all
 from criteria.types import LinearLoop, TimeResponse
 from models.lti import step_states
-from mops.cases import Case
+from mops.core.cases import Case
 
 __all__ = ["CASE_PARAMETERS", "plant", "linear_loop", "step_response"]
 

@@ -1,7 +1,7 @@
 """Report figures of the flutter damping run (docs/flutter.md): root loci, poles with Gamma, the gain
 plane, step responses, the actuator study and the LMI comparison.
 
-Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder (:class:`mops.record.RunFolder`) and writes PNGs (matplotlib, Agg) and, for the tables, Markdown files. The
+Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder (:class:`mops.record.reader.RunFolder`) and writes PNGs (matplotlib, Agg) and, for the tables, Markdown files. The
 tuned gains, the model cases and the criterion scalings (with that step's ``scalings:`` overrides)
 are the last step's; the scalings are those of its set-up holding DAMP, SIGMA and OMEGA.
 The run folder's contents and the gain-plane gridding (shared by two figures) are cached per run
@@ -28,11 +28,11 @@ from criteria.linear import max_real_part, min_damping  # noqa: E402
 from criteria.time import peak_abs  # noqa: E402
 from models.flutter import (ACTUATORS, PARAMETERS, WING_STATES, divergence_speed, flutter_speed,  # noqa: E402
                             locked_aileron_matrix, plant, structural_matrices)
-from mops.cases import Case  # noqa: E402
-from mops.config import RunConfig, StepConfig, effective  # noqa: E402
-from mops.record import RunFolder  # noqa: E402
+from mops.core.cases import Case  # noqa: E402
+from mops.runfile.config import RunConfig, StepConfig, effective  # noqa: E402
+from mops.record.reader import RunFolder  # noqa: E402
 from mops.registry import names, register_figure, register_view  # noqa: E402
-from mops.scaling import Scaling  # noqa: E402
+from mops.core.scaling import Scaling  # noqa: E402
 from setups.flutter import (GAINS, alpha0_step, case_plant, closed_loop,  # noqa: E402
                             closed_loop_poles, gain_plane, gamma_values, retune)
 from setups.flutter_lmi import regional_pole_placement  # noqa: E402

@@ -5,7 +5,7 @@ tunables (run-file tunables are named after its parameters, ``ap_K_theta`` ...).
 :func:`landings`, flies ``n`` landings of the autoland Monte Carlo set (:data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`,
 thesis Ch. 6) per (design, case) with common random numbers: landing i has the same parameters, wind,
 turbulence and sensor noise at every design and every perturbed point, since they depend on (seed, i)
-only. It is batched (:mod:`mops.batching`): all designs of a batch fly in one compiled simulation
+only. It is batched (:mod:`mops.core.batching`): all designs of a batch fly in one compiled simulation
 that holds the disturbances of the n samples once, and what does not depend on the design (draws,
 disturbances, trimmed starts) is prepared once per process. It returns the touchdown quantities only
 (:class:`criteria.types.SampleSet`), which the criteria of :mod:`criteria.montecarlo` read. It stays
@@ -21,8 +21,8 @@ from criteria.types import SampleSet
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
-from mops.batching import analysis_threads, batched
-from mops.cases import Case
+from mops.core.batching import analysis_threads, batched
+from mops.core.cases import Case
 
 __all__ = ["landings", "QUANTITIES"]
 

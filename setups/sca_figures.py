@@ -3,7 +3,7 @@ controllers (thesis Fig. 5.9), simulations over the cases, loop frequency respon
 closed-loop poles with the damping line, and each controller's worst damping on a fresh grid of
 tolerance corners and as found by a search of the tolerance box.
 
-Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder through :class:`mops.record.RunFolder`
+Each ``draw(run_dir, out_dir) -> list[Path]`` reads the run folder through :class:`mops.record.reader.RunFolder`
 and recomputes the analyses at every step's result (one controller per step) for every case.
 """
 
@@ -19,8 +19,8 @@ import numpy as np  # noqa: E402
 
 from criteria.linear import eigenvalues  # noqa: E402
 from criteria.loops import loop_gain_matrices  # noqa: E402
-from mops.config import load_run  # noqa: E402
-from mops.record import RunFolder  # noqa: E402
+from mops.runfile.config import load_run  # noqa: E402
+from mops.record.reader import RunFolder  # noqa: E402
 from mops.registry import register_figure, register_view  # noqa: E402
 from setups.sca_lateral import (  # noqa: E402
     _BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping)

@@ -38,9 +38,9 @@ from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import sample_generator
 from models.rcam import aircraft
 from models.scenarios.level_flight import LevelFlight, level_flight
-from mops.cases import Case
-from mops.minmax import solve_minmax
-from mops.scaling import Scaling
+from mops.core.cases import Case
+from mops.solvers.minmax import solve_minmax
+from mops.core.scaling import Scaling
 
 __all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "logged", "linear", "simulation",
            "LINEAR_CRITERIA", "linear_worst", "tolerance_corner", "worst_corners", "refine_worst", "worst_damping",
@@ -201,7 +201,7 @@ def refine_worst(tunables: Mapping[str, float], start: Mapping[str, float], crit
                  tolerances: Sequence[str] = LATERAL_TOLERANCES, budget: int = 300, seed: int = 0,
                  starts: int = 1) -> dict:
     """Refine a worst point inside the box of the ``tolerances`` (continuous, each within its bounds of
-    the RCAM's table): NOMAD (:func:`mops.minmax.solve_minmax`, pattern search, ``seed``) maximises the
+    the RCAM's table): NOMAD (:func:`mops.solvers.minmax.solve_minmax`, pattern search, ``seed``) maximises the
     worst scaled value of the named linear ``criteria`` from ``start`` (model parameters by name, e.g.
     a worst corner of :func:`worst_corners`) with ``budget`` linear analyses per start (``starts`` > 1:
     also from ``starts - 1`` Sobol points of the box, seeded). Returns ``scaled``,
@@ -263,9 +263,9 @@ def bench(argv: Sequence[str]) -> dict:
     lateral set-up's last step (4 cases x (linear set + 3 simulations) and their criteria: ``eval_s``),
     of one SQP gradient batch (one perturbed design per free tunable, 15: ``grad_s``), of one linear set
     (``linear_s``) and of one simulation (``sim_s``); building and compiling once per process is not timed."""
-    from mops.config import load_run  # noqa: PLC0415 - benchmark-only imports
-    from mops.evaluation import Evaluator  # noqa: PLC0415
-    from mops.problem import build_step, tunable_objects  # noqa: PLC0415
+    from mops.runfile.config import load_run  # noqa: PLC0415 - benchmark-only imports
+    from mops.engine.evaluation import Evaluator  # noqa: PLC0415
+    from mops.engine.problem import build_step, tunable_objects  # noqa: PLC0415
 
     repeat = int(argv[list(argv).index("--repeat") + 1]) if "--repeat" in argv else 5
     run = load_run(Path(__file__).with_name("sca_lateral.yaml"))

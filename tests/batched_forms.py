@@ -1,7 +1,7 @@
 """Batched forms of the example's and the flutter application's one-pair analyses (for the tests that
 run them with ``batched: true``; ``tests/`` is on ``sys.path``)."""
 
-from mops.batching import per_pair
+from mops.core.batching import per_pair
 from setups import example, flutter
 
 linear_loop = per_pair(example.linear_loop)

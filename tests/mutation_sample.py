@@ -40,18 +40,18 @@ GROUPS = {  # group -> (meta files under mutants/, optional function-name filter
     "models/environment/": (["models/environment/*.py"], None),
     "models/rcam/aerodynamics.py": (["models/rcam/aerodynamics.py"], None),
     "models/scenarios/landing.py (touchdown)": (["models/scenarios/landing.py"], ("ǁ_touchdown__", "ǁresult__")),
-    "mops/recorder.py": (["mops/recorder.py"], None),
-    "mops/scaling.py": (["mops/scaling.py"], None),
+    "mops/record/recorder.py": (["mops/record/recorder.py"], None),
+    "mops/core/scaling.py": (["mops/core/scaling.py"], None),
 }
 RECHECK_FILES = {  # per group, besides the files of the tests mutmut's stats name for the function
     "criteria/": ["tests/test_criteria_loop_gain.py", "tests/test_criteria_bench_report.py"],
     "models/environment/": ["tests/test_dryden_independent.py", "tests/test_runway_surface.py"],
     "models/rcam/aerodynamics.py": ["tests/test_rcam_aero_independent.py"],
     "models/scenarios/landing.py (touchdown)": ["tests/test_landing_touchdown.py"],
-    "mops/recorder.py": ["tests/test_recorder_values.py"],
-    "mops/scaling.py": ["tests/test_scaling.py", "tests/test_scaling_values.py"],
+    "mops/record/recorder.py": ["tests/test_recorder_values.py"],
+    "mops/core/scaling.py": ["tests/test_scaling.py", "tests/test_scaling_values.py"],
 }
-OWN_FILES_ONLY = {"mops/scaling.py"}  # its covering engine tests cost ~10 s per mutant: its own files alone
+OWN_FILES_ONLY = {"mops/core/scaling.py"}  # its covering engine tests cost ~10 s per mutant: its own files alone
 DETECTED = {1, 3, 37, -11, -9}  # mutmut codes: killed, type check, crash
 # mutmut's timeouts are not trusted: its limit comes from the stats run's call time without the
 # module fixtures' set-up, so a slow fixture times out a harmless mutant; recheck decides them
@@ -67,32 +67,32 @@ EQUIVALENT: dict[str, str] = {  # name -> why the mutant cannot change behaviour
     "criteria._frequency.xǁSisoResponseǁ_roots__mutmut_24":
         "values[k] == 0.0 -> == 1.0: brentq finds a root at an interval end as well; differs only where a "
         "grid value is exactly 1.0",
-    "mops.scaling.xǁScalingǁ__call____mutmut_4": "dtype=float -> None: the arithmetic gives floats for any input",
-    "mops.scaling.xǁScalingǁ__call____mutmut_6": "dtype=float dropped: the arithmetic gives floats for any input",
-    "mops.recorder.x_read_history__mutmut_24": "SQL keywords and names in upper case: SQLite ignores case",
-    "mops.recorder.xǁRecorderǁrecorded__mutmut_8": "SQL in lower case: SQLite ignores case",
-    "mops.recorder.xǁRecorderǁrecorded__mutmut_9": "SQL in upper case: SQLite ignores case",
-    "mops.recorder.xǁRecorderǁ__init____mutmut_9": "PRAGMA in lower case: SQLite ignores case",
-    "mops.recorder.xǁRecorderǁ_layout__mutmut_18": "SQL in lower case: SQLite ignores case",
-    "mops.recorder.xǁRecorderǁrecord__mutmut_12": "SQL column names in upper case: SQLite ignores case",
-    "mops.recorder.xǁRecorderǁ_layout__mutmut_46":
+    "mops.core.scaling.xǁScalingǁ__call____mutmut_4": "dtype=float -> None: the arithmetic gives floats for any input",
+    "mops.core.scaling.xǁScalingǁ__call____mutmut_6": "dtype=float dropped: the arithmetic gives floats for any input",
+    "mops.record.recorder.x_read_history__mutmut_24": "SQL keywords and names in upper case: SQLite ignores case",
+    "mops.record.recorder.xǁRecorderǁrecorded__mutmut_8": "SQL in lower case: SQLite ignores case",
+    "mops.record.recorder.xǁRecorderǁrecorded__mutmut_9": "SQL in upper case: SQLite ignores case",
+    "mops.record.recorder.xǁRecorderǁ__init____mutmut_9": "PRAGMA in lower case: SQLite ignores case",
+    "mops.record.recorder.xǁRecorderǁ_layout__mutmut_18": "SQL in lower case: SQLite ignores case",
+    "mops.record.recorder.xǁRecorderǁrecord__mutmut_12": "SQL column names in upper case: SQLite ignores case",
+    "mops.record.recorder.xǁRecorderǁ_layout__mutmut_46":
         "the per-problem layout cache stores None: the layout is then looked up in the record every time "
         "(same id, slower)",
-    "mops.recorder.xǁRecorderǁrecord__mutmut_16":
+    "mops.record.recorder.xǁRecorderǁrecord__mutmut_16":
         "tunables JSON without sort_keys: read back as the same dict (only the stored text's key order differs)",
-    "mops.recorder.xǁRecorderǁ_layout__mutmut_47":
+    "mops.record.recorder.xǁRecorderǁ_layout__mutmut_47":
         "the layout cache keyed by id(None): never hit, the layout is looked up in the record (same id)",
-    "mops.recorder.xǁRecorderǁrecord__mutmut_17": "sort_keys=False: read back as the same dict",
-    "mops.scaling.xǁScalingVectorǁ__init____mutmut_31": "eps array dtype=float -> None: eps are floats",
-    "mops.scaling.xǁScalingVectorǁ__init____mutmut_33": "eps array dtype=float dropped: eps are floats",
-    "mops.scaling.xǁScalingVectorǁ__call____mutmut_5": "dtype=float dropped: the arithmetic gives floats",
-    "mops.scaling.xǁScalingVectorǁ__call____mutmut_43":
+    "mops.record.recorder.xǁRecorderǁrecord__mutmut_17": "sort_keys=False: read back as the same dict",
+    "mops.core.scaling.xǁScalingVectorǁ__init____mutmut_31": "eps array dtype=float -> None: eps are floats",
+    "mops.core.scaling.xǁScalingVectorǁ__init____mutmut_33": "eps array dtype=float dropped: eps are floats",
+    "mops.core.scaling.xǁScalingVectorǁ__call____mutmut_5": "dtype=float dropped: the arithmetic gives floats",
+    "mops.core.scaling.xǁScalingVectorǁ__call____mutmut_43":
         "the placeholder denominator of sides that are absent (1.0 -> 2.0) is masked by the outer np.where",
     "criteria.time.x__refined_max__mutmut_128": "> -> >= on exact ties of samples: the same peak value",
-    "mops.recorder.xǁRecorderǁ__init____mutmut_20": "SQL in lower case: SQLite ignores case",
-    "mops.recorder.x_read_history__mutmut_3":
+    "mops.record.recorder.xǁRecorderǁ__init____mutmut_20": "SQL in lower case: SQLite ignores case",
+    "mops.record.recorder.x_read_history__mutmut_3":
         "uri=True -> None: this SQLite build reads file: URIs by default (equivalent here, not everywhere)",
-    "mops.recorder.x_read_history__mutmut_5":
+    "mops.record.recorder.x_read_history__mutmut_5":
         "uri=True dropped: this SQLite build reads file: URIs by default (equivalent here, not everywhere)",
     "criteria.montecarlo.x_exceedance_curve__mutmut_6": "dtype=float dropped: the same sorted values",
 }
@@ -126,7 +126,7 @@ def sample() -> dict[str, list[str]]:
 def run() -> None:
     """Generate the mutants (a first ``mutmut run`` of one mutant does it), then run the sample."""
     if not MUTANTS.exists():
-        subprocess.run(["mutmut", "run", "--max-children", "2", "mops.scaling.xǁScalingǁ__post_init____mutmut_1"], check=False)
+        subprocess.run(["mutmut", "run", "--max-children", "2", "mops.core.scaling.xǁScalingǁ__post_init____mutmut_1"], check=False)
     names = [n for group in sample().values() for n in group]
     subprocess.run(["mutmut", "run", "--max-children", "2", *names], check=False)
 

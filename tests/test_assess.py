@@ -1,4 +1,4 @@
-"""``mops assess``: the certification assessment of a run's final design (mops/assess.py, docs/assess.md).
+"""``mops assess``: the certification assessment of a run's final design (mops/commands/assess.py, docs/assess.md).
 
 Engine tests on a toy Monte Carlo analysis defined here (normal draws per (seed, index), failures on
 request), and the flare set-up's landings: indices and ``first`` reproduce the full batch bit for bit,
@@ -19,10 +19,10 @@ import yaml
 from scipy import stats
 
 from criteria.types import SampleSet
-from mops.assess import AssessError, assess, exceedance_figure, write
-from mops.batching import batched
+from mops.commands.assess import AssessError, assess, exceedance_figure, write
+from mops.core.batching import batched
 from mops.cli import main
-from mops.config import ConfigError, load_run
+from mops.runfile.config import ConfigError, load_run
 
 REPO = Path(__file__).resolve().parents[1]
 LIMIT_HIGH, LIMIT_LOW = 6.0, -6.0  # toy limits, in units of the toy's sd 1
@@ -212,7 +212,7 @@ def flare_design():
 
 
 def test_indices_and_first_fly_the_same_landings_as_the_full_batch(flare_design):
-    from mops.cases import Case
+    from mops.core.cases import Case
     from setups.autoland_landing import monte_carlo
 
     nominal = Case("nominal", {})
@@ -227,7 +227,7 @@ def test_indices_and_first_fly_the_same_landings_as_the_full_batch(flare_design)
     # the logged track ends where the landing touched down: x passes x_td
     assert np.all(picked.histories["x"].max(axis=1) > picked["x_td"])
     import setups.landing_views  # noqa: F401 - registers the views
-    from mops.explore import view_for
+    from mops.commands.explore import view_for
 
     fig = view_for(picked)(picked)  # the view registered for the re-simulated landings (setups/landing_views.py)
     pitch = [ax for ax in fig.axes if ax.get_ylabel().startswith("pitch")][0]

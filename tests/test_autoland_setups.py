@@ -12,10 +12,10 @@ import pytest
 
 from criteria.landing import maximum
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO
-from mops.cases import Case
-from mops.config import load_run
-from mops.evaluation import Evaluator
-from mops.problem import build_step, tunable_objects
+from mops.core.cases import Case
+from mops.runfile.config import load_run
+from mops.engine.evaluation import Evaluator
+from mops.engine.problem import build_step, tunable_objects
 from setups.autoland_landing import (MC_QUANTITIES, WINDOW_NAMES, approach, fixed_tunables, monte_carlo, nominal,
                                      tailplane_activity)
 
@@ -166,7 +166,7 @@ def test_tecs_and_glideslope_run_end_to_end(tmp_path, name):
 
 def test_landing_views_draw_the_nominal_landing_and_the_touchdowns():
     import setups.landing_views as views
-    from mops import explore
+    from mops.commands import explore
 
     nom = nominal([{}], [Case("nominal")], **SHORT)[0]
     mc = monte_carlo([{}], [Case("nominal")], n=4, seed=2, **SHORT)[0]

@@ -5,7 +5,7 @@ and the glide path held whatever the dead band; not a smaller throttle activity 
 import numpy as np
 import pytest
 
-from mops.cases import Case
+from mops.core.cases import Case
 from setups.autoland_landing import approach
 from setups.backlash_figure import PLANTS, fly, main, tracking
 

@@ -8,15 +8,15 @@ import pytest
 
 import toy_setup
 from conftest import TOY_RUN, reproducible
-from mops.batching import analysis_threads, per_pair, worker_threads
-from mops.cases import Case
-from mops.config import ConfigError, load_run
-from mops.evaluation import Evaluator
+from mops.core.batching import analysis_threads, per_pair, worker_threads
+from mops.core.cases import Case
+from mops.runfile.config import ConfigError, load_run
+from mops.engine.evaluation import Evaluator
 from mops.errors import StartPointFailure
-from mops.problem import build_step
-from mops.record import RunFolder
-from mops.recorder import Recorder
-from mops.runner import run
+from mops.engine.problem import build_step
+from mops.record.reader import RunFolder
+from mops.record.recorder import Recorder
+from mops.commands.runner import run
 
 PT = 'pt: {function: "toy_setup:point"}'
 

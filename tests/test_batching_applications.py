@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from conftest import reproducible
-from mops.runner import run
+from mops.commands.runner import run
 
 SETUPS = Path(__file__).parents[1] / "setups"
 FORMS = {

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mops.runner import run
+from mops.commands.runner import run
 from test_solvers import toy
 
 distributed = pytest.importorskip("distributed")

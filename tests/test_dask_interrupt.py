@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from mops.runner import run
+from mops.commands.runner import run
 
 pytest.importorskip("distributed")
 

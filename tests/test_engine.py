@@ -8,9 +8,9 @@ import pytest
 
 import toy_setup
 from conftest import TOY_RUN, reproducible
-from mops.record import RunFolder
-from mops.recorder import read_history
-from mops.runner import run
+from mops.record.reader import RunFolder
+from mops.record.recorder import read_history
+from mops.commands.runner import run
 
 
 def _criteria(step, name):
@@ -100,7 +100,7 @@ def test_failures_get_failure_value_and_are_recorded(toy_run, tmp_path, kind):
 
 
 def test_existing_record_is_not_overwritten(toy_run, tmp_path):
-    from mops.runner import RunFolderExists
+    from mops.commands.runner import RunFolderExists
 
     path, out = toy_run(), tmp_path / "out"
     run(path, out, report=False, progress=None)

@@ -10,11 +10,13 @@ import pytest
 
 matplotlib.use("Agg")
 
-from mops import explore, registry  # noqa: E402
-from mops.record import RunFolder  # noqa: E402
-from mops.recorder import Recorder  # noqa: E402
-from mops.report import LiveReport, write_report  # noqa: E402
-from mops.runner import run  # noqa: E402
+from mops.commands import explore  # noqa: E402
+
+from mops import registry
+from mops.record.reader import RunFolder  # noqa: E402
+from mops.record.recorder import Recorder  # noqa: E402
+from mops.commands.report import LiveReport, write_report  # noqa: E402
+from mops.commands.runner import run  # noqa: E402
 
 
 @pytest.fixture
@@ -142,7 +144,7 @@ def test_views_are_found_by_function_then_type():
 
 def test_example_views_draw_every_analysis(tmp_path):
     import setups.views  # noqa: F401
-    from mops.record import evaluate_design
+    from mops.record.reader import evaluate_design
 
     again = evaluate_design("setups/example.yaml", {"kp": 0.6, "ki": 0.5}, step="nominal")
     for (analysis, case), result in again.results.items():
@@ -162,7 +164,7 @@ def test_declared_figures_are_the_registered_ones():
     from pathlib import Path
 
     import setups.flutter_figures  # noqa: F401  (registers them on import)
-    from mops.config import resolve_function
+    from mops.runfile.config import resolve_function
 
     pyproject = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())
     declared = pyproject["project"]["entry-points"]["mops.figures"]

@@ -18,9 +18,9 @@ from criteria import montecarlo
 from criteria.types import SampleSet
 from mops import registry
 from mops.cli import main
-from mops.config import ConfigError, load_run
+from mops.runfile.config import ConfigError, load_run
 from mops.errors import EXIT_ERROR, EXIT_UNMET, MopsError, StartPointFailure
-from mops.runner import run
+from mops.commands.runner import run
 
 TESTS = Path(__file__).parent
 
@@ -74,7 +74,7 @@ def _with_stone(text: str = TOY_RUN, demand: str = "0.01") -> str:
 def test_infeasible_stepping_stone_is_shown_and_recorded_but_does_not_fail_the_run(toy_run, tmp_path):
     """``must_meet: false`` on an infeasible intermediate step, a met step after it: exit 0, the stone
     shown INFEASIBLE (must_meet: false) and recorded so, in result.json, the --json line and the record."""
-    from mops.record import RunFolder
+    from mops.record.reader import RunFolder
 
     p = _cli("run", str(toy_run(_with_stone())), "--out", str(tmp_path / "out"), "--no-report")
     assert p.returncode == 0, p.stderr
@@ -111,7 +111,7 @@ def test_stepping_stone_key_on_the_last_step_is_refused_with_its_line(toy_run):
 def test_resume_takes_a_switched_stepping_stone_key_without_solving_again(toy_run, tmp_path):
     """``must_meet`` changes no evaluation: a finished run resumes with it switched (no new evaluation,
     the same numbers) and the verdict follows the run file now."""
-    from mops.record import RunFolder
+    from mops.record.reader import RunFolder
 
     out = tmp_path / "out"
     first = _cli("run", str(toy_run(_with_stone().replace(" must_meet: false,", ""))), "--out", str(out),
@@ -172,7 +172,7 @@ def test_all_failed_monte_carlo_batch_at_the_start_is_a_bad_design_not_a_stop(to
     # pattern search leaves the flat all-failed plateau (a gradient sees none)
     text = text.replace("solver: {method: sqp}}\n  - {name: two", "solver: {method: pattern, max_evals: 200}}\n  - {name: two")
     result = run(toy_run(text), tmp_path / "out", report=False, progress=None)
-    from mops.recorder import read_history
+    from mops.record.recorder import read_history
 
     first = read_history(tmp_path / "out" / "history.sqlite")[0]
     lim = next(c for c in first["criteria"] if c["name"] == "lim")
@@ -181,8 +181,8 @@ def test_all_failed_monte_carlo_batch_at_the_start_is_a_bad_design_not_a_stop(to
 
 
 def test_engine_errors_share_one_base_class():
-    from mops.recorder import RecordMismatch
-    from mops.runner import RunFolderExists, SchedulerUnavailable
+    from mops.record.recorder import RecordMismatch
+    from mops.commands.runner import RunFolderExists, SchedulerUnavailable
 
     for cls in (ConfigError, RecordMismatch, RunFolderExists, registry.UnknownPlugin, SchedulerUnavailable):
         assert issubclass(cls, MopsError)
@@ -239,7 +239,7 @@ def test_scheduler_without_dask_backend_is_an_error(toy_run, tmp_path):
 
 def test_unresponsive_scheduler_fails_in_the_stated_time_and_leaves_no_record(toy_run, tmp_path, monkeypatch):
     pytest.importorskip("distributed")
-    from mops import runner
+    from mops.commands import runner
 
     monkeypatch.setattr(runner, "SCHEDULER_TIMEOUT_S", 1.0)
     text = TOY_RUN.replace('pt: {function: "toy_setup:point"}', 'pt: {function: "toy_setup:point", cost: expensive}')

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from mops.runner import run
+from mops.commands.runner import run
 
 RUN_FILE = Path(__file__).resolve().parents[1] / "setups" / "flutter_damping.yaml"
 ORDERS = [(0, 1, 2, 3), (3, 2, 1, 0), (1, 3, 0, 2)]

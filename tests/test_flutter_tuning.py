@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 import setups.flutter_figures as figures
-from mops.runner import run
+from mops.commands.runner import run
 from setups.flutter import GAINS, case_grid, gamma_worst
 
 RUN_FILE = Path(__file__).resolve().parents[1] / "setups" / "flutter_damping.yaml"

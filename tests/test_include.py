@@ -8,11 +8,11 @@ import textwrap
 import pytest
 
 from conftest import TOY_RUN, reproducible
-from mops.config import ConfigError, load_run
-from mops.problem import build_step, tunable_objects
-from mops.record import RunFolder
-from mops.runfolder import RecordMismatch
-from mops.runner import run
+from mops.runfile.config import ConfigError, load_run
+from mops.engine.problem import build_step, tunable_objects
+from mops.record.reader import RunFolder
+from mops.record.runfolder import RecordMismatch
+from mops.commands.runner import run
 
 PART_A = """\
 modules: [toy_setup]

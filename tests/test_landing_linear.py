@@ -13,7 +13,7 @@ from models.laws import autoland
 from models.rcam import aircraft
 from models.scenarios.landing import LandingModel
 from models.simulation import simulate_reference
-from mops.cases import Case
+from mops.core.cases import Case
 from setups.autoland_linear import CONTINUOUS_STATES, approach_loop, continuous_law
 
 N_FRAMES = 400  # 8 s

@@ -18,9 +18,9 @@ import yaml
 from conftest import reproducible
 from models.scenarios.landing import landing_model
 from models.parameters import ParameterError
-from mops.cases import Case
-from mops.recorder import read_history
-from mops.runner import run
+from mops.core.cases import Case
+from mops.record.recorder import read_history
+from mops.commands.runner import run
 from setups.landing_standin import QUANTITIES, landings
 
 ROOT = Path(__file__).parents[1]

@@ -8,7 +8,7 @@ import numpy as np
 
 from criteria.mu import UncertainLoop
 from models.lft.flutter import section_loop
-from mops.cases import Case
+from mops.core.cases import Case
 from setups.flutter import GAINS, closed_loop
 
 RESULT = Path(__file__).parents[1] / "setups" / "regress" / "flutter_damping.result.json"

@@ -13,7 +13,7 @@ from criteria.mu import UncertainLoop, damping_of
 from models.lft.arithmetic import constant, parameter
 from models.lft.scenario import level_flight_loop
 from models.rcam import aircraft
-from mops.cases import Case
+from mops.core.cases import Case
 from setups.sca_lateral import LATERAL_STATES, LATERAL_TOLERANCES, linear
 
 RESULT = Path(__file__).parents[1] / "setups" / "results" / "sca_lateral.result.json"

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import sqlite3
 
-import mops.record
-from mops.record import RunFolder
-from mops.report import LiveReport
-from mops.runner import run
+import mops.record.reader
+from mops.record.reader import RunFolder
+from mops.commands.report import LiveReport
+from mops.commands.runner import run
 
 
 def _copy_record(src, dst, keep: int | None = None) -> None:
@@ -31,21 +31,21 @@ def test_each_refresh_reads_only_the_evaluations_committed_since(toy_run, tmp_pa
     _copy_record(done / "history.sqlite", live / "history.sqlite", keep=total // 3)
 
     read: list[int] = []
-    full = mops.record.read_history
+    full = mops.record.reader.read_history
 
     def counted(path, after_id=0):
         rows = full(path, after_id)
         read.append(len(rows))
         return rows
 
-    monkeypatch.setattr(mops.record, "read_history", counted)
+    monkeypatch.setattr(mops.record.reader, "read_history", counted)
     report = LiveReport(live, every_s=1.0)
     report.refresh()
     (live / "history.sqlite").unlink()
     _copy_record(done / "history.sqlite", live / "history.sqlite")  # the run went on and finished its steps
     report.refresh()
     assert read == [total // 3, total - total // 3]  # every evaluation read once
-    monkeypatch.setattr(mops.record, "read_history", full)
+    monkeypatch.setattr(mops.record.reader, "read_history", full)
     fresh = RunFolder(live)
     assert report._folder.evaluations == fresh.evaluations and len(fresh.evaluations) == total
     assert [s.name for s in report._folder.steps] == [s.name for s in fresh.steps] == ["one", "two"]

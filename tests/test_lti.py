@@ -12,8 +12,8 @@ import yaml
 
 from criteria.loops import closed_loop
 from models.lti import step_states
-from mops.cases import Case
-from mops.config import ConfigError, load_run
+from mops.core.cases import Case
+from mops.runfile.config import ConfigError, load_run
 from setups.example import linear_loop, step_response
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "setups" / "example.yaml"

@@ -25,10 +25,10 @@ import pytest
 
 from criteria.linear import clear_cache
 from criteria.types import LinearLoop
-from mops.config import load_run
-from mops.problem import build_step
-from mops.record import result_tunables
-from mops.regress import _tolerance, load_suite
+from mops.runfile.config import load_run
+from mops.engine.problem import build_step
+from mops.record.reader import result_tunables
+from mops.commands.regress import _tolerance, load_suite
 
 SETUPS = Path(__file__).resolve().parents[1] / "setups"
 SUITE = SETUPS / "regress.yaml"

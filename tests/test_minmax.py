@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from mops.minmax import solve_minmax
-from mops.testproblems import PATTERN_TOL, PROBLEMS, SQP_TOL, relative_error
+from mops.solvers.minmax import solve_minmax
+from mops.solvers.testproblems import PATTERN_TOL, PROBLEMS, SQP_TOL, relative_error
 
 
 class Recorder:

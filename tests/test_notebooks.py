@@ -7,7 +7,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from mops.runner import run
+from mops.commands.runner import run
 from test_explore import half_finished
 
 NOTEBOOKS = Path(__file__).parent.parent / "notebooks"
@@ -29,5 +29,5 @@ def test_explore_run_notebook_executes(toy_run, tmp_path, monkeypatch, finished)
     text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     assert f"run toy: {2 if finished else 1} steps completed ({'finished' if finished else 'half-finished'})" in text
     assert "replay reproduces the recorded raw criteria bit for bit: True" in text
-    # the brush set from code selects what the ranges say (mops.explore.select, tested in test_explore)
+    # the brush set from code selects what the ranges say (mops.commands.explore.select, tested in test_explore)
     assert "recorded evaluations with first.left c^ in [0, 1]" in text

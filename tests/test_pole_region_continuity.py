@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import criteria.linear as lin
-from mops.scaling import Scaling
+from mops.core.scaling import Scaling
 
 OMEGA_SCALING = Scaling(good_high=18.0, bad_high=22.0)  # setups/flutter_damping.yaml
 MODULUS = 25.0  # [rad/s], beyond the bad value: the jump is large when it is counted

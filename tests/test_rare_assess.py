@@ -1,4 +1,4 @@
-"""``mops assess --method subset`` (mops.assess.assess_subset) on a run folder of the autoland with short
+"""``mops assess --method subset`` (mops.commands.assess.assess_subset) on a run folder of the autoland with short
 landings: every quantity answered, the record resumes without flying, the lowest-margin landings
 regenerate from the chains' seed and the record and replay bit for bit, the exceedance panel shows the
 subset estimate."""
@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 import yaml
 
-import mops.assess as assess_mod
-from mops.assess import assess_subset, subset_n_per_level, write_subset
-from mops.config import load_run
-from mops.record import RunFolder
+import mops.commands.assess as assess_mod
+from mops.commands.assess import assess_subset, subset_n_per_level, write_subset
+from mops.runfile.config import load_run
+from mops.record.reader import RunFolder
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -112,7 +112,7 @@ def test_written_files_and_the_panels_subset_marks(run_dir, assessed):
 
 
 def test_limit_state_sides_and_failed_landings():
-    from mops.config import AssessQuantityConfig
+    from mops.runfile.config import AssessQuantityConfig
 
     upper = AssessQuantityConfig(sample="x", limit=900.0, unit="m")
     lower = AssessQuantityConfig(sample="x", limit=60.0, side="lower", unit="m")

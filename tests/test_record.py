@@ -7,9 +7,9 @@ import pytest
 
 import toy_setup
 from conftest import TOY_RUN
-from mops.record import RunFolder, evaluate_design
-from mops.recorder import SCHEMA_VERSION, Recorder, SchemaMismatch
-from mops.runner import run
+from mops.record.reader import RunFolder, evaluate_design
+from mops.record.recorder import SCHEMA_VERSION, Recorder, SchemaMismatch
+from mops.commands.runner import run
 
 
 @pytest.fixture

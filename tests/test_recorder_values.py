@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from conftest import TOY_RUN
-from mops.config import load_run
-from mops.evaluation import Evaluation
-from mops.problem import build_step
-from mops.recorder import SCHEMA_VERSION, Recorder, RecordMismatch, read_history
-from mops.runfolder import LockedRunFolder
+from mops.runfile.config import load_run
+from mops.engine.evaluation import Evaluation
+from mops.engine.problem import build_step
+from mops.record.recorder import SCHEMA_VERSION, Recorder, RecordMismatch, read_history
+from mops.record.runfolder import LockedRunFolder
 
 
 @pytest.fixture

@@ -12,8 +12,8 @@ import yaml
 
 import criteria.time
 from mops.cli import main
-from mops.config import ConfigError
-from mops.regress import load_suite, regress
+from mops.runfile.config import ConfigError
+from mops.commands.regress import load_suite, regress
 
 REPO = Path(__file__).resolve().parents[1]
 SETUPS = REPO / "setups"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mops.record import evaluate_design
+from mops.record.reader import evaluate_design
 
 NOMINAL_BYTES = 2**31  # 2 GiB as numpy counts it: above the evaluator's former 1 GiB result bound
 

@@ -1,6 +1,6 @@
 """The engine's figures read at the size the docs show them: the grouped parallel coordinates of
-``mops.report`` (drawn from the committed autoland result), the PNGs ``mops report`` writes, and the
-exceedance panels of ``mops.assess`` (the flare's assessment block on drawn samples)."""
+``mops.commands.report`` (drawn from the committed autoland result), the PNGs ``mops report`` writes, and the
+exceedance panels of ``mops.commands.assess`` (the flare's assessment block on drawn samples)."""
 
 import shutil
 from pathlib import Path
@@ -15,10 +15,10 @@ import pytest
 from test_docs_figures import problems
 
 from criteria.types import SampleSet
-from mops import report
-from mops.assess import FIGURE_DPI, exceedance_figure
-from mops.config import load_run
-from mops.record import RunFolder
+from mops.commands import report
+from mops.commands.assess import FIGURE_DPI, exceedance_figure
+from mops.runfile.config import load_run
+from mops.record.reader import RunFolder
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import TOY_RUN, reproducible
-from mops.record import RunFolder
+from mops.record.reader import RunFolder
 
 from mops.errors import Interrupted, RunFolderError
-from mops.recorder import Recorder, read_history
-from mops.runner import run
+from mops.record.recorder import Recorder, read_history
+from mops.commands.runner import run
 
 TESTS = Path(__file__).parent
 PATTERN = TOY_RUN.replace("solver: {method: sqp}}\n  - {name: two", "solver: {method: pattern, max_evals: 120}}\n  - {name: two")
@@ -198,7 +198,7 @@ def test_command_line_run_stopped_at_a_random_moment_resumes_bit_for_bit(toy_run
 
 
 def test_second_run_on_a_folder_in_use_is_refused_at_once_naming_the_holder(toy_run, tmp_path, reference):
-    from mops.runfolder import LockedRunFolder
+    from mops.record.runfolder import LockedRunFolder
 
     path, out = toy_run(), tmp_path / "out"
     _run(path, out)

@@ -1,4 +1,4 @@
-"""mops robust (mops/robust.py) on a run folder of a toy set-up with a robust plug-in: a mass-spring-damper
+"""mops robust (mops/commands/robust.py) on a run folder of a toy set-up with a robust plug-in: a mass-spring-damper
 m x'' + c f x' + k x with the damping coefficient c tuned, stiffness k in [35, 65] N/m and damping factor
 f in [0.6, 1.4] uncertain, whose worst damping over the box is 0.6 c / (2 sqrt(65 m)) in closed form."""
 
@@ -12,9 +12,9 @@ import pytest
 
 from mops import registry
 from mops.cli import main
-from mops.record import RunFolder
-from mops.robust import robust
-from mops.runner import run
+from mops.record.reader import RunFolder
+from mops.commands.robust import robust
+from mops.commands.runner import run
 
 TOY = '''\
 """Toy mass-spring-damper for the mops robust tests."""

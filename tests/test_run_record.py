@@ -10,8 +10,8 @@ import pytest
 from conftest import TOY_RUN, reproducible
 
 from mops.errors import RunFolderError
-from mops.recorder import RecordMismatch, read_history
-from mops.runner import RunFolderExists, run
+from mops.record.recorder import RecordMismatch, read_history
+from mops.commands.runner import RunFolderExists, run
 
 
 def _run(path, out, **kw):

@@ -12,8 +12,8 @@ import pytest
 
 from criteria.linear import min_damping
 from models.rcam import aircraft
-from mops.cases import Case
-from mops.record import result_tunables
+from mops.core.cases import Case
+from mops.record.reader import result_tunables
 from setups.sca_lateral import LATERAL_STATES, refine_worst, worst_corners
 
 RESULT = Path(__file__).resolve().parents[1] / "setups" / "results" / "sca_lateral.result.json"

@@ -10,9 +10,9 @@ import pytest
 
 from criteria import time as tc
 from mops import registry
-from mops.cases import Case
+from mops.core.cases import Case
 from mops.cli import main
-from mops.config import load_run
+from mops.runfile.config import load_run
 from setups import sca_lateral
 
 TABLE_5_1 = ("gmada", "pmada", "gmadr", "pmadr", "gmasp", "pmasp", "gmasr", "pmasr", "damp", "phrt", "phos",

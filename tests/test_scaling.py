@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from mops.scaling import Scaling
+from mops.core.scaling import Scaling
 
 
 def test_gain_margin_example():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from mops.scaling import Scaling, ScalingVector
+from mops.core.scaling import Scaling, ScalingVector
 
 
 def _design(x, good, bad, eps=0.05):

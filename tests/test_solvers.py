@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from mops import registry, solve_minmax
-from mops.config import ConfigError, load_run
-from mops.minmax import start_points
-from mops.runner import run
+from mops.runfile.config import ConfigError, load_run
+from mops.solvers.minmax import start_points
+from mops.commands.runner import run
 from mops.solvers import Status, solver
 
 

@@ -1,4 +1,4 @@
-"""The minimax problems of mops.testproblems (the data file) against published numbers and against an
+"""The minimax problems of mops.solvers.testproblems (the data file) against published numbers and against an
 independent reference: CasADi re-implementations written from the Fortran forms (TAFU06, TFFU19,
 TAFU22 of TR 798) solved by IPOPT with exact derivatives, for the TEST19 and TEST22 problems; every
 problem's published optimum reached by SciPy's SLSQP from the standard start."""
@@ -14,7 +14,7 @@ import pytest
 
 from scipy.optimize import minimize
 
-from mops.testproblems import PROBLEMS, SOURCES, compare_solvers, load_problems, relative_error
+from mops.solvers.testproblems import PROBLEMS, SOURCES, compare_solvers, load_problems, relative_error
 
 # f(x0) printed in TR 798 for the TEST19 problems (standard start points)
 PUBLISHED_START_VALUES = {"CB2": 5.41, "CB3": 20.0, "DEM": 6.0, "QL": 56.0, "LQ": 1.0, "Mifflin1": -0.8,

@@ -1,4 +1,4 @@
-"""Worst-case search and automatic case selection (mops/worst.py, mops worst, step option worst_case).
+"""Worst-case search and automatic case selection (mops/commands/worst.py, mops worst, step option worst_case).
 
 The test set-up: tunable a, case parameters k (gain on a distance) and m (read by nothing). The
 inequality ``near`` is k (a - 1)^2 <= 1 (scaled: good 0.5, bad 1), the objective ``low`` pushes a down.
@@ -19,10 +19,10 @@ import pytest
 
 from mops import registry
 from mops.cli import main
-from mops.config import ConfigError, load_run
-from mops.record import RunFolder
-from mops.runner import run
-from mops.worst import ALL_CORNERS_UP_TO, box_samples, corners, find_worst, select, uncertain_box
+from mops.runfile.config import ConfigError, load_run
+from mops.record.reader import RunFolder
+from mops.commands.runner import run
+from mops.commands.worst import ALL_CORNERS_UP_TO, box_samples, corners, find_worst, select, uncertain_box
 
 ROOT = Path(__file__).resolve().parents[1]
 

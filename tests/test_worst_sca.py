@@ -1,6 +1,6 @@
 """The worst-case loop on the lateral SCA (setups/sca_lateral_worst.yaml, docs/worst-case.md).
 
-The run file includes the set-up of setups/sca_lateral.yaml. The loop test runs one round of :func:`mops.worst.worst_case_loop` on the SCA over
+The run file includes the set-up of setups/sca_lateral.yaml. The loop test runs one round of :func:`mops.commands.worst.worst_case_loop` on the SCA over
 the corners of two tolerances at the controller-1 start design (its "tuning" evaluates the design, so the
 test stays short) and checks the case it adds against the corners evaluated one by one.
 """
@@ -12,11 +12,11 @@ from pathlib import Path
 
 import pytest
 
-from mops.config import load_run
-from mops.evaluation import Evaluator
-from mops.problem import build_step
-from mops.record import evaluate_design
-from mops.worst import uncertain_box, violation, worst_case_loop
+from mops.runfile.config import load_run
+from mops.engine.evaluation import Evaluator
+from mops.engine.problem import build_step
+from mops.record.reader import evaluate_design
+from mops.commands.worst import uncertain_box, violation, worst_case_loop
 
 ROOT = Path(__file__).resolve().parents[1]
 PAIR = ("tol_Cl_p", "tol_Cn_p")  # the two most influential lateral tolerances of the hand study

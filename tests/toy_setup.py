@@ -11,7 +11,7 @@ from collections import Counter
 
 import numpy as np
 
-from mops.batching import batched, per_pair
+from mops.core.batching import batched, per_pair
 
 CALLS: Counter[str] = Counter()
 

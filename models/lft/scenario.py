@@ -234,7 +234,7 @@ def level_flight_loop(tunables: Mapping[str, float], case: object, box: Box, pad
 
 @dataclass(frozen=True)
 class RobustAnalysis:
-    """A ``robust`` plug-in (:mod:`mops.robust`): the analysis function ``analysis`` ("module:name", as a run
+    """A ``robust`` plug-in (:mod:`mops.commands.robust`): the analysis function ``analysis`` ("module:name", as a run
     file names it) has the uncertain form ``build(tunables, case, box, **analysis args) -> UncertainClosedLoop``,
     and ``bounds`` maps criterion functions of its results to the functions that bound them over the box."""
 

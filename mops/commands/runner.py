@@ -1,7 +1,7 @@
 """Running a run file: the sequence of steps (thesis Sec. 6.5), the run folder and ``result.json``.
 
 Each step starts from the previous step's tunables, builds its min-max problem, solves it with
-:func:`mops.solvers.step.solve_step` (a solver back-end through :func:`mops.solve_minmax`) and records every evaluation. A resumed run (``resume=True``) takes the
+:func:`mops.engine.step.solve_step` (a solver back-end through :func:`mops.solve_minmax`) and records every evaluation. A resumed run (``resume=True``) takes the
 recorded evaluations instead of recomputing them: the solvers are deterministic, so they retrace the
 killed run's path from the record and go on from where it stopped.
 """
@@ -20,16 +20,16 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.config import ADDED, LoadedRun, load_run
+from mops.runfile.config import ADDED, LoadedRun, load_run
 from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailure
-from mops.evaluation import Evaluation, Evaluator, parallel_note, single_threaded_blas
-from mops.interrupts import Guard, interruptible
-from mops.problem import StepProblem, build_step
-from mops.recorder import SCHEMA_VERSION, Recorder, content_hash, step_definition
-from mops.runfolder import LockedRunFolder, RunFolderExists
-from mops.scaling import Scaling
+from mops.engine.evaluation import Evaluation, Evaluator, parallel_note, single_threaded_blas
+from mops.engine.interrupts import Guard, interruptible
+from mops.engine.problem import StepProblem, build_step
+from mops.record.recorder import SCHEMA_VERSION, Recorder, content_hash, step_definition
+from mops.record.runfolder import LockedRunFolder, RunFolderExists
+from mops.core.scaling import Scaling
 from mops.solvers import COMMON_OPTIONS
-from mops.solvers.step import solve_step
+from mops.engine.step import solve_step
 
 __all__ = ["run", "Progress", "step_result", "unmet", "timings", "machine", "RunFolderExists", "SchedulerUnavailable",
            "SCHEDULER_TIMEOUT_S"]
@@ -185,7 +185,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     Returns the ``result.json`` content. ``resume`` continues a killed run from its record; with
     ``force`` also after the run file changed (a step whose definition changed is re-run, and every
     later one), without ``resume`` ``force`` starts afresh and keeps the old record in a generation
-    (:mod:`mops.runfolder`). ``jobs``/``backend``/``scheduler`` set the parallel level for expensive
+    (:mod:`mops.record.runfolder`). ``jobs``/``backend``/``scheduler`` set the parallel level for expensive
     analyses; ``report`` writes ``report/`` at the end; ``progress`` is True for progress lines on
     stderr, a stream to write them to, or None/False for none.
 
@@ -212,7 +212,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         True: progress lines on stderr; a stream: written there; None or False: none.
     live_report_every : float or None, default 10.0
         Rewrite ``report/`` from the record at most this often [s] while the run goes
-        (:class:`mops.report.LiveReport`); None: no live report (nor without ``report``).
+        (:class:`mops.commands.report.LiveReport`); None: no live report (nor without ``report``).
 
     Returns
     -------
@@ -228,7 +228,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     out = Path(out) if out is not None else Path("runs") / loaded.config.run
     if stream is not None and (note := parallel_note(loaded.config.analyses.values(), jobs)):
         stream.write(note + "\n")
-    from mops.report import LiveReport, write_report  # imported here: mops.report reads through mops.record
+    from mops.commands.report import LiveReport, write_report  # imported here: mops.commands.report reads through mops.record.reader
 
     load_start = os.getloadavg()
     with LockedRunFolder(out) as folder, interruptible() as guard, single_threaded_blas():
@@ -295,7 +295,7 @@ def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Gu
             if problem.config.worst_case is None:
                 ev, info, problem = tune(with_added, current)
             else:
-                from mops.worst import worst_case_loop  # imported here: mops.worst uses the runner's feas_tol
+                from mops.commands.worst import worst_case_loop  # imported here: mops.commands.worst uses the runner's feas_tol
 
                 ev, info, problem, found, report = worst_case_loop(with_added, index, current, tune, stream,
                                                                    evaluator_options)

@@ -1,6 +1,6 @@
 """Generic run reports: criteria tables, parallel coordinates (plotly HTML), matplotlib PNGs.
 
-``write_report(run_dir)`` reads the run folder through :class:`mops.record.RunFolder` and writes
+``write_report(run_dir)`` reads the run folder through :class:`mops.record.reader.RunFolder` and writes
 ``report/``:
 
 * ``criteria.md``: the steps (evaluations, wall time, min-max at start and result, time per
@@ -34,9 +34,9 @@ from typing import Any
 import numpy as np
 
 from mops import registry
-from mops.explore import axes, axis_groups, axis_table, scaled_names, worst_case
-from mops.record import RecordedEvaluation, RunFolder, Step
-from mops.worst import rounds_table
+from mops.commands.explore import axes, axis_groups, axis_table, scaled_names, worst_case
+from mops.record.reader import RecordedEvaluation, RunFolder, Step
+from mops.commands.worst import rounds_table
 
 __all__ = ["write_report", "worst_case", "criteria_table", "steps_table", "parallel_coordinates",
            "grouped_parallel_coordinates", "grouped_parallel_png", "convergence_figure", "brushed_ranges",
@@ -205,7 +205,7 @@ def _grouped_values(folder: RunFolder, groups: Mapping[str, Sequence[str]]) -> t
 
 def grouped_parallel_coordinates(folder: RunFolder, groups: Mapping[str, Sequence[str]]) -> Any:
     """Plotly parallel coordinates of each step's result over the worst-case scaled criteria, the axes
-    grouped and ordered by :func:`mops.explore.axis_groups` (labels ``GROUP: criterion``), as thesis
+    grouped and ordered by :func:`mops.commands.explore.axis_groups` (labels ``GROUP: criterion``), as thesis
     Fig. 6.12: one line per step, the reference line at c^ = 1; values above 3 drawn at 3, a step
     without the criterion just below 0 ("not in step")."""
     import plotly.graph_objects as go
@@ -297,7 +297,7 @@ def grouped_parallel_png(folder: RunFolder, groups: Mapping[str, Sequence[str]],
 
 
 def brushed_ranges(folder: RunFolder, dimensions: Sequence[Any]) -> dict[str, tuple[float, float]]:
-    """The ranges brushed on the axes of :func:`parallel_coordinates`, as :func:`mops.explore.select` takes them.
+    """The ranges brushed on the axes of :func:`parallel_coordinates`, as :func:`mops.commands.explore.select` takes them.
 
     Parameters
     ----------
@@ -335,9 +335,9 @@ def evaluations_table(folder: RunFolder, evaluations: Sequence[RecordedEvaluatio
     folder : RunFolder
         The run folder.
     evaluations
-        Recorded evaluations (e.g. from :func:`mops.explore.select`).
+        Recorded evaluations (e.g. from :func:`mops.commands.explore.select`).
     names
-        The axes (default all, :func:`mops.explore.axes`).
+        The axes (default all, :func:`mops.commands.explore.axes`).
 
     Returns
     -------

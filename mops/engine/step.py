@@ -6,9 +6,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from mops.evaluation import Evaluation, Evaluator
-from mops.minmax import solve_minmax
-from mops.problem import StepProblem
+from mops.engine.evaluation import Evaluation, Evaluator
+from mops.solvers.minmax import solve_minmax
+from mops.engine.problem import StepProblem
 from mops.solvers import Status, solver
 
 __all__ = ["solve_step", "ENGINE_OPTIONS"]

@@ -32,20 +32,20 @@ def trivial_criterion(result: dict[str, float], *, name: str, offset: float) -> 
 
 
 def _overhead_run_text(n_setups: int = 3, n_cases: int = 4, n_criteria: int = 20) -> str:
-    lines = ["run: overhead", "modules: [mops.bench]", "tunables:"]
+    lines = ["run: overhead", "modules: [mops.commands.bench]", "tunables:"]
     for s in range(n_setups):
         lines.append(f"  t{s}: {{start: 1.0, lower: 0.1, upper: 10.0, unit: '-'}}")
     lines.append("cases:")
     lines.append(f"  fam: {{grid: {{k: {{linspace: [1.0, 2.0, {n_cases}]}}}}}}")
     lines.append("analyses:")
     for s in range(n_setups):
-        lines.append(f"  a{s}: {{function: 'mops.bench:trivial_analysis'}}")
+        lines.append(f"  a{s}: {{function: 'mops.commands.bench:trivial_analysis'}}")
     lines.append("setups:")
     roles = ["objective", "inequality", "passive", "objective"]
     for s in range(n_setups):
         lines += [f"  s{s}:", f"    tunables: [t{s}]", "    criteria:"]
         for c in range(n_criteria):
-            lines.append(f"      c{c}: {{analysis: a{s}, function: 'mops.bench:trivial_criterion', "
+            lines.append(f"      c{c}: {{analysis: a{s}, function: 'mops.commands.bench:trivial_criterion', "
                          f"args: {{name: t{s}, offset: {c / 10}}}, unit: '-', good_high: 5.0, bad_high: 20.0, "
                          f"role: {roles[c % 4]}}}")
     lines.append("steps:")
@@ -55,10 +55,10 @@ def _overhead_run_text(n_setups: int = 3, n_cases: int = 4, n_criteria: int = 20
 
 def engine_overhead_ms(n_evals: int = 300, repeats: int = 5) -> dict[str, float]:
     """Median time per evaluation [ms] of the evaluator plus on-disk recorder on the trivial run."""
-    from mops.config import load_run
-    from mops.evaluation import Evaluator
-    from mops.problem import build_step
-    from mops.recorder import Recorder
+    from mops.runfile.config import load_run
+    from mops.engine.evaluation import Evaluator
+    from mops.engine.problem import build_step
+    from mops.record.recorder import Recorder
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "overhead.yaml"
@@ -88,7 +88,7 @@ def minmax(argv: list[str]) -> dict[str, Any]:
     baseline solves (``sqp_covers_baseline``) in fewer evaluations in total, the problems' sources and
     the per-problem rows.
     """
-    from mops.testproblems import SOURCES, compare_solvers
+    from mops.solvers.testproblems import SOURCES, compare_solvers
 
     p = argparse.ArgumentParser(prog="mops bench minmax")
     p.add_argument("--skip-overhead", action="store_true")

@@ -3,7 +3,7 @@
 A suite (format in docs/regress.md) names run files and, for each, the designs to check (tunable
 values written in the suite, or a committed ``*.result.json``), the step whose problem evaluates them
 (default the last), a baseline file and tolerances per criterion. Each design is evaluated without
-optimising (:func:`mops.record.evaluate_design`); a check is one (design, criterion, case): it fails
+optimising (:func:`mops.record.reader.evaluate_design`); a check is one (design, criterion, case): it fails
 when the raw value or the scaled value moved beyond tolerance, or when the criterion now violates its
 demand and did not in the baseline. An entry may ask for a short re-tuning (``rerun: {max_evals: N}``)
 whose min-max value is compared too.
@@ -24,8 +24,8 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from mops.config import ConfigError, _Lines, _located, _pydantic_path, _UniqueKeyLoader, load_run
-from mops.record import Criterion, evaluate_design, result_tunables
+from mops.runfile.config import ConfigError, _Lines, _located, _pydantic_path, _UniqueKeyLoader, load_run
+from mops.record.reader import Criterion, evaluate_design, result_tunables
 
 __all__ = ["Tolerance", "Design", "SuiteEntry", "Suite", "Check", "Outcome", "load_suite", "regress", "write_junit",
            "changes_table", "summary_line"]
@@ -131,7 +131,7 @@ class Outcome:
 
 
 def load_suite(path: str | Path) -> Suite:
-    """Read and validate a suite file; :class:`mops.config.ConfigError` names file, line and key.
+    """Read and validate a suite file; :class:`mops.runfile.config.ConfigError` names file, line and key.
 
     Parameters
     ----------
@@ -184,7 +184,7 @@ def _design_tunables(design: Design, here: Path, step_name: str) -> dict[str, fl
 
 def _rerun_minmax(run_file: Path, step_index: int, start: Mapping[str, float], max_evals: int) -> float | None:
     """The min-max value of a short re-tuning of one step from ``start``."""
-    from mops.runner import run
+    from mops.commands.runner import run
 
     data = yaml.safe_load(run_file.read_text())
     for name, t in data["tunables"].items():

@@ -3,7 +3,7 @@
 The axes of a run (thesis Sec. 6.4, parallel coordinates) are its tunables (physical values, in their
 units) and the worst-case scaled value c^ of each ``setup.criterion`` (max over cases, dimensionless).
 :func:`select` keeps the recorded evaluations inside ranges on these axes; :func:`replay` re-runs one
-evaluation's analyses through :meth:`mops.record.RunFolder.evaluate`; :func:`draw` and
+evaluation's analyses through :meth:`mops.record.reader.RunFolder.evaluate`; :func:`draw` and
 :func:`side_by_side` draw analysis results with the views set-ups register
 (:func:`mops.registry.register_view`): this module imports nothing from ``criteria``, ``models`` or
 ``setups``.
@@ -20,7 +20,7 @@ import fnmatch
 import numpy as np
 
 from mops import registry
-from mops.record import Criterion, RecordedEvaluation, Reevaluation, RunFolder, Step
+from mops.record.reader import Criterion, RecordedEvaluation, Reevaluation, RunFolder, Step
 
 __all__ = ["worst_case", "scaled_names", "axes", "axis_groups", "axis_table", "select", "replay", "view_for", "draw",
            "side_by_side"]

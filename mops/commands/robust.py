@@ -30,10 +30,10 @@ from typing import Any
 import numpy as np
 
 from mops import registry
-from mops.cases import Case
-from mops.config import load_run, resolve_function
-from mops.record import RunFolder
-from mops.worst import select, uncertain_box
+from mops.core.cases import Case
+from mops.runfile.config import load_run, resolve_function
+from mops.record.reader import RunFolder
+from mops.commands.worst import select, uncertain_box
 
 __all__ = ["RobustCriterion", "RobustOutcome", "robust", "draw", "table"]
 

@@ -4,7 +4,7 @@ Each needed (analysis, case) is computed once per tunable vector, whoever needs 
 kept by its tunable values, its analysis results are handed on and not kept (no analysis result was
 ever asked for twice within a step: each evaluation is computed once). Cheap one-pair analyses run
 in-process, one call per pair. The pairs of a whole batch (an SQP gradient or a NOMAD block) of a
-``batched`` analysis go to it in one call (:mod:`mops.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
+``batched`` analysis go to it in one call (:mod:`mops.core.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
 into one contiguous chunk per job and sent as one joblib call (loky, or a Dask cluster through
 joblib's dask backend) when more than one job is asked for: the workers keep what they built (compiled
 simulators) between calls and run single-threaded. An analysis or criterion that raises or gives a
@@ -26,12 +26,12 @@ from typing import Any, TextIO
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from mops.batching import worker_threads
-from mops.cases import Case
-from mops.config import resolve_function
-from mops.interrupts import BatchAbandoned, abandon_on_signal, ignore_in_worker, signals_held
-from mops.problem import AnalysisSpec, StepProblem
-from mops.scaling import ScalingVector
+from mops.core.batching import worker_threads
+from mops.core.cases import Case
+from mops.runfile.config import resolve_function
+from mops.engine.interrupts import BatchAbandoned, abandon_on_signal, ignore_in_worker, signals_held
+from mops.engine.problem import AnalysisSpec, StepProblem
+from mops.core.scaling import ScalingVector
 
 __all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "parallel_note",
            "single_threaded_blas"]
@@ -84,7 +84,7 @@ def single_threaded_blas() -> contextlib.AbstractContextManager[Any]:
     on the cores of the host and on ``OPENBLAS_NUM_THREADS`` (``setups/example.yaml``'s optimum moved by
     3e-9 between one and two threads: analyses and SLSQP alike); the engine's parallel level is its own
     (jobs, workers, batches). A library is limited when the context starts: the evaluator enters it
-    per batch (libraries an analysis loads late included), ``mops.runner.run`` for the whole run.
+    per batch (libraries an analysis loads late included), ``mops.commands.runner.run`` for the whole run.
     """
     return threadpool_limits(limits=1, user_api="blas")
 
@@ -125,7 +125,7 @@ def _run_chunk(spec: AnalysisSpec, points: Sequence[Mapping[str, float]], cases:
 def _remote_chunk(spec: AnalysisSpec, modules: Sequence[str], points: Sequence[Mapping[str, float]],
                   cases: Sequence[Case]) -> tuple[list[Any], float]:
     """A chunk in a worker process: import the run's modules, resolve the function, run single-threaded
-    (:func:`mops.batching.analysis_threads` is 1 there). Returns the results and the seconds taken."""
+    (:func:`mops.core.batching.analysis_threads` is 1 there). Returns the results and the seconds taken."""
     t0 = time.perf_counter()
     ignore_in_worker()
     for m in modules:
@@ -291,7 +291,7 @@ class Evaluator:
     def _parallel(self, spec: AnalysisSpec, points: list[dict[str, float]], cases: list[Case]) -> list[Any]:
         """The pairs of one analysis in ``jobs`` contiguous chunks, one worker call each; a progress line
         per finished chunk. A lost worker or an unpicklable result fails the batch (recorded); a batch given
-        up after a SIGINT (:func:`mops.interrupts.abandon_on_signal`), and every later one, fails unrecorded."""
+        up after a SIGINT (:func:`mops.engine.interrupts.abandon_on_signal`), and every later one, fails unrecorded."""
         from joblib import Parallel, delayed, effective_n_jobs, parallel_config
 
         if self._abandoned:

@@ -4,7 +4,7 @@ The run file's ``assessment:`` block (docs/assess.md, docs/run-file.md) names a 
 the run, the risk quantities with their limits, sides and probabilities, the probabilities to estimate
 and the statistic functions (``"module:name"``, resolved as criteria are). :func:`assess` flies the
 block's landings of a seed the run did not tune with at the design of the last completed step, through
-the machinery of :func:`mops.record.evaluate_design` (the statistics are the criteria of a set-up made
+the machinery of :func:`mops.record.reader.evaluate_design` (the statistics are the criteria of a set-up made
 from the block), and judges each quantity by its normal-model limit (thesis eq. 6.8), the GPD tail
 limit with its interval shown beside. For every quantity it ranks the landings by their margin to the
 limit in sample standard deviations and re-simulates the closest ones from their (seed, index) with
@@ -35,12 +35,12 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.config import (ADDED, AssessmentConfig, AssessQuantityConfig, CriterionConfig, LoadedRun, SetupConfig,
+from mops.runfile.config import (ADDED, AssessmentConfig, AssessQuantityConfig, CriterionConfig, LoadedRun, SetupConfig,
                          StepAnalysisConfig, StepConfig, load_run, resolve_function, tuning_seeds)
 from mops.errors import MopsError
-from mops.evaluation import AnalysisFailure
-from mops.explore import view_for
-from mops.record import Reevaluation, RunFolder, evaluate_design
+from mops.engine.evaluation import AnalysisFailure
+from mops.commands.explore import view_for
+from mops.record.reader import Reevaluation, RunFolder, evaluate_design
 
 __all__ = ["AssessError", "Assessment", "assess", "write", "exceedance_figure", "margins", "limits_table",
            "closest_table", "SubsetAssessment", "assess_subset", "write_subset", "subset_table", "subset_n_per_level",

@@ -1,7 +1,7 @@
 """Batched analyses: the form ``f(points, cases, **args) -> list[result]`` and the thread budget.
 
 An analysis marked ``batched: true`` in a run file is called once per evaluation batch with aligned
-lists: ``points[k]`` (global tunable name -> physical value) and ``cases[k]`` (a :class:`~mops.cases.Case`)
+lists: ``points[k]`` (global tunable name -> physical value) and ``cases[k]`` (a :class:`~mops.core.cases.Case`)
 form pair k, and the returned list holds one result per pair; an exception object in that list fails
 its pair only, an exception raised fails every pair of the call. The function declares the form with
 :func:`batched`; :func:`per_pair` turns a one-pair analysis ``f(tunables, case, **args)`` into it.
@@ -18,7 +18,7 @@ from collections.abc import Callable, Mapping, Sequence
 from functools import wraps
 from typing import Any, TypeVar
 
-from mops.cases import Case
+from mops.core.cases import Case
 
 __all__ = ["batched", "is_batched", "per_pair", "analysis_threads", "worker_threads"]
 

@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from mops.cases import Case
-from mops.config import LoadedRun, Role, StepConfig, analysis_args, effective, resolve_function
-from mops.scaling import Scaling
-from mops.tunables import Tunable, TunableSpace
+from mops.core.cases import Case
+from mops.runfile.config import LoadedRun, Role, StepConfig, analysis_args, effective, resolve_function
+from mops.core.scaling import Scaling
+from mops.core.tunables import Tunable, TunableSpace
 
 __all__ = ["CriterionInstance", "AnalysisSpec", "StepProblem", "build_step", "tunable_objects"]
 
@@ -26,7 +26,7 @@ __all__ = ["CriterionInstance", "AnalysisSpec", "StepProblem", "build_step", "tu
 @dataclass(frozen=True)
 class AnalysisSpec:
     """An analysis as it runs in a step: its ``function`` (``"module:name"``), ``args`` (with the step's
-    overrides), ``cost`` and whether it is ``batched`` (:mod:`mops.batching`)."""
+    overrides), ``cost`` and whether it is ``batched`` (:mod:`mops.core.batching`)."""
 
     name: str
     function: str

@@ -5,7 +5,7 @@ back-end (:mod:`mops.solvers`: ``sqp``, ``pattern`` or a registered plug-in), fr
 several (option ``starts``). This module holds what every back-end shares: input checks, the batch
 hook, the evaluator (cache, failure value, budget) and the choice of the best point.
 
-The engine (``mops.runner``) and users call the same function; nothing here is aircraft-specific.
+The engine (``mops.commands.runner``) and users call the same function; nothing here is aircraft-specific.
 """
 
 from __future__ import annotations

@@ -34,11 +34,11 @@ from typing import Any
 
 import numpy as np
 
-from mops.config import LoadedRun
-from mops.evaluation import Evaluation
-from mops.problem import StepProblem
-from mops import runfolder
-from mops.runfolder import RecordMismatch
+from mops.runfile.config import LoadedRun
+from mops.engine.evaluation import Evaluation
+from mops.engine.problem import StepProblem
+from mops.record import runfolder
+from mops.record.runfolder import RecordMismatch
 
 __all__ = ["Recorder", "RecordMismatch", "SchemaMismatch", "read_history", "read_meta", "read_steps",
            "step_definition", "content_hash", "SCHEMA_VERSION"]
@@ -131,7 +131,7 @@ def _criterion_definition(problem: StepProblem, c: Any) -> str:
 class Recorder:
     """Writes (and on resume reads) ``history.sqlite`` of one run.
 
-    The run folder (:class:`mops.runfolder.LockedRunFolder`) has checked the record against the run file.
+    The run folder (:class:`mops.record.runfolder.LockedRunFolder`) has checked the record against the run file.
     """
 
     def __init__(self, path: str | Path, *, run: str, sha256: str, content: str = ""):

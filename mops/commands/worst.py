@@ -30,12 +30,12 @@ from typing import Any, TextIO
 import numpy as np
 
 from mops import registry
-from mops.config import LoadedRun, RunConfig
-from mops.evaluation import Evaluation
-from mops.minmax import solve_minmax
-from mops.problem import StepProblem
-from mops.record import Criterion, Reevaluation, evaluate_design
-from mops.runner import feas_tol
+from mops.runfile.config import LoadedRun, RunConfig
+from mops.engine.evaluation import Evaluation
+from mops.solvers.minmax import solve_minmax
+from mops.engine.problem import StepProblem
+from mops.record.reader import Criterion, Reevaluation, evaluate_design
+from mops.commands.runner import feas_tol
 
 __all__ = ["ALL_CORNERS_UP_TO", "uncertain_box", "select", "corners", "box_samples", "violation", "WorstCase",
            "find_worst", "case_entry", "worst_case_loop", "rounds_table"]
@@ -238,7 +238,7 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
     stream
         Where the rounds are reported (None: nowhere).
     evaluator_options
-        Keyword arguments of the searches' and the check's :class:`~mops.evaluation.Evaluator` (the
+        Keyword arguments of the searches' and the check's :class:`~mops.engine.evaluation.Evaluator` (the
         runner's ``jobs``, ``backend``, ...): the corners of expensive analyses go to its parallel workers.
 
     Returns

@@ -27,11 +27,11 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from mops import registry
-from mops.batching import is_batched
-from mops.cases import Case
+from mops.core.batching import is_batched
+from mops.core.cases import Case
 from mops.errors import MopsError
-from mops.scaling import DEFAULT_EPS, Scaling
-from mops.tunables import check_tunable
+from mops.core.scaling import DEFAULT_EPS, Scaling
+from mops.core.tunables import check_tunable
 
 __all__ = [
     "RunConfig",
@@ -138,7 +138,7 @@ class AnalysisConfig(_Strict):
     ``cost: expensive`` analyses go out in parallel batches when the run has more than one job;
     ``cheap`` ones (the default) always run in-process. ``batched: true``: the function takes every
     uncached (design, case) pair of a batch in one call, ``f(points, cases, **args) -> list``
-    (:mod:`mops.batching`).
+    (:mod:`mops.core.batching`).
     """
 
     function: str
@@ -210,7 +210,7 @@ class SolverConfig(_Strict):
 
 
 class WorstCaseConfig(_Strict):
-    """A step's worst-case loop (mops/worst.py): after the optimisation, find the worst case over the
+    """A step's worst-case loop (mops/commands/worst.py): after the optimisation, find the worst case over the
     corners of the uncertain ``parameters`` (names or patterns), add it, re-tune; ``rounds`` at most;
     ``method: search`` refines the worst corner by NOMAD with ``budget`` evaluations; above 10
     parameters a seeded random subset of ``max_corners`` corners is evaluated."""
@@ -632,8 +632,8 @@ def _check_analyses(cfg: RunConfig) -> Iterator[tuple[list, str]]:
             continue
         if a.batched != is_batched(fn):
             yield (["analyses", aname, "batched"], f"{a.function} does not accept the batched form "
-                   "f(points, cases, **args) -> list (declare it with mops.batching.batched, or wrap a one-pair "
-                   "analysis with mops.batching.per_pair)") if a.batched else (
+                   "f(points, cases, **args) -> list (declare it with mops.core.batching.batched, or wrap a one-pair "
+                   "analysis with mops.core.batching.per_pair)") if a.batched else (
                    ["analyses", aname, "function"], f"{a.function} is a batched analysis f(points, cases, **args): "
                    "give it batched: true")
             continue
@@ -758,7 +758,7 @@ def _check_steps(cfg: RunConfig, known_cases: set[str]) -> Iterator[tuple[list, 
 def _check_solver(solver: SolverConfig, where: list) -> Iterator[tuple[list, str]]:
     """The method is a registered back-end; its options fit the back-end's schema."""
     from mops.solvers import OptionError, options_of, solvers
-    from mops.solvers.step import ENGINE_OPTIONS
+    from mops.engine.step import ENGINE_OPTIONS
 
     if solver.method not in registry.names("solvers"):
         yield [*where, "method"], f"unknown solver {solver.method!r} (known: {', '.join(solvers())})"

@@ -24,11 +24,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mops.config import ADDED, LoadedRun, RunConfig, load_run
-from mops.evaluation import Evaluator
-from mops.problem import build_step
-from mops.recorder import read_history, read_meta, read_steps
-from mops.runner import feas_tol
+from mops.runfile.config import ADDED, LoadedRun, RunConfig, load_run
+from mops.engine.evaluation import Evaluator
+from mops.engine.problem import build_step
+from mops.record.recorder import read_history, read_meta, read_steps
+from mops.commands.runner import feas_tol
 
 __all__ = ["Criterion", "TunableValue", "Step", "RecordedEvaluation", "Reevaluation", "RunFolder",
            "evaluate_design", "result_tunables"]
@@ -93,7 +93,7 @@ class Criterion:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Criterion:
-        """From a ``criteria`` entry of ``result.json`` or of :func:`mops.recorder.read_history`."""
+        """From a ``criteria`` entry of ``result.json`` or of :func:`mops.record.recorder.read_history`."""
         error = d.get("error") or ("failed" if d.get("failed") else None)
         return cls(d["setup"], d["name"], d["case"], d["role"], d.get("unit", ""), d.get("value"), float(d["scaled"]),
                    d.get("demand"), d.get("target"), d.get("scaling"), error)
@@ -175,7 +175,7 @@ class Reevaluation:
     """A step's problem evaluated at one design (:func:`evaluate_design`).
 
     ``results`` maps (analysis, case) to the analysis result (an
-    :class:`mops.evaluation.AnalysisFailure` where the analysis raised), ready for a figure or replay;
+    :class:`mops.engine.evaluation.AnalysisFailure` where the analysis raised), ready for a figure or replay;
     ``criteria`` hold raw and scaled values in the step's order; ``minmax`` is the largest scaled
     objective (NaN without objectives), ``max_violation`` the largest constraint violation.
     """
@@ -218,7 +218,7 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
     Parameters
     ----------
     run
-        The run file (a path, or a run loaded by :func:`mops.config.load_run`); its ``modules`` are
+        The run file (a path, or a run loaded by :func:`mops.runfile.config.load_run`); its ``modules`` are
         imported, its functions resolved.
     tunables
         Physical tunable values by name (each in its declared unit); tunables not given keep their
@@ -230,7 +230,7 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
     extra_cases
         Cases not in the run file (name -> case parameters), e.g. corners of the uncertain box.
     evaluator_options
-        Keyword arguments of the :class:`~mops.evaluation.Evaluator` (``jobs``, ``backend``, ...): with
+        Keyword arguments of the :class:`~mops.engine.evaluation.Evaluator` (``jobs``, ``backend``, ...): with
         ``jobs`` above 1 the cases of expensive analyses go to parallel workers.
 
     Returns
@@ -274,7 +274,7 @@ class RunFolder:
     path
         The folder holding ``run.yaml`` and ``history.sqlite`` and, once the run finished,
         ``result.json``. The record's schema version is checked on open
-        (:class:`mops.recorder.SchemaMismatch` names both versions).
+        (:class:`mops.record.recorder.SchemaMismatch` names both versions).
     """
 
     def __init__(self, path: str | Path):
@@ -380,7 +380,7 @@ class RunFolder:
             Cases not in the run file (name -> case parameters); the cases the run's worst-case loops
             added (``added_cases``) are known without it.
         evaluator_options
-            Keyword arguments of the :class:`~mops.evaluation.Evaluator` (``jobs``, ``backend``, ...).
+            Keyword arguments of the :class:`~mops.engine.evaluation.Evaluator` (``jobs``, ``backend``, ...).
 
         Returns
         -------

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from mops.minmax import solve_minmax
+from mops.solvers.minmax import solve_minmax
 
 __all__ = ["MinimaxProblem", "PROBLEMS", "SOURCES", "load_problems", "compare_solvers", "baseline_slsqp",
            "relative_error"]

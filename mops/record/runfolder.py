@@ -7,7 +7,7 @@ WAL files), ``result.json`` and ``report/``. Rules (README, "Resume and force"):
 * a record of another run (another ``run:`` name) is refused, even with ``--force``;
 * ``--force`` without ``--resume`` moves the record into ``generations/<n>/`` (n = 1, 2, ...) and
   starts afresh; ``--resume --force`` with a changed run file copies the record into a generation and
-  continues the live one (steps whose definition changed are re-run, see :mod:`mops.runner`);
+  continues the live one (steps whose definition changed are re-run, see :mod:`mops.commands.runner`);
 * the lock file ``run.lock`` is held (``flock``) for the whole run: a second process is refused at
   once, naming the holder; the operating system releases the lock of a dead process, so the next run
   takes it over.
@@ -134,7 +134,7 @@ class LockedRunFolder:
         Returns what happens to the record: ``"new"`` (no record, or moved aside by ``force``),
         ``"same"`` (resume of the same run file) or ``"changed"`` (forced resume of a changed one,
         the old state copied into a generation first). ``content`` is the hash of the run file's
-        parsed content (:func:`mops.recorder.content_hash`).
+        parsed content (:func:`mops.record.recorder.content_hash`).
         """
         meta = read_meta(self.history) if self.history.exists() else {}
         if meta.get("run", run) != run:

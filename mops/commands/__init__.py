@@ -1,0 +1,1 @@
+"""The commands above the engine: run, report, assess, regress, worst, explore, robust and bench."""
