@@ -22,11 +22,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import control
 import numpy as np
 
-from .types import LinearLoop
+if TYPE_CHECKING:   # the loop type's methods call this module: a run-time import back would be a cycle
+    from .types import LinearLoop
 
 __all__ = ["Interconnection", "break_points", "interconnect_all", "closed_loop", "loop_gain_matrices",
            "multi_loop_gain_matrices", "loop_gain"]

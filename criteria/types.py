@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
+from . import loops
+
 __all__ = ["TimeResponse", "LinearLoop", "SampleSet"]
 
 
@@ -51,15 +53,11 @@ class LinearLoop:
 
     def closed_loop(self) -> control.StateSpace:
         """The closed loop with named signals (see :func:`criteria.loops.closed_loop`)."""
-        from .loops import closed_loop
-
-        return closed_loop(self)
+        return loops.closed_loop(self)
 
     def loop_gain(self, break_at: str) -> control.StateSpace:
         """SISO loop gain L broken at ``break_at``, negative-feedback convention (:func:`criteria.loops.loop_gain`)."""
-        from .loops import loop_gain
-
-        return loop_gain(self, break_at)
+        return loops.loop_gain(self, break_at)
 
 
 @dataclass(frozen=True)
