@@ -6,7 +6,8 @@
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
 ``mops regress SUITE.yaml [--update] [--junit FILE] [--json]`` (criteria at tuned designs against a baseline)
-``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N] [--jobs N] [--json]``
+``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N]
+[--jobs N] [--json]``
 ``mops assess RUN_DIR [--landings N] [--seed S] [--allow-tuning-seed] [--json]`` (certification
 assessment; exit code 1 when the design does not pass)
 ``mops schema`` (the JSON Schema of run files) and ``mops plugins`` (what is registered).
@@ -265,8 +266,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("file")
     r.add_argument("--out", help="run folder (default runs/<run name>)")
     r.add_argument("--resume", action="store_true", help="continue a killed run from its record")
-    r.add_argument("--force", action="store_true", help="with --resume: re-run the steps a changed run file changed; alone: start afresh "
-                   "(the previous record is kept in generations/)")
+    r.add_argument("--force", action="store_true", help="with --resume: re-run the steps a changed run file "
+                   "changed; alone: start afresh (the previous record is kept in generations/)")
     r.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for expensive analyses (-1: all cores)")
     r.add_argument("--backend", choices=["loky", "dask"], default="loky")
     r.add_argument("--scheduler", help="dask scheduler address, with --backend dask (default: a local cluster)")
@@ -282,7 +283,8 @@ def _parser() -> argparse.ArgumentParser:
     rg.add_argument("suite", help="the suite file (YAML)")
     rg.add_argument("--update", action="store_true", help="rewrite the baselines with the current numbers")
     rg.add_argument("--junit", metavar="FILE", help="write JUnit XML, one test case per (design, criterion, case)")
-    rg.add_argument("--json", action="store_true", help="print one JSON line: suite, checked, changed, new_violations, pass")
+    rg.add_argument("--json", action="store_true",
+                    help="print one JSON line: suite, checked, changed, new_violations, pass")
     w = sub.add_parser("worst", help="the worst case of a step's tuned design over the uncertain box")
     w.add_argument("run_dir")
     w.add_argument("--step", help="the step (default: the last completed)")
@@ -292,7 +294,8 @@ def _parser() -> argparse.ArgumentParser:
     how.add_argument("--corners", action="store_true", help="corners only (the default)")
     how.add_argument("--search", type=int, metavar="N", help="then refine the worst corner by NOMAD, N evaluations")
     w.add_argument("--max-corners", type=int, default=64, help="corners drawn above 10 parameters (seeded)")
-    w.add_argument("--jobs", type=_jobs, default=1, help="parallel jobs for the cases of expensive analyses (-1: all cores)")
+    w.add_argument("--jobs", type=_jobs, default=1,
+                   help="parallel jobs for the cases of expensive analyses (-1: all cores)")
     w.add_argument("--json", action="store_true",
                    help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
     rb = sub.add_parser("robust",
@@ -345,7 +348,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if argv and argv[0] in ("trim", "linearize"):
             try:
                 return _model_cmd(argv[0], argv[1:])
-            except (ValueError, *registry.error_types()) as exc:  # a model's bad input (unknown parameter, trim that cannot balance)
+            # a model's bad input (unknown parameter, trim that cannot balance)
+            except (ValueError, *registry.error_types()) as exc:
                 print(f"mops {argv[0]}: {exc}", file=sys.stderr)
                 return 2
         if argv and argv[0] == "bench":

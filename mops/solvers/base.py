@@ -161,7 +161,8 @@ def _integer(v: Any) -> int:
 
 
 COMMON_OPTIONS: dict[str, Option] = {
-    "max_evals": Option(None, "budget of objectives calls per start (default: the back-end's)", _optional(positive_int)),
+    "max_evals": Option(None, "budget of objectives calls per start (default: the back-end's)",
+                        _optional(positive_int)),
     "starts": Option(1, "starts: x0 plus starts - 1 scrambled Sobol points within the bounds; the best kept",
                      positive_int),
     "seed": Option(0, "seed of the Sobol start points and of randomised back-ends", _integer),
@@ -173,7 +174,8 @@ COMMON_OPTIONS: dict[str, Option] = {
 }
 
 
-def check_options(solver: Solver, given: Mapping[str, Any], others: Mapping[str, Solver] | None = None) -> dict[str, Any]:
+def check_options(solver: Solver, given: Mapping[str, Any],
+                  others: Mapping[str, Solver] | None = None) -> dict[str, Any]:
     """Every option of ``solver`` (common and own), the given ones checked, the rest defaulted.
 
     Raises :class:`OptionError` for an unknown option (naming the back-end it belongs to, if one of

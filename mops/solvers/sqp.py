@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from mops.solvers.base import Capabilities, Option, Outcome, Status, non_negative_int, number, one_of, positive, positive_int
+from mops.solvers.base import (Capabilities, Option, Outcome, Status, non_negative_int, number, one_of, positive,
+                               positive_int)
 from mops.solvers.points import BudgetExhausted, Point, PointEvaluator, Vector
 
 __all__ = ["SQP", "SOLVER"]
