@@ -1,10 +1,11 @@
 """Batched analyses: the form ``f(points, cases, **args) -> list[result]`` and the thread budget.
 
-An analysis marked ``batched: true`` in a run file is called once per evaluation batch with aligned
-lists: ``points[k]`` (global tunable name -> physical value) and ``cases[k]`` (a :class:`~mops.core.cases.Case`)
-form pair k, and the returned list holds one result per pair; an exception object in that list fails
-its pair only, an exception raised fails every pair of the call. The function declares the form with
-:func:`batched`; :func:`per_pair` turns a one-pair analysis ``f(tunables, case, **args)`` into it.
+A batched analysis is called once per evaluation batch with aligned lists: ``points[k]`` (tunable
+name -> physical value) and ``cases[k]`` (a :class:`~mops.core.cases.Case`) form pair k, and the returned
+list holds one result per pair; an exception object in that list fails its pair only, an exception
+raised fails every pair of the call. The function declares the form with
+``@analysis(batched=True, ...)`` (:mod:`mops.core.analysis`); :func:`per_pair` turns a one-pair analysis
+``f(tunables, case, **args)`` into it.
 
 :func:`analysis_threads` tells an analysis how many threads it may use: all cores in-process, one in
 a parallel worker (the engine's processes are then the parallel level: no oversubscription).
@@ -18,6 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 from functools import wraps
 from typing import Any, TypeVar
 
+from mops.core.analysis import analysis, declaration_of
 from mops.core.cases import Case
 
 __all__ = ["batched", "is_batched", "per_pair", "analysis_threads", "worker_threads"]
@@ -27,19 +29,21 @@ _worker_threads: int | None = None  # set in a parallel worker: the threads an a
 
 
 def batched(fn: F) -> F:
-    """Declare ``fn(points: list[dict], cases: list[Case], **args) -> list[result]`` a batched analysis."""
-    fn.batched = True  # type: ignore[attr-defined]
-    return fn
+    """Declare ``fn(points: list[dict], cases: list[Case], **args) -> list[result]`` a batched analysis,
+    keeping the rest of its declaration (the short form of ``@analysis(batched=True)``)."""
+    d = declaration_of(fn)
+    return analysis(batched=True, cost=d.cost, tunables=d.tunables)(fn)
 
 
 def is_batched(fn: Callable[..., Any]) -> bool:
-    """Whether ``fn`` declares the batched form (:func:`batched`)."""
-    return getattr(fn, "batched", False) is True
+    """Whether ``fn`` declares the batched form (:func:`mops.core.analysis.declaration_of`)."""
+    return declaration_of(fn).batched
 
 
 def per_pair(fn: Callable[..., Any]) -> Callable[..., list[Any]]:
     """The batched form of a one-pair analysis ``fn(tunables, case, **args)``: called pair by pair, an
-    exception of one pair returned in its place. Keeps ``fn``'s ``case_parameters`` declaration."""
+    exception of one pair returned in its place. Keeps ``fn``'s declaration (cost class, tunables) and its
+    ``case_parameters``."""
 
     @wraps(fn)
     def each(points: Sequence[Mapping[str, float]], cases: Sequence[Case], **args: Any) -> list[Any]:
@@ -54,8 +58,8 @@ def per_pair(fn: Callable[..., Any]) -> Callable[..., list[Any]]:
     # the batched signature, with fn's own further arguments (so that a run file's args are checked)
     rest = list(inspect.signature(fn).parameters.values())[2:]
     pair = [inspect.Parameter(n, inspect.Parameter.POSITIONAL_OR_KEYWORD) for n in ("points", "cases")]
-    each.__signature__ = inspect.signature(fn).replace(parameters=pair + rest,
-                                                                  return_annotation=list)  # type: ignore[attr-defined]
+    each.__signature__ = inspect.signature(fn).replace(parameters=pair + rest,  # type: ignore[attr-defined]
+                                                       return_annotation=list)
     return batched(each)
 
 
