@@ -1,13 +1,20 @@
 """Plug-in registry: how `models` and `setups` contribute to the engine without `mops` importing them.
 
-Five kinds of plug-in, each found in two ways (views by registration only):
+Six kinds of plug-in. Models, benchmarks, solvers and robust analyses are found in two ways:
 
 * entry points declared in a distribution's ``pyproject.toml`` (groups ``mops.models``,
-  ``mops.benchmarks``, ``mops.figures``, ``mops.solvers``); they are loaded lazily, on first use of
+  ``mops.benchmarks``, ``mops.solvers``, ``mops.robust``); they are loaded lazily, on first use of
   their name;
 * registration on import: a module named in a run file's ``modules:`` (or imported by the user)
-  calls :func:`register_model`, :func:`register_benchmark`, :func:`register_figure` or
-  :func:`register_solver`, or uses them as decorators.
+  calls :func:`register_model`, :func:`register_benchmark` or :func:`register_solver` (or uses them as
+  decorators).
+
+Report figures and views are registered in one way only, by the decorators :func:`register_figure` and
+:func:`register_view` on their definitions, when their module is imported. A package announces the
+modules that register them in entry-point group ``mops.modules``: :func:`import_declared_modules` imports
+them, ``mops plugins`` lists what they register, and :func:`get` looks there for a name it does not know
+yet. Registering again a function of the same module and qualified name (its module imported anew)
+replaces it; another object under a taken name is an error.
 
 Protocols (plain callables, no base classes):
 
@@ -31,10 +38,6 @@ Protocols (plain callables, no base classes):
     ``capabilities``, ``solve``), selected by ``solve_minmax(method=NAME)`` and a run file's
     ``solver: {method: NAME}``; the built-in ``sqp`` and ``pattern`` register on import of
     :mod:`mops.solvers`.
-
-Modules that register on import (the set-ups' figures and views) may be declared in entry-point group
-``mops.modules``: :func:`import_declared_modules` imports them, ``mops plugins`` lists what they register,
-and :func:`get` looks there for a name it does not know yet.
 
 Plug-ins also declare the exception types that mean bad input to them (a model's unknown parameter, a
 trim that cannot balance) with :func:`register_error` (or entry points in group ``mops.errors``):
@@ -67,6 +70,7 @@ __all__ = [
 ]
 
 KINDS = ("models", "benchmarks", "figures", "views", "solvers", "robust")  # robust: see mops.commands.robust
+DECORATED = ("figures", "views")  # kinds registered by decorator on import only (no entry-point group of their own)
 _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
@@ -78,8 +82,13 @@ class UnknownPlugin(MopsError, KeyError):
         return str(self.args[0])
 
 
+def _qualified(obj: Any) -> tuple[str | None, str | None]:
+    return getattr(obj, "__module__", None), getattr(obj, "__qualname__", None)
+
+
 def _register(kind: str, name: str, obj: Any) -> None:
-    if name in _registered[kind] and _registered[kind][name] is not obj:
+    known = _registered[kind].get(name)
+    if known is not None and known is not obj and (None in _qualified(obj) or _qualified(known) != _qualified(obj)):
         raise ValueError(f"{kind[:-1]} {name!r} is registered twice")
     _registered[kind][name] = obj
 
@@ -132,41 +141,45 @@ def register_benchmark(name: str, obj: Callable[[list[str]], dict] | None = None
     return _decorator_or_call("benchmarks", name, obj)
 
 
-def register_figure(name: str, obj: Callable[..., list] | None = None) -> Any:
-    """Register a report figure ``draw(run_dir, out_dir) -> list[Path]``; usable as a decorator.
+def register_figure(name: str) -> Callable[[F], F]:
+    """Decorator: register the report figure it decorates, ``draw(run_dir, out_dir) -> list[Path]``.
 
     Parameters
     ----------
     name : str
         The figure's name (``report: {figures: [NAME]}``).
-    obj : callable, optional
-        ``draw(run_dir, out_dir) -> list[Path]``; omitted: return a decorator.
 
     Returns
     -------
-    object
-        ``obj`` (or the decorator).
+    callable
+        The decorator; it returns the function unchanged.
     """
-    return _decorator_or_call("figures", name, obj)
+    def deco(draw: F) -> F:
+        _register("figures", name, draw)
+        return draw
+
+    return deco
 
 
-def register_view(target: type | Callable[..., Any], obj: Callable[..., Any] | None = None) -> Any:
-    """Register a view ``view(result, *, ax=None) -> Figure`` of an analysis's results; usable as a decorator.
+def register_view(target: type | Callable[..., Any]) -> Callable[[F], F]:
+    """Decorator: register the view it decorates, ``view(result, *, ax=None) -> Figure``, of an analysis's results.
 
     Parameters
     ----------
     target : type or callable
         The result type (subclasses included) or the analysis function whose results the view draws;
         registered under the name ``module:qualname``.
-    obj : callable, optional
-        The view; omitted: return a decorator.
 
     Returns
     -------
-    object
-        ``obj`` (or the decorator).
+    callable
+        The decorator; it returns the view unchanged.
     """
-    return _decorator_or_call("views", f"{target.__module__}:{target.__qualname__}", obj)
+    def deco(view: F) -> F:
+        _register("views", f"{target.__module__}:{target.__qualname__}", view)
+        return view
+
+    return deco
 
 
 _errors: list[type[BaseException]] = []
@@ -202,6 +215,8 @@ def register_solver(name: str, obj: Any = None) -> Any:
 
 
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:
+    if kind in DECORATED:
+        return {}
     return {ep.name: ep for ep in metadata.entry_points(group=f"mops.{kind}")}
 
 

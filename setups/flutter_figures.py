@@ -31,7 +31,7 @@ from models.flutter import (ACTUATORS, PARAMETERS, WING_STATES, divergence_speed
 from mops.core.cases import Case  # noqa: E402
 from mops.runfile.config import RunConfig, StepConfig, effective  # noqa: E402
 from mops.record.reader import RunFolder  # noqa: E402
-from mops.registry import names, register_figure, register_view  # noqa: E402
+from mops.registry import register_figure, register_view  # noqa: E402
 from mops.core.scaling import Scaling  # noqa: E402
 from setups.flutter import (GAINS, alpha0_step, case_plant, closed_loop,  # noqa: E402
                             closed_loop_poles, gain_plane, gamma_values, retune)
@@ -133,6 +133,7 @@ def _gamma_boundary(ax: plt.Axes, run: _Run) -> None:
 
 
 # -- 1. open-loop root loci ---------------------------------------------------------------------------
+@register_figure("flutter_root_locus")
 def draw_root_locus(run_dir: Path, out_dir: Path) -> list[Path]:
     """Open-loop aeroelastic poles over 0..330 m/s (paper Fig. 4), flutter speed and 1.15 U_D."""
     run = _run(run_dir)
@@ -179,6 +180,7 @@ def _model_checks(path: Path) -> Path:
 
 
 # -- 2. closed-loop poles with Gamma ---------------------------------------------------------------
+@register_figure("flutter_poles")
 def draw_poles(run_dir: Path, out_dir: Path) -> list[Path]:
     """Closed-loop poles of every case of the last step with the boundary of Gamma (paper Fig. 10c)."""
     run = _run(run_dir)
@@ -265,6 +267,7 @@ def _gain_plane_key(run: _Run) -> list:
             Line2D([], [], color="k", marker="x", ms=8, ls="", label="best grid point")]
 
 
+@register_figure("flutter_gain_plane")
 def draw_gain_plane(run_dir: Path, out_dir: Path) -> list[Path]:
     """Gains for which every case is Gamma-stable in the (k_theta, k_thetadot) plane (paper Fig. 10b)."""
     run = _run(run_dir)
@@ -280,6 +283,7 @@ def draw_gain_plane(run_dir: Path, out_dir: Path) -> list[Path]:
 
 
 # -- 4. alpha0 step at the flutter speed -----------------------------------------------------------
+@register_figure("flutter_step")
 def draw_step(run_dir: Path, out_dir: Path) -> list[Path]:
     """1 deg alpha0 step at t = 1 s at the open-loop flutter speed, open vs closed (paper Fig. 11)."""
     run = _run(run_dir)
@@ -324,6 +328,7 @@ def _actuator_study(run: _Run) -> list[dict]:
     return rows
 
 
+@register_figure("flutter_actuators")
 def draw_actuators(run_dir: Path, out_dir: Path) -> list[Path]:
     """Worst damping vs actuator with the gains held (paper Fig. 12) and re-tuned per actuator."""
     run = _run(run_dir)
@@ -388,6 +393,7 @@ def _row(label: str, gains: dict[str, float] | None, run: _Run, seconds: float, 
             f"{_dzmax(gains, run, run.actuator):.3f}", f"{seconds:.2f}"]
 
 
+@register_figure("flutter_comparison")
 def draw_comparison(run_dir: Path, out_dir: Path) -> list[Path]:
     """Min-max vs LMI regional pole placement vs best grid point, same cases and region."""
     run = _run(run_dir)
@@ -422,6 +428,7 @@ def draw_comparison(run_dir: Path, out_dir: Path) -> list[Path]:
     return [_save(fig, Path(out_dir) / "flutter_comparison.png"), md]
 
 
+@register_view(closed_loop)
 def closed_loop_view(result: object, *, ax: plt.Axes | None = None) -> plt.Figure:
     """View of the analysis :func:`setups.flutter.closed_loop`: its poles with the region Gamma of the
     repository's run file ``setups/flutter_damping.yaml`` (DAMP, SIGMA, OMEGA bad values)."""
@@ -430,10 +437,3 @@ def closed_loop_view(result: object, *, ax: plt.Axes | None = None) -> plt.Figur
     region = (crit["DAMP"].bad_low, crit["SIGMA"].bad_high, crit["OMEGA"].bad_high)
     return poles_view(result, ax=ax, region=region)
 
-
-if "setups.flutter:closed_loop" not in names("views"):
-    register_view(closed_loop, closed_loop_view)
-for _name, _draw in (("flutter_root_locus", draw_root_locus), ("flutter_poles", draw_poles),
-                     ("flutter_gain_plane", draw_gain_plane), ("flutter_step", draw_step),
-                     ("flutter_actuators", draw_actuators), ("flutter_comparison", draw_comparison)):
-    register_figure(_name, _draw)

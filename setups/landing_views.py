@@ -24,7 +24,7 @@ import numpy as np
 
 from criteria.montecarlo import exceedance_curve, valid_values
 from criteria.types import SampleSet, TimeResponse
-from mops.registry import names, register_view
+from mops.registry import register_view
 from setups.autoland_landing import LandingHistories, monte_carlo, nominal
 
 __all__ = ["nominal_landing_view", "touchdown_view", "landing_histories_view", "LIMITS"]
@@ -46,6 +46,7 @@ def _panel(ax: Any, r: TimeResponse, label: str, signals: tuple[str, ...]) -> No
     ax.legend(fontsize=7, loc="best")
 
 
+@register_view(nominal)
 def nominal_landing_view(result: TimeResponse, *, ax: Any = None) -> Any:
     """The nominal landing's time histories over t [s] (module doc; SI units, rad)."""
     if ax is not None:
@@ -74,6 +75,7 @@ def _scatter(ax: Any, result: SampleSet) -> None:
     ax.legend(fontsize=7)
 
 
+@register_view(monte_carlo)
 def touchdown_view(result: SampleSet, *, ax: Any = None) -> Any:
     """Touchdown scatter and exceedance curves with the limits (module doc)."""
     if ax is not None:
@@ -104,6 +106,7 @@ def touchdown_view(result: SampleSet, *, ax: Any = None) -> Any:
 _HISTORY_PANELS = (*_PANELS[:5], ("lateral [m, rad]", ("y", "phi")))
 
 
+@register_view(LandingHistories)
 def landing_histories_view(result: LandingHistories, *, ax: Any = None) -> Any:
     """The logged time histories [SI units, rad] of each landing over t [s], one colour per landing
     labelled (seed, index); given ``ax``, the first panel alone."""
@@ -126,13 +129,3 @@ def landing_histories_view(result: LandingHistories, *, ax: Any = None) -> Any:
     axes[0].legend(fontsize=6, ncol=5, title="(seed, index); line style: signal order", title_fontsize=6)
     return fig
 
-
-def _register() -> None:
-    known = names("views")
-    for target, view in ((nominal, nominal_landing_view), (monte_carlo, touchdown_view),
-                         (LandingHistories, landing_histories_view)):
-        if f"{target.__module__}:{target.__qualname__}" not in known:
-            register_view(target, view)
-
-
-_register()

@@ -24,7 +24,7 @@ from criteria.linear import eigenvalues
 from criteria.loops import break_points
 from criteria.montecarlo import exceedance_curve
 from criteria.types import LinearLoop, SampleSet, TimeResponse
-from mops.registry import names, register_view
+from mops.registry import register_view
 
 __all__ = ["time_response_view", "nichols_view", "poles_view", "exceedance_view"]
 
@@ -36,6 +36,7 @@ def _axes(ax: Any, size: tuple[float, float] = (6.0, 4.0)) -> tuple[Any, Any]:
     return ax.figure, ax
 
 
+@register_view(TimeResponse)
 def time_response_view(result: TimeResponse, *, ax: Any = None) -> Any:
     """Every signal of a time response over t [s] (signals in SI units and rad)."""
     fig, ax = _axes(ax)
@@ -49,6 +50,7 @@ def time_response_view(result: TimeResponse, *, ax: Any = None) -> Any:
     return fig
 
 
+@register_view(LinearLoop)
 def nichols_view(result: LinearLoop, *, ax: Any = None, omega: np.ndarray | None = None) -> Any:
     """Nichols chart (open-loop phase [deg] vs gain [dB]) of the loop broken at each break point.
 
@@ -70,6 +72,7 @@ def nichols_view(result: LinearLoop, *, ax: Any = None, omega: np.ndarray | None
     return fig
 
 
+@register_view(control.StateSpace)
 def poles_view(result: Any, *, ax: Any = None, region: tuple[float, float, float] | None = None,
                damping: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7)) -> Any:
     """Poles of a state-space system (Re, Im in rad/s, equal scales) with lines of constant damping.
@@ -101,6 +104,7 @@ def poles_view(result: Any, *, ax: Any = None, region: tuple[float, float, float
     return fig
 
 
+@register_view(SampleSet)
 def exceedance_view(result: SampleSet, *, ax: Any = None) -> Any:
     """Empirical exceedance probability P(X > x) (log scale) of every quantity over its value [SI]."""
     fig, ax = _axes(ax)
@@ -113,13 +117,3 @@ def exceedance_view(result: SampleSet, *, ax: Any = None) -> Any:
     ax.legend(fontsize=8)
     return fig
 
-
-def _register() -> None:
-    known = names("views")
-    for target, view in ((TimeResponse, time_response_view), (LinearLoop, nichols_view),
-                         (control.StateSpace, poles_view), (SampleSet, exceedance_view)):
-        if f"{target.__module__}:{target.__qualname__}" not in known:
-            register_view(target, view)
-
-
-_register()

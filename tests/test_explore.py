@@ -158,19 +158,19 @@ def test_example_views_draw_every_analysis(tmp_path):
     assert any("region" in t.get_text() for t in ax.get_legend().get_texts())
 
 
-def test_declared_figures_are_the_registered_ones():
-    """pyproject declares the flutter figures as entry points (``mops plugins`` lists them once installed)."""
+def test_announced_modules_register_the_figures_and_views():
+    """Each module pyproject announces in ``mops.modules`` registers figures or views on import."""
     import tomllib
     from pathlib import Path
 
-    import setups.flutter_figures  # noqa: F401  (registers them on import)
-    from mops.runfile.config import resolve_function
-
     pyproject = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())
-    declared = pyproject["project"]["entry-points"]["mops.figures"]
-    assert set(declared) == {n for n in registry.names("figures") if n.startswith("flutter_")}
-    for name, target in declared.items():
-        assert registry.get("figures", name) is resolve_function(target)
+    announced = set(pyproject["project"]["entry-points"]["mops.modules"].values())
+    assert registry.import_declared_modules() == {}
+    registering = {registry.sources(kind)[n] for kind in ("figures", "views") for n in registry.names(kind)}
+    assert announced <= registering
+    assert {n for n in registry.names("figures") if n.startswith("flutter_")} == {
+        "flutter_root_locus", "flutter_poles", "flutter_gain_plane", "flutter_step", "flutter_actuators",
+        "flutter_comparison"}
 
 
 def test_cli_live_report_flags(toy_run, tmp_path, capsys):

@@ -23,7 +23,7 @@ def test_plugins_lists_the_figures_and_views_set_up_modules_register_on_import()
     assert found == ["setups.sca_figures"]
     assert listing["figures"]["sca_parallel"] == "setups.sca_figures"
     assert listing["figures"]["autoland_parallel"] == "setups.autoland_figures"
-    assert listing["figures"]["flutter_step"] == "setups.flutter_figures:draw_step"  # an entry point
+    assert listing["figures"]["flutter_step"] == "setups.flutter_figures"
     assert listing["views"]["setups.flutter:closed_loop"] == "setups.flutter_figures"
     assert listing["views"]["criteria.types:TimeResponse"] == "setups.views"
     assert listing["solvers"] == {"pattern": "mops.solvers.pattern", "sqp": "mops.solvers.sqp"}
@@ -35,3 +35,38 @@ def test_plugins_text_names_each_plugin_with_its_source():
                          check=True).stdout.splitlines()
     assert "figures:" in out
     assert any(line.split() == ["sca_parallel", "setups.sca_figures"] for line in out)
+
+
+def test_figures_and_views_register_by_decorator_only(monkeypatch):
+    """One way: ``@register_figure(name)`` and ``@register_view(target)``; the function returned unchanged, the
+    call form gone, another object under a taken name refused, the same function defined anew (its module
+    imported again) replacing the old one."""
+    import pytest
+
+    from mops import registry
+
+    monkeypatch.setattr(registry, "_registered", {kind: {} for kind in registry.KINDS})
+
+    def draw(run_dir, out_dir):
+        return []
+
+    assert registry.register_figure("probe")(draw) is draw
+    assert registry.get("figures", "probe") is draw
+    with pytest.raises(TypeError):
+        registry.register_figure("other", draw)
+    again = type(draw)(draw.__code__, draw.__globals__, draw.__name__)  # the same definition, a new function
+    again.__qualname__ = draw.__qualname__
+    registry.register_figure("probe")(again)
+    assert registry.get("figures", "probe") is again
+    with pytest.raises(ValueError, match="registered twice"):
+        registry.register_figure("probe")(lambda run_dir, out_dir: [])
+
+    class Result:
+        pass
+
+    def view(result, *, ax=None):
+        return None
+
+    assert registry.register_view(Result)(view) is view
+    assert registry.names("views") == [f"{Result.__module__}:{Result.__qualname__}"]
+

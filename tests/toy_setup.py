@@ -12,6 +12,7 @@ from collections import Counter
 import numpy as np
 
 from mops.core.batching import batched, per_pair
+from mops.registry import register_figure
 
 CALLS: Counter[str] = Counter()
 
@@ -95,6 +96,7 @@ def unit_db(res):
 unit_db.unit = "dB"
 
 
+@register_figure("toy_tunables")
 def _draw_tunables(run_dir, out_dir):
     """A report figure plug-in: writes the final tunables as text (to test the figure registry)."""
     import json
@@ -104,12 +106,3 @@ def _draw_tunables(run_dir, out_dir):
     path.write_text(json.dumps(result["steps"][-1]["tunables"]))
     return [path]
 
-
-def _register() -> None:
-    from mops import registry
-
-    if "toy_tunables" not in registry.names("figures"):
-        registry.register_figure("toy_tunables", _draw_tunables)
-
-
-_register()
