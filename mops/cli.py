@@ -100,7 +100,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 
 def _cmd_report(a: argparse.Namespace) -> int:
-    from mops.commands.report.write import write_report
+    from mops.commands.report import write_report
 
     files = write_report(a.run_dir)
     if a.json:
@@ -143,7 +143,7 @@ def _cmd_regress(a: argparse.Namespace) -> int:
 
 
 def _cmd_worst(a: argparse.Namespace) -> int:
-    from mops.runfile.config import load_run
+    from mops.runfile import load_run
     from mops.record.reader import RunFolder
     from mops.commands.worst import case_entry, find_worst, select, uncertain_box
 
@@ -371,7 +371,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if a.command == "assess":
             return _cmd_assess(a)
         if a.command == "schema":
-            from mops.runfile.config import json_schema
+            from mops.runfile import json_schema
 
             print(json.dumps(json_schema(), indent=1))
             return 0

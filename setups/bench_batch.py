@@ -31,7 +31,7 @@ import numpy as np
 from models.bench_sim import peak_resident_mb
 from models.scenarios.landing import landing_model
 from mops.core.batching import analysis_threads
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from mops.engine.evaluation import Evaluator
 from mops.engine.problem import build_step
 from setups.landing_standin import _samples

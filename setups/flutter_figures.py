@@ -29,7 +29,7 @@ from criteria.time import peak_abs  # noqa: E402
 from models.flutter import (ACTUATORS, PARAMETERS, WING_STATES, divergence_speed, flutter_speed,  # noqa: E402
                             locked_aileron_matrix, plant, structural_matrices)
 from mops.core.cases import Case  # noqa: E402
-from mops.runfile.config import RunConfig, StepConfig, effective  # noqa: E402
+from mops.runfile import RunConfig, StepConfig, effective  # noqa: E402
 from mops.record.reader import RunFolder  # noqa: E402
 from mops.registry import register_figure, register_view  # noqa: E402
 from mops.core.scaling import Scaling  # noqa: E402

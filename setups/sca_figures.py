@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 
 from criteria.linear import eigenvalues  # noqa: E402
 from criteria.loops import loop_gain_matrices  # noqa: E402
-from mops.runfile.config import load_run  # noqa: E402
+from mops.runfile import load_run  # noqa: E402
 from mops.record.reader import RunFolder  # noqa: E402
 from mops.registry import register_figure, register_view  # noqa: E402
 from setups.sca_lateral import (  # noqa: E402

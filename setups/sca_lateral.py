@@ -263,7 +263,7 @@ def bench(argv: Sequence[str]) -> dict:
     lateral set-up's last step (4 cases x (linear set + 3 simulations) and their criteria: ``eval_s``),
     of one SQP gradient batch (one perturbed design per free tunable, 15: ``grad_s``), of one linear set
     (``linear_s``) and of one simulation (``sim_s``); building and compiling once per process is not timed."""
-    from mops.runfile.config import load_run  # noqa: PLC0415 - benchmark-only imports
+    from mops.runfile import load_run  # noqa: PLC0415 - benchmark-only imports
     from mops.engine.evaluation import Evaluator  # noqa: PLC0415
     from mops.engine.problem import build_step, tunable_objects  # noqa: PLC0415
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from models.aircraft import find_aircraft
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 
 SETUPS = Path(__file__).resolve().parents[1] / "setups"
 RENAMED = {"dA_c": "aileron_c", "dR_c": "rudder_c", "dA": "aileron", "dR": "rudder"}  # RCAM -> 737 signals

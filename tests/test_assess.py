@@ -22,7 +22,7 @@ from criteria.types import SampleSet
 from mops.commands.assess import AssessError, assess, exceedance_figure, write
 from mops.core.batching import batched
 from mops.cli import main
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 
 REPO = Path(__file__).resolve().parents[1]
 LIMIT_HIGH, LIMIT_LOW = 6.0, -6.0  # toy limits, in units of the toy's sd 1

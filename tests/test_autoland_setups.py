@@ -13,7 +13,7 @@ import pytest
 from criteria.landing import maximum
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO
 from mops.core.cases import Case
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from mops.engine.evaluation import Evaluator
 from mops.engine.problem import build_step, tunable_objects
 from setups.autoland_landing import (MC_QUANTITIES, WINDOW_NAMES, approach, fixed_tunables, monte_carlo, nominal,

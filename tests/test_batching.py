@@ -10,7 +10,7 @@ import toy_setup
 from conftest import TOY_RUN, reproducible
 from mops.core.batching import analysis_threads, per_pair, worker_threads
 from mops.core.cases import Case
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from mops.engine.evaluation import Evaluator
 from mops.errors import StartPointFailure
 from mops.engine.problem import build_step

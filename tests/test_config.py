@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from conftest import TOY_RUN
-from mops.runfile.config import ConfigError, json_schema, load_run
+from mops.runfile import ConfigError, json_schema, load_run
 
 
 def _error(toy_run, old, new):
@@ -80,7 +80,7 @@ def test_several_errors_reported_together(toy_run):
 
 
 def test_step_changes_one_side_of_a_scaling(toy_run):
-    from mops.runfile.config import effective
+    from mops.runfile import effective
 
     path = toy_run(TOY_RUN.replace('roles: {"first.*": inequality}',
                                    'roles: {"first.*": inequality}, scalings: {"second.bpos": {good_low: 0.3}}'))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from mops.runfile.config import json_schema
+from mops.runfile import json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from mops.runfile.config import json_schema
+from mops.runfile import json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -104,7 +104,7 @@ def test_glossary_lists_every_criterion_of_the_run_files():
 def test_run_file_examples_of_the_docs_are_valid_run_files():
     import yaml
 
-    from mops.runfile.config import RunConfig
+    from mops.runfile import RunConfig
 
     checked = 0
     for page in sorted(DOCS.rglob("*.md")):

@@ -18,7 +18,7 @@ from criteria import montecarlo
 from criteria.types import SampleSet
 from mops import registry
 from mops.cli import main
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from mops.errors import EXIT_ERROR, EXIT_UNMET, MopsError, StartPointFailure
 from mops.commands.runner import run
 

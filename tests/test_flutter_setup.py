@@ -10,7 +10,7 @@ import yaml
 from criteria.linear import max_modulus, max_real_part, min_damping
 from models.flutter import INPUTS, STATES, WING_STATES, plant
 from mops.core.cases import Case
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from setups.flutter import (GAINS, alpha0_step, case_grid, case_plant, closed_loop, closed_loop_poles, gamma_values,
                             gain_vector)
 from setups.flutter_lmi import regional_pole_placement

@@ -8,7 +8,7 @@ import textwrap
 import pytest
 
 from conftest import TOY_RUN, reproducible
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from mops.engine.problem import build_step, tunable_objects
 from mops.record.reader import RunFolder
 from mops.record.runfolder import RecordMismatch

@@ -13,7 +13,7 @@ import yaml
 from criteria.loops import closed_loop
 from models.lti import step_states
 from mops.core.cases import Case
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from setups.example import linear_loop, step_response
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "setups" / "example.yaml"

@@ -25,7 +25,7 @@ import pytest
 
 from criteria.linear import clear_cache
 from criteria.types import LinearLoop
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from mops.engine.problem import build_step
 from mops.record.reader import result_tunables
 from mops.commands.regress import _tolerance, load_suite

@@ -15,7 +15,7 @@ import yaml
 
 import mops.commands.assess as assess_mod
 from mops.commands.assess import assess_subset, subset_n_per_level, write_subset
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from mops.record.reader import RunFolder
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -112,7 +112,7 @@ def test_written_files_and_the_panels_subset_marks(run_dir, assessed):
 
 
 def test_limit_state_sides_and_failed_landings():
-    from mops.runfile.config import AssessQuantityConfig
+    from mops.runfile import AssessQuantityConfig
 
     upper = AssessQuantityConfig(sample="x", limit=900.0, unit="m")
     lower = AssessQuantityConfig(sample="x", limit=60.0, side="lower", unit="m")

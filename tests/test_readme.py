@@ -3,7 +3,7 @@
 import re
 from pathlib import Path
 
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 
 ROOT = Path(__file__).parent.parent
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import TOY_RUN
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from mops.engine.evaluation import Evaluation
 from mops.engine.problem import build_step
 from mops.record.recorder import SCHEMA_VERSION, Recorder, RecordMismatch, read_history

@@ -12,7 +12,7 @@ import yaml
 
 import criteria.time
 from mops.cli import main
-from mops.runfile.config import ConfigError
+from mops.runfile import ConfigError
 from mops.commands.regress import load_suite, regress
 
 REPO = Path(__file__).resolve().parents[1]

@@ -12,7 +12,7 @@ from criteria import time as tc
 from mops import registry
 from mops.core.cases import Case
 from mops.cli import main
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from setups import sca_lateral
 
 TABLE_5_1 = ("gmada", "pmada", "gmadr", "pmadr", "gmasp", "pmasp", "gmasr", "pmasr", "damp", "phrt", "phos",

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mops import registry, solve_minmax
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from mops.solvers.minmax import start_points
 from mops.commands.runner import run
 from mops.solvers import Status, solver

@@ -19,7 +19,7 @@ import pytest
 
 from mops import registry
 from mops.cli import main
-from mops.runfile.config import ConfigError, load_run
+from mops.runfile import ConfigError, load_run
 from mops.record.reader import RunFolder
 from mops.commands.runner import run
 from mops.commands.worst import ALL_CORNERS_UP_TO, box_samples, corners, find_worst, select, uncertain_box

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from mops.runfile.config import load_run
+from mops.runfile import load_run
 from mops.engine.evaluation import Evaluator
 from mops.engine.problem import build_step
 from mops.record.reader import evaluate_design

@@ -35,8 +35,9 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.runfile.config import (ADDED, AssessmentConfig, AssessQuantityConfig, CriterionConfig, LoadedRun, SetupConfig,
-                         StepAnalysisConfig, StepConfig, load_run, resolve_function, tuning_seeds)
+from mops.core.functions import resolve_function
+from mops.runfile import (ADDED, AssessmentConfig, AssessQuantityConfig, CriterionConfig, LoadedRun, SetupConfig,
+                          StepAnalysisConfig, StepConfig, load_run, tuning_seeds)
 from mops.errors import MopsError
 from mops.engine.evaluation import AnalysisFailure
 from mops.commands.explore import view_for

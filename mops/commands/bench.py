@@ -55,7 +55,7 @@ def _overhead_run_text(n_setups: int = 3, n_cases: int = 4, n_criteria: int = 20
 
 def engine_overhead_ms(n_evals: int = 300, repeats: int = 5) -> dict[str, float]:
     """Median time per evaluation [ms] of the evaluator plus on-disk recorder on the trivial run."""
-    from mops.runfile.config import load_run
+    from mops.runfile import load_run
     from mops.engine.evaluation import Evaluator
     from mops.engine.problem import build_step
     from mops.record.recorder import Recorder

@@ -24,7 +24,9 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from mops.runfile.config import ConfigError, _Lines, _located, _pydantic_path, _UniqueKeyLoader, load_run
+from mops.runfile import ConfigError, load_run
+from mops.runfile.yamltext import (Lines as _Lines, located as _located, pydantic_path as _pydantic_path,
+                                   UniqueKeyLoader as _UniqueKeyLoader)
 from mops.record.reader import Criterion, evaluate_design, result_tunables
 
 __all__ = ["Tolerance", "Design", "SuiteEntry", "Suite", "Check", "Outcome", "load_suite", "regress", "write_junit",

@@ -31,7 +31,8 @@ import numpy as np
 
 from mops import registry
 from mops.core.cases import Case
-from mops.runfile.config import load_run, resolve_function
+from mops.core.functions import resolve_function
+from mops.runfile import load_run
 from mops.record.reader import RunFolder
 from mops.commands.worst import select, uncertain_box
 

@@ -30,7 +30,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from mops import registry
-from mops.runfile.config import LoadedRun, RunConfig
+from mops.runfile import LoadedRun, RunConfig
 from mops.engine.evaluation import Evaluation
 from mops.solvers.minmax import solve_minmax
 from mops.engine.problem import StepProblem

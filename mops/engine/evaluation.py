@@ -28,7 +28,7 @@ from threadpoolctl import threadpool_limits
 
 from mops.core.batching import worker_threads
 from mops.core.cases import Case
-from mops.runfile.config import resolve_function
+from mops.core.functions import resolve_function
 from mops.engine.interrupts import BatchAbandoned, abandon_on_signal, ignore_in_worker, signals_held
 from mops.engine.problem import AnalysisSpec, StepProblem
 from mops.core.scaling import ScalingVector

@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 
 from mops.core.cases import Case
-from mops.runfile.config import LoadedRun, Role, StepConfig, analysis_args, effective, resolve_function
+from mops.core.functions import resolve_function
+from mops.runfile import LoadedRun, Role, StepConfig, analysis_args, effective
 from mops.core.scaling import Scaling
 from mops.core.tunables import Tunable, TunableSpace
 

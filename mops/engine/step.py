@@ -11,11 +11,7 @@ from mops.solvers.minmax import solve_minmax
 from mops.engine.problem import StepProblem
 from mops.solvers import Status, solver
 
-__all__ = ["solve_step", "ENGINE_OPTIONS"]
-
-# options the engine sets (a run file may not): max_evals lives under solver, jobs and batch come
-# from mops run --jobs/--backend, start_order from the tunable names
-ENGINE_OPTIONS = ("batch", "jobs", "max_evals", "start_order")
+__all__ = ["solve_step"]
 
 
 def solve_step(problem: StepProblem, evaluator: Evaluator, start: Mapping[str, float]) -> tuple[Evaluation, dict[str, Any]]:

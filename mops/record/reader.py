@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mops.runfile.config import ADDED, LoadedRun, RunConfig, load_run
+from mops.runfile import ADDED, LoadedRun, RunConfig, load_run
 from mops.engine.evaluation import Evaluator
 from mops.engine.problem import build_step
 from mops.record.recorder import read_history, read_meta, read_steps

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from mops.runfile.config import LoadedRun
+from mops.runfile import LoadedRun
 from mops.engine.evaluation import Evaluation
 from mops.engine.problem import StepProblem
 from mops.record import runfolder

@@ -13,7 +13,11 @@ from mops.solvers.pattern import SOLVER as _PATTERN
 from mops.solvers.sqp import SOLVER as _SQP
 
 __all__ = ["solver", "solvers", "Solver", "Option", "Capabilities", "Status", "Outcome", "OptionError",
-           "COMMON_OPTIONS", "check_options", "options_of"]
+           "COMMON_OPTIONS", "ENGINE_OPTIONS", "check_options", "options_of"]
+
+# options the engine sets for a run-file step (a run file may not): max_evals lives under solver, jobs and batch
+# come from mops run --jobs/--backend, start_order from the tunable names
+ENGINE_OPTIONS = ("batch", "jobs", "max_evals", "start_order")
 
 registry.register_solver("sqp", _SQP)
 registry.register_solver("pattern", _PATTERN)
