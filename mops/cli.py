@@ -100,7 +100,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
 
 
 def _cmd_report(a: argparse.Namespace) -> int:
-    from mops.commands.report import write_report
+    from mops.commands.report.write import write_report
 
     files = write_report(a.run_dir)
     if a.json:

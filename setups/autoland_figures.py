@@ -8,7 +8,7 @@ from pathlib import Path
 
 from mops.record.reader import RunFolder
 from mops.registry import register_figure
-from mops.commands.report import grouped_parallel_coordinates, grouped_parallel_png
+from mops.commands.report.grouped import grouped_parallel_coordinates, grouped_parallel_png
 
 __all__ = ["GROUPS", "draw_parallel"]
 

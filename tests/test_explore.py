@@ -15,7 +15,8 @@ from mops.commands import explore  # noqa: E402
 from mops import registry
 from mops.record.reader import RunFolder  # noqa: E402
 from mops.record.recorder import Recorder  # noqa: E402
-from mops.commands.report import LiveReport, write_report  # noqa: E402
+from mops.commands.report.live import LiveReport  # noqa: E402
+from mops.commands.report.write import write_report  # noqa: E402
 from mops.commands.runner import run  # noqa: E402
 
 

@@ -6,7 +6,7 @@ import sqlite3
 
 import mops.record.reader
 from mops.record.reader import RunFolder
-from mops.commands.report import LiveReport
+from mops.commands.report.live import LiveReport
 from mops.commands.runner import run
 
 

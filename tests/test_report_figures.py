@@ -15,7 +15,7 @@ import pytest
 from test_docs_figures import problems
 
 from criteria.types import SampleSet
-from mops.commands import report
+from mops.commands.report import grouped, parcoords, pngs, style
 from mops.commands.assess import FIGURE_DPI, exceedance_figure
 from mops.runfile import load_run
 from mops.record.reader import RunFolder
@@ -34,7 +34,8 @@ def autoland_run(tmp_path_factory) -> Path:
 
 def _drawn(monkeypatch) -> list[plt.Figure]:
     drawn: list[plt.Figure] = []
-    monkeypatch.setattr(report, "_save_png", lambda fig, path: drawn.append(fig))
+    for module in (grouped, pngs):
+        monkeypatch.setattr(module, "save_png", lambda fig, path: drawn.append(fig))
     return drawn
 
 
@@ -43,9 +44,9 @@ def test_grouped_parallel_png_reads_at_its_size(autoland_run, tmp_path, monkeypa
 
     drawn = _drawn(monkeypatch)
     folder = RunFolder(autoland_run)
-    report.grouped_parallel_png(folder, GROUPS, tmp_path / "p.png")
+    grouped.grouped_parallel_png(folder, GROUPS, tmp_path / "p.png")
     fig = drawn[0]
-    assert problems(fig, dpi=report._PNG_DPI) == []
+    assert problems(fig, dpi=style.PNG_DPI) == []
     for ax in fig.axes:
         steps = [line for line in ax.get_lines() if line.get_label().startswith("step ")]
         assert len(steps) == len(folder.steps) == len({line.get_color() for line in steps}), "one colour per step"
@@ -60,10 +61,10 @@ def test_report_pngs_read_at_their_size(tmp_path, monkeypatch):
     shutil.copy(ROOT / "setups" / "flutter_damping.yaml", tmp_path / "run.yaml")
     shutil.copy(ROOT / "setups" / "regress" / "flutter_damping.result.json", tmp_path / "result.json")
     drawn = _drawn(monkeypatch)
-    report._pngs(RunFolder(tmp_path), tmp_path)
+    pngs.write_pngs(RunFolder(tmp_path), tmp_path)
     assert len(drawn) == 2
     for fig in drawn:
-        assert problems(fig, dpi=report._PNG_DPI) == []
+        assert problems(fig, dpi=style.PNG_DPI) == []
         plt.close(fig)
 
 
@@ -105,11 +106,11 @@ def test_exceedance_figure_reads_at_its_size():
 def test_plotly_parallel_coordinates_read_at_their_size(autoland_run):
     """The interactive parallel coordinates (their PNG in docs/explore.md is exported 1000 px wide and shown
     800 px wide): text of at least 9 pt there, and a unit on every axis."""
-    fig = report.parallel_coordinates(RunFolder(autoland_run))
-    shown_pt = report.PARCOORDS_FONT_PX * 800 / 1000 * 72 / 96  # px of the export -> pt at the shown width
+    fig = parcoords.parallel_coordinates(RunFolder(autoland_run))
+    shown_pt = parcoords.PARCOORDS_FONT_PX * 800 / 1000 * 72 / 96  # px of the export -> pt at the shown width
     assert shown_pt >= 9.0
     trace = fig.data[0]
     assert {trace.labelfont.size, trace.tickfont.size, trace.rangefont.size, fig.layout.font.size} == {
-        report.PARCOORDS_FONT_PX}
+        parcoords.PARCOORDS_FONT_PX}
     labels = [d.label for d in trace.dimensions]
     assert labels and all("[" in label and "]" in label for label in labels), labels

@@ -212,7 +212,7 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
         True: progress lines on stderr; a stream: written there; None or False: none.
     live_report_every : float or None, default 10.0
         Rewrite ``report/`` from the record at most this often [s] while the run goes
-        (:class:`mops.commands.report.LiveReport`); None: no live report (nor without ``report``).
+        (:class:`mops.commands.report.live.LiveReport`); None: no live report (nor without ``report``).
 
     Returns
     -------
@@ -228,7 +228,8 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     out = Path(out) if out is not None else Path("runs") / loaded.config.run
     if stream is not None and (note := parallel_note(loaded.config.analyses.values(), jobs)):
         stream.write(note + "\n")
-    from mops.commands.report import LiveReport, write_report  # imported here: mops.commands.report reads through mops.record.reader
+    from mops.commands.report.live import LiveReport  # imported here: the report reads through mops.record.reader
+    from mops.commands.report.write import write_report
 
     load_start = os.getloadavg()
     with LockedRunFolder(out) as folder, interruptible() as guard, single_threaded_blas():
