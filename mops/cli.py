@@ -191,7 +191,9 @@ def _cmd_robust(a: argparse.Namespace) -> int:
 
 
 def _cmd_assess(a: argparse.Namespace) -> int:
-    from mops.commands.assess import assess, assess_subset, write, write_subset
+    from mops.commands.assess.files import write, write_subset
+    from mops.commands.assess.normal import assess
+    from mops.commands.assess.subset import assess_subset
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         if a.method == "subset":

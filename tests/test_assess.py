@@ -1,4 +1,4 @@
-"""``mops assess``: the certification assessment of a run's final design (mops/commands/assess.py, docs/assess.md).
+"""``mops assess``: the certification assessment of a run's final design (mops/commands/assess/, docs/assess.md).
 
 Engine tests on a toy Monte Carlo analysis defined here (normal draws per (seed, index), failures on
 request), and the flare set-up's landings: indices and ``first`` reproduce the full batch bit for bit,
@@ -19,7 +19,10 @@ import yaml
 from scipy import stats
 
 from criteria.types import SampleSet
-from mops.commands.assess import AssessError, assess, exceedance_figure, write
+from mops.commands.assess.figure import exceedance_figure
+from mops.commands.assess.files import write
+from mops.commands.assess.folder import AssessError
+from mops.commands.assess.normal import assess
 from mops.core.batching import batched
 from mops.cli import main
 from mops.runfile import ConfigError, load_run

@@ -1,5 +1,5 @@
-"""``mops assess --method subset`` (mops.commands.assess.assess_subset) on a run folder of the autoland with short
-landings: every quantity answered, the record resumes without flying, the lowest-margin landings
+"""``mops assess --method subset`` (mops.commands.assess.subset.assess_subset) on a run folder of the autoland with
+short landings: every quantity answered, the record resumes without flying, the lowest-margin landings
 regenerate from the chains' seed and the record and replay bit for bit, the exceedance panel shows the
 subset estimate."""
 
@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 import yaml
 
-import mops.commands.assess as assess_mod
-from mops.commands.assess import assess_subset, subset_n_per_level, write_subset
+from mops.commands.assess import figure, landings, subset
+from mops.commands.assess.files import write_subset
+from mops.commands.assess.subset import assess_subset, subset_n_per_level
 from mops.runfile import load_run
 from mops.record.reader import RunFolder
 
@@ -34,7 +35,7 @@ def run_dir(tmp_path_factory) -> Path:
 
 def _assess(run_dir: Path, **kw):
     with pytest.MonkeyPatch.context() as m:
-        m.setattr(assess_mod, "SUBSET_PROBE_N", 100)
+        m.setattr(subset, "SUBSET_PROBE_N", 100)
         return assess_subset(run_dir, target_cov=0.9, max_landings=900, landings=100, stream=None, **kw)
 
 
@@ -61,7 +62,7 @@ def test_every_quantity_answered_within_the_budget_with_its_lowest_landings_repl
 
 def test_resume_flies_only_the_replays(run_dir, assessed, monkeypatch):
     flown = []
-    real = assess_mod._rare_path
+    real = subset._rare_path
 
     def counting(loaded, block):
         rare, args = real(loaded, block)
@@ -75,7 +76,7 @@ def test_resume_flies_only_the_replays(run_dir, assessed, monkeypatch):
 
         return Counted(), args
 
-    monkeypatch.setattr(assess_mod, "_rare_path", counting)
+    monkeypatch.setattr(subset, "_rare_path", counting)
     again = _assess(run_dir, normal=False)
     assert sum(flown) == sum(len(r["lowest"]) for r in again.rows)
     assert [r["p95"] for r in again.rows] == [r["p95"] for r in assessed.rows]
@@ -86,13 +87,13 @@ def test_a_landing_found_at_a_level_regenerates_and_replays_bit_for_bit(run_dir,
     low = max(row["lowest"], key=lambda x: x["address"][0])
     assert low["address"][0] >= 1  # found by a chain, not by level 0
     loaded = load_run(run_dir / "run.yaml")
-    rare, args = assess_mod._rare_path(loaded, loaded.config.assessment)
+    rare, args = subset._rare_path(loaded, loaded.config.assessment)
     q = loaded.config.assessment.quantities[row["quantity"]]
     folder = run_dir / "assess" / "subset" / f"seed{assessed.seed}"
-    record = assess_mod.LandingRecord(folder / f"{row['quantity']}_n{row['n_per_level']}",
-                                      folder / f"level0_n{row['n_per_level']}", q, {})
+    record = landings.LandingRecord(folder / f"{row['quantity']}_n{row['n_per_level']}",
+                                    folder / f"level0_n{row['n_per_level']}", q, {})
     z = rare.regenerate(record, rare.dimension(**args), seed=assessed.seed, address=tuple(low["address"]),
-                        n_per_level=row["n_per_level"], p0=assess_mod.SUBSET_P0)
+                        n_per_level=row["n_per_level"], p0=subset.SUBSET_P0)
     assert any(np.array_equal(z, s) for s in np.load(record.folder / "lowest.npy"))
     values, failed, _ = rare(dict(RunFolder(run_dir).step(-1).values), {}, z[None], **args)
     recorded, rec_failed = record.batch(low["batch"])
@@ -106,7 +107,7 @@ def test_written_files_and_the_panels_subset_marks(run_dir, assessed):
     assert (run_dir / "assess" / "subset.md") in files and (run_dir / "assess" / "exceedance.png") in files
     data = json.loads((run_dir / "assess" / "subset.json").read_text())
     assert data["summary"]["landings_total"] == assessed.landings_total
-    fig = assess_mod.exceedance_figure(assessed.normal)
+    fig = figure.exceedance_figure(assessed.normal)
     gids = {line.get_gid() for ax in fig.axes for line in ax.lines}
     assert {"subset", "subset_p95", "normal_model"} <= gids
 
@@ -117,5 +118,5 @@ def test_limit_state_sides_and_failed_landings():
     upper = AssessQuantityConfig(sample="x", limit=900.0, unit="m")
     lower = AssessQuantityConfig(sample="x", limit=60.0, side="lower", unit="m")
     values, failed = {"x": np.array([850.0, 950.0, np.nan])}, np.array([False, False, True])
-    np.testing.assert_array_equal(assess_mod._margin(upper, values, failed), [50.0, -50.0, np.nan])
-    np.testing.assert_array_equal(assess_mod._margin(lower, values, failed, False), [790.0, 890.0, np.inf])
+    np.testing.assert_array_equal(landings.limit_state_of(upper, values, failed), [50.0, -50.0, np.nan])
+    np.testing.assert_array_equal(landings.limit_state_of(lower, values, failed, False), [790.0, 890.0, np.inf])

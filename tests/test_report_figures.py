@@ -1,6 +1,6 @@
 """The engine's figures read at the size the docs show them: the grouped parallel coordinates of
 ``mops.commands.report`` (drawn from the committed autoland result), the PNGs ``mops report`` writes, and the
-exceedance panels of ``mops.commands.assess`` (the flare's assessment block on drawn samples)."""
+exceedance panels of ``mops.commands.assess.figure`` (the flare's assessment block on drawn samples)."""
 
 import shutil
 from pathlib import Path
@@ -16,7 +16,7 @@ from test_docs_figures import problems
 
 from criteria.types import SampleSet
 from mops.commands.report import grouped, parcoords, pngs, style
-from mops.commands.assess import FIGURE_DPI, exceedance_figure
+from mops.commands.assess.figure import FIGURE_DPI, exceedance_figure
 from mops.runfile import load_run
 from mops.record.reader import RunFolder
 

@@ -1,0 +1,35 @@
+"""The run folder an assessment reads: its run file's ``assessment:`` block and its last completed step; the
+assessment's error and progress lines."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TextIO
+
+from mops.errors import MopsError
+from mops.record.reader import RunFolder
+from mops.runfile import AssessmentConfig, LoadedRun, load_run
+
+__all__ = ["AssessError", "assessed", "say"]
+
+
+class AssessError(MopsError, ValueError):
+    """The assessment cannot run: no ``assessment:`` block, the run's own seed, no completed step."""
+
+
+def assessed(run_dir: str | Path) -> tuple[RunFolder, LoadedRun, AssessmentConfig]:
+    """The run folder, its run file and its ``assessment:`` block; AssessError where it has no block or no
+    completed step."""
+    folder = RunFolder(run_dir)
+    loaded = load_run(folder.path / "run.yaml")
+    block = loaded.config.assessment
+    if block is None:
+        raise AssessError(f"{folder.path / 'run.yaml'} declares no assessment: block (docs/assess.md)")
+    if not folder.steps:
+        raise AssessError(f"{folder.path}: no completed step, no design to assess")
+    return folder, loaded, block
+
+
+def say(stream: TextIO | None, text: str) -> None:
+    if stream is not None:
+        print(f"assess: {text}", file=stream, flush=True)
