@@ -29,6 +29,7 @@ SECTIONS = {
     "ScalingOverride": "`steps[i].scalings.<pattern>`",
     "SolverConfig": "`steps[i].solver`",
     "WorstCaseConfig": "`steps[i].worst_case`",
+    "HoldConfig": "`hold[i]`",
     "ReportConfig": "`report`",
     "AssessmentConfig": "`assessment`",
     "AssessStatisticsConfig": "`assessment.statistics`",

@@ -30,8 +30,11 @@ def _with_criteria(setup: Any, change: Callable[[dict], dict]) -> Any:
 
 
 def _included_setup(setup: Any, inc: IncludeConfig) -> Any:
-    """An included set-up's raw mapping: its criteria's ``analysis`` renamed as ``inc`` renames it, and
-    ``inc.cases`` given to each criterion that names no cases of its own."""
+    """An included set-up's raw mapping: its criteria's ``analysis`` renamed as ``inc`` renames it,
+    ``inc.cases`` given to each criterion that names no cases of its own, and without its ``hold:`` (what a
+    run holds is the including file's choice: it may tune what the included file holds)."""
+    if isinstance(setup, dict) and "hold" in setup:
+        setup = {k: v for k, v in setup.items() if k != "hold"}
     if inc.rename:
         setup = _with_criteria(setup, lambda c: {**c, "analysis": inc.rename.get(c.get("analysis"), c.get("analysis"))})
     if inc.cases is not None:

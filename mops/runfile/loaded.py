@@ -12,6 +12,7 @@ from typing import Any
 
 from mops.core.cases import Case
 from mops.core.functions import resolve_function
+from mops.core.held import NOTHING_HELD, Held
 from mops.core.scaling import Scaling
 from mops.runfile.schema import AnalysisConfig, CriterionConfig, Role, RunConfig, StepConfig
 
@@ -20,8 +21,9 @@ __all__ = ["LoadedRun", "Effective", "effective", "analysis_args", "tuning_seeds
 
 @dataclass
 class LoadedRun:
-    """A validated run file: the config, its source path and text hash, the expanded cases and the
-    ``resolved`` text (the text itself, or with its ``include:`` files merged in: a run folder's ``run.yaml``)."""
+    """A validated run file: the config, its source path and text hash, the expanded cases, the
+    ``resolved`` text (the text itself, or with its ``include:`` files merged in and its ``hold:`` paths
+    absolute: a run folder's ``run.yaml``) and the tunables each step holds (``held``, read at load)."""
 
     config: RunConfig
     path: Path
@@ -30,12 +32,17 @@ class LoadedRun:
     cases: dict[str, Case]
     families: dict[str, list[str]]
     resolved: str = ""
+    held: tuple[Held, ...] = ()
 
     def with_cases(self, cases: Mapping[str, Mapping[str, float]], family: str | None = None) -> LoadedRun:
         """This run with more cases (name -> parameters), each its own family and all in ``family``."""
         added = {n: Case(n, p) for n, p in cases.items()}
         families = self.families | {n: [n] for n in added} | ({family: list(added)} if family else {})
         return replace(self, cases=self.cases | added, families=families)
+
+    def held_for(self, step_index: int) -> Held:
+        """The tunables step ``step_index`` holds and the result files they came from."""
+        return self.held[step_index] if self.held else NOTHING_HELD
 
     def case_names(self, selection: Sequence[str] | None) -> list[str]:
         """Expand case or family names (``None`` = every case) to case names, in declaration order."""

@@ -13,7 +13,7 @@ import re
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from mops.core.cases import Case
 from mops.core.scaling import DEFAULT_EPS, Scaling
@@ -23,8 +23,8 @@ from mops.runfile.section import Section
 
 __all__ = ["RunConfig", "TunableConfig", "CaseConfig", "Linspace", "AnalysisConfig", "StepAnalysisConfig",
            "ScalingOverride", "ScalingFields", "CriterionConfig", "SetupConfig", "SolverConfig", "WorstCaseConfig",
-           "StepConfig", "ReportConfig", "TunableOverride", "IncludeConfig", "Role", "ADDED", "DEFAULT_MAX_CASES",
-           "json_schema"]
+           "StepConfig", "HoldConfig", "ReportConfig", "TunableOverride", "IncludeConfig", "Role", "ADDED",
+           "DEFAULT_MAX_CASES", "json_schema"]
 
 
 Role = Literal["objective", "inequality", "equality", "passive"]
@@ -168,11 +168,25 @@ class CriterionConfig(ScalingFields):
     description: str = ""
 
 
+class HoldConfig(Section):
+    """``hold:`` entry: the tunables recorded in step ``step`` (a step name, or ``last``) of a ``result.json``
+    (path relative to the run file's folder, as ``include:`` paths are) held fixed: the analyses receive
+    them beneath the free tunables. The file is read when the run file loads; its SHA-256 is part of the
+    definition of each step that holds it."""
+
+    model_config = ConfigDict(populate_by_name=True)
+
+    source: str = Field(alias="from")
+    step: str = "last"
+
+
 class SetupConfig(Section):
-    """A set-up: the tunables it owns and its criteria."""
+    """A set-up: the tunables it owns, its criteria, and the result files whose tunables it holds in every
+    step it takes part in (``hold``)."""
 
     tunables: list[str]
     criteria: dict[str, CriterionConfig]
+    hold: list[HoldConfig] = Field(default_factory=list)
     description: str = ""
 
 
@@ -205,7 +219,8 @@ class StepConfig(Section):
     shell-style patterns (``"sca.*"``); later keys win over earlier ones. ``analyses`` overrides
     analysis args by analysis name (e.g. ``{mc: {args: {n: 100}}}``). ``must_meet`` false marks a
     stepping stone whose later steps carry on from its result: ending infeasible is reported but does
-    not make the run unmet (failed criteria always do).
+    not make the run unmet (failed criteria always do). ``hold`` names result files whose tunables the
+    step holds, beside those its set-ups hold (the step's own entries win for a name both give).
     """
 
     name: str
@@ -218,6 +233,7 @@ class StepConfig(Section):
     analyses: dict[str, StepAnalysisConfig] = Field(default_factory=dict)
     solver: SolverConfig = Field(default_factory=SolverConfig)
     worst_case: WorstCaseConfig | None = None
+    hold: list[HoldConfig] = Field(default_factory=list)
     must_meet: bool = Field(True, description="false: a stepping stone that later steps carry on from; ending "
                                               "infeasible does not make the run unmet (failed criteria do)")
 
