@@ -45,8 +45,8 @@ def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]
     """One exceedance panel (thesis Fig. 6.18): P(X > x) (P(X < x) for a lower limit) against x, log
     scale, the empirical curve, the normal model, the GPD tail estimate with its interval at the
     quantity's probability, the forbidden region, the limit, the probability line; with a ``subset`` row
-    (:func:`assess_subset`) its levels (P(X beyond the level's value) = p0^j) and its estimate at the limit
-    with the 95 % bound. Angles are drawn in degrees; the legend stands right of the axes."""
+    (:func:`mops.commands.assess.subset.assess_subset`) its levels (P(X beyond the level's value) = p0^j) and
+    its estimate at the limit with the 95 % bound. Angles are drawn in degrees; the legend stands right of the axes."""
     q = block.quantities[row["quantity"]]
     f, unit = _display_unit(q.unit)
     x = np.asarray(result[q.sample], dtype=float)
