@@ -5,7 +5,7 @@ Each row is one plant: a throttle dead band ``throttle_backlash`` [deg] with the
 width ``tecs_bl_width`` set to it, in turbulence and sensor noise (the approach of seed ``--seed``) or in
 calm air. Left: the ILS antenna's height above the beam [m] over the distance to the threshold [m];
 right: the throttle behind the dead band ``thr1`` [deg]. The SCA and TECS gains are those of the
-committed results (:data:`FIXED_FROM`); the glide slope at its law defaults. Printed per row and
+committed results (:data:`FIXED_FROM`, :func:`held_gains`); the glide slope at its law defaults. Printed per row and
 compensation: the RMS height off the beam [m] and dTHR, the mean absolute rate of ``thr1`` [rad/s]
 (:func:`criteria.landing.activity`), both after ``--after`` s (docs/autoland-setups.md, "Throttle
 backlash compensation").
@@ -19,6 +19,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -30,13 +32,25 @@ from criteria.landing import activity  # noqa: E402
 from criteria.types import TimeResponse  # noqa: E402
 from models.environment.units import DEG  # noqa: E402
 from mops.core.cases import Case  # noqa: E402
+from mops.record.reader import result_tunables  # noqa: E402
 from setups.autoland_landing import approach  # noqa: E402
 
-__all__ = ["Plant", "PLANTS", "FIXED_FROM", "SHOWN_WIDTH_IN", "fly", "tracking", "backlash_view", "main"]
+__all__ = ["Plant", "PLANTS", "FIXED_FROM", "SHOWN_WIDTH_IN", "held_gains", "fly", "tracking", "backlash_view",
+           "main"]
 
 FIXED_FROM = ("setups/results/sca_lateral.result.json", "setups/results/sca_longitudinal.result.json",
               "setups/results/tecs.result.json")
-"""Committed results whose tunables the approaches fly (the tuned SCA and TECS)."""
+"""Committed results whose tunables the approaches fly (the tuned SCA and TECS), paths from the repository root."""
+_ROOT = Path(__file__).resolve().parents[1]
+
+
+def held_gains() -> dict[str, float]:
+    """The tunables [physical units] of the last step of each :data:`FIXED_FROM` file, later files overriding
+    earlier ones."""
+    gains: dict[str, float] = {}
+    for name in FIXED_FROM:
+        gains.update(result_tunables(_ROOT / name))
+    return gains
 
 
 @dataclass(frozen=True)
@@ -61,11 +75,11 @@ turbulence, and the widest band the law's bounds allow in calm air (where the un
 def fly(plants: Sequence[Plant], *, duration: float, x_start: float, seed: int) -> list[tuple[TimeResponse, TimeResponse]]:
     """(compensated, uncompensated) nominal approaches per plant, ``duration`` [s] from runway x
     ``x_start`` [m], the disturbances of Monte Carlo sample 0 of ``seed``."""
-    out = []
+    out, held = [], held_gains()
     for plant in plants:
-        band = {"throttle_backlash": plant.band_deg * DEG, "tecs_bl_width": plant.band_deg * DEG}
+        band = {**held, "throttle_backlash": plant.band_deg * DEG, "tecs_bl_width": plant.band_deg * DEG}
         pair = approach([{**band, "tecs_bl_comp": 1.0}, {**band, "tecs_bl_comp": 0.0}], [Case("nominal")] * 2,
-                        sim=plant.sim, duration=duration, x_start=x_start, seed=seed, fixed_from=FIXED_FROM)
+                        sim=plant.sim, duration=duration, x_start=x_start, seed=seed)
         for r in pair:
             if isinstance(r, Exception):
                 raise r
