@@ -3,9 +3,11 @@
 Each needed (analysis, case) is computed once per tunable vector, whoever needs it; an evaluation is
 kept by its tunable values, its analysis results are handed on and not kept (no analysis result was
 ever asked for twice within a step: each evaluation is computed once). Cheap one-pair analyses run
-in-process, one call per pair. The pairs of a whole batch (an SQP gradient or a NOMAD block) of a
-``batched`` analysis go to it in one call (:mod:`mops.core.batching`); those of an expensive analysis (``cost: expensive``), batched or not, are split
-into one contiguous chunk per job and sent as one joblib call (loky, or a Dask cluster through
+in-process, one call per pair. Each analysis receives the tunables it takes, the step's held values
+beneath the point's (:meth:`mops.engine.problem.AnalysisSpec.inputs`); the evaluation stays keyed by the
+point. The pairs of a whole batch (an SQP gradient or a NOMAD block) of a ``batched`` analysis go to it
+in one call (:mod:`mops.core.batching`); those of an expensive analysis (``cost: expensive``), batched or
+not, are split into one contiguous chunk per job and sent as one joblib call (loky, or a Dask cluster through
 joblib's dask backend) when more than one job is asked for: the workers keep what they built (compiled
 simulators) between calls and run single-threaded. An analysis or criterion that raises or gives a
 non-finite number is a *failure*: the criterion gets its failure value at the scaled level (default
@@ -258,11 +260,13 @@ class Evaluator:
         """Results of every needed (analysis, case) for each (tunables key, point) of ``todo``.
 
         One-pair cheap analyses run at once, in order; the pairs of batched and of parallel (expensive,
-        more than one job) analyses are collected and run per analysis as one batch."""
+        more than one job) analyses are collected and run per analysis as one batch. An analysis gets the
+        tunables it takes at each point (:meth:`~mops.engine.problem.AnalysisSpec.inputs`)."""
         prob = self.problem
         out: list[dict[tuple[str, str], Any]] = [{} for _ in todo]
         pending: dict[str, list[tuple[int, str]]] = {}  # analysis -> (point index, case) of the batch
-        for i, (tk, p) in enumerate(todo):
+        inputs = [{a: spec.inputs(p, prob.held.values) for a, spec in prob.analyses.items()} for _, p in todo]
+        for i in range(len(todo)):
             for analysis, case in prob.needed:
                 spec = prob.analyses[analysis]
                 if spec.batched or self._parallel_for(spec):
@@ -270,14 +274,16 @@ class Evaluator:
                 else:
                     self.calls[analysis] += 1
                     t0 = time.perf_counter()
-                    out[i][(analysis, case)] = _run_analysis(spec.call, p, prob.cases[case], spec.args)
+                    out[i][(analysis, case)] = _run_analysis(spec.call, inputs[i][analysis], prob.cases[case],
+                                                             spec.args)
                     self.seconds[analysis] += time.perf_counter() - t0
         for analysis, pairs in pending.items():
             spec = prob.analyses[analysis]
-            points = [todo[i][1] for i, _ in pairs]
+            points = [inputs[i][analysis] for i, _ in pairs]
             cases = [prob.cases[c] for _, c in pairs]
             t0 = time.perf_counter()
-            results = self._parallel(spec, points, cases) if self._parallel_for(spec) else _run_chunk(spec, points, cases)
+            parallel = self._parallel_for(spec)
+            results = self._parallel(spec, points, cases) if parallel else _run_chunk(spec, points, cases)
             self.seconds[analysis] += time.perf_counter() - t0
             for (i, case), res in zip(pairs, results, strict=True):
                 self.calls[analysis] += 1
@@ -345,7 +351,8 @@ class Evaluator:
         finally:
             self.criteria_seconds += time.perf_counter() - t0
 
-    def _criteria_values(self, p: dict[str, float], results: Mapping[tuple[str, str], Any], seconds: float) -> Evaluation:
+    def _criteria_values(self, p: dict[str, float], results: Mapping[tuple[str, str], Any],
+                         seconds: float) -> Evaluation:
         crit = self.problem.criteria
         values = np.full(len(crit), np.nan)
         errors: list[str | None] = [None] * len(crit)
@@ -363,7 +370,8 @@ class Evaluator:
         bad = ~np.isfinite(values) | ~np.isfinite(scaled)
         for k in np.flatnonzero(bad):
             if errors[k] is None:
-                what = f"criterion value is {values[k]}" if not np.isfinite(values[k]) else f"scaled value of {values[k]} overflows"
+                what = (f"criterion value is {values[k]}" if not np.isfinite(values[k])
+                        else f"scaled value of {values[k]} overflows")
                 errors[k] = f"criterion {crit[k].key} failed on {crit[k].case}: {what}"
         values[~np.isfinite(values)] = np.nan
         scaled = np.where(bad, self._failure_values, scaled)

@@ -3,6 +3,9 @@
 The min-max problem (thesis eq. 6.9) over the step's free tunables T:
 minimise max over objectives of c^_ijk(T) subject to c^_ijk(T) <= demand for inequality criteria and
 c_ijk(T) = target for equality criteria. Passive criteria are computed and recorded only.
+
+Each analysis receives the tunables it declares (:mod:`mops.core.analysis`; undeclared: all of them), the
+step's held values (:class:`~mops.core.held.Held`) beneath the point's own (:meth:`AnalysisSpec.inputs`).
 """
 
 from __future__ import annotations
@@ -15,7 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from mops.core.analysis import declaration_of
 from mops.core.cases import Case
+from mops.core.held import NOTHING_HELD, Held
 from mops.core.functions import resolve_function
 from mops.runfile import LoadedRun, Role, StepConfig, analysis_args, effective
 from mops.core.scaling import Scaling
@@ -27,7 +32,8 @@ __all__ = ["CriterionInstance", "AnalysisSpec", "StepProblem", "build_step", "tu
 @dataclass(frozen=True)
 class AnalysisSpec:
     """An analysis as it runs in a step: its ``function`` (``"module:name"``), ``args`` (with the step's
-    overrides), ``cost`` and whether it is ``batched`` (:mod:`mops.core.batching`)."""
+    overrides), ``cost`` and whether it is ``batched`` (:mod:`mops.core.batching`), as the loaded run has them;
+    ``takes`` the tunable names its function declares (None: every tunable)."""
 
     name: str
     function: str
@@ -35,6 +41,13 @@ class AnalysisSpec:
     cost: str
     call: Callable[..., Any]  # ``function`` resolved (in-process); workers resolve the string again
     batched: bool = False
+    takes: frozenset[str] | None = None
+
+    def inputs(self, point: Mapping[str, float], held: Mapping[str, float]) -> dict[str, float]:
+        """The tunables the analysis receives at ``point`` (name -> physical value): the ``held`` values
+        beneath the point's, only the names it takes."""
+        merged = {**held, **point}
+        return merged if self.takes is None else {k: v for k, v in merged.items() if k in self.takes}
 
     @property
     def definition(self) -> list[Any]:
@@ -77,7 +90,8 @@ class CriterionInstance:
 
 @dataclass
 class StepProblem:
-    """A step ready to evaluate: free tunables, criteria per case, the analyses they need."""
+    """A step ready to evaluate: free tunables, criteria per case, the analyses they need and the tunables
+    it holds at another run's result (``held``, passed to the analyses beneath the point's values)."""
 
     index: int
     config: StepConfig
@@ -86,6 +100,7 @@ class StepProblem:
     analyses: dict[str, AnalysisSpec]
     cases: dict[str, Case]
     modules: list[str]
+    held: Held = NOTHING_HELD
 
     def role_index(self, role: str) -> np.ndarray:
         """Indices of the criteria with ``role``, in criterion order."""
@@ -110,11 +125,19 @@ def tunable_objects(run: LoadedRun) -> dict[str, Tunable]:
     dict of str to Tunable
         The tunables by name.
     """
-    return {n: Tunable(n, t.start, t.lower, t.upper, t.unit, t.scale, t.description) for n, t in run.config.tunables.items()}
+    return {n: Tunable(n, t.start, t.lower, t.upper, t.unit, t.scale, t.description)
+            for n, t in run.config.tunables.items()}
 
 
 def _criterion_unit(fn: Callable[..., Any], declared_in_file: str | None) -> str:
     return declared_in_file if declared_in_file is not None else (getattr(fn, "unit", None) or "")
+
+
+def _spec(name: str, function: str, args: Mapping[str, Any], cost: str, batched: bool) -> AnalysisSpec:
+    call = resolve_function(function)
+    declared = declaration_of(call).tunables
+    return AnalysisSpec(name, function, args, cost, call, batched,
+                        None if declared is None else frozenset(t.name for t in declared))
 
 
 def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> StepProblem:
@@ -132,7 +155,7 @@ def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> Step
     Returns
     -------
     StepProblem
-        Free tunables, criteria per case with their roles, the analyses they need.
+        Free tunables, criteria per case with their roles, the analyses they need, the held tunables.
     """
     cfg = run.config
     step = cfg.steps[index]
@@ -143,8 +166,7 @@ def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> Step
         [all_tunables[n] for n in free_names],
         {n: v for n, v in current.items() if n not in free_names},
     )
-    analyses = {name: AnalysisSpec(name, a.function, analysis_args(step, name, a), a.cost, resolve_function(a.function),
-                                   a.batched)
+    analyses = {name: _spec(name, a.function, analysis_args(step, name, a), a.cost, a.batched)
                 for name, a in cfg.analyses.items()}
     criteria: list[CriterionInstance] = []
     for sname in step.setups:
@@ -160,4 +182,5 @@ def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> Step
                                       analyses[c.analysis].definition)
                 )
     analyses = {name: a for name, a in analyses.items() if any(c.analysis == name for c in criteria)}
-    return StepProblem(index, step, space, criteria, analyses, {n: run.cases[n] for n in active}, list(cfg.modules))
+    return StepProblem(index, step, space, criteria, analyses, {n: run.cases[n] for n in active}, list(cfg.modules),
+                       run.held_for(index))
