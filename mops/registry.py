@@ -70,7 +70,7 @@ __all__ = [
 ]
 
 KINDS = ("models", "benchmarks", "figures", "views", "solvers", "robust")  # robust: see mops.commands.robust
-DECORATED = ("figures", "views")  # kinds registered by decorator on import only (no entry-point group of their own)
+_DECORATED = ("figures", "views")  # kinds registered by decorator on import only (no entry-point group of their own)
 _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
@@ -215,7 +215,7 @@ def register_solver(name: str, obj: Any = None) -> Any:
 
 
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:
-    if kind in DECORATED:
+    if kind in _DECORATED:
         return {}
     return {ep.name: ep for ep in metadata.entry_points(group=f"mops.{kind}")}
 
@@ -225,7 +225,7 @@ def names(kind: str) -> list[str]:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures", "views", "solvers"}
+    kind : {"models", "benchmarks", "figures", "views", "solvers", "robust"}
         The plug-in kind.
 
     Returns
@@ -243,7 +243,7 @@ def get(kind: str, name: str) -> Any:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures", "views", "solvers"}
+    kind : {"models", "benchmarks", "figures", "views", "solvers", "robust"}
         The plug-in kind.
     name : str
         The plug-in's name.
@@ -291,7 +291,7 @@ def sources(kind: str) -> dict[str, str]:
 
     Parameters
     ----------
-    kind : {"models", "benchmarks", "figures", "views", "solvers"}
+    kind : {"models", "benchmarks", "figures", "views", "solvers", "robust"}
         The plug-in kind.
 
     Returns
