@@ -239,7 +239,8 @@ def _compare(name: str, entry: SuiteEntry, base: Mapping[str, Any], now: Mapping
                 c = b or n
                 checks.append(Check(name, dname, key, case, c["unit"], b and b["value"], n and n["value"],
                                     b and b["scaled"], n and n["scaled"], tol, True, bool(n and n["violates"]),
-                                    bool(n and n["violates"]), "not in the baseline" if b is None else "no longer evaluated"))
+                                    bool(n and n["violates"]),
+                                    "not in the baseline" if b is None else "no longer evaluated"))
                 continue
             changed = not (tol.allows(b["value"], n["value"]) and tol.allows(b["scaled"], n["scaled"], scaled=True))
             checks.append(Check(name, dname, key, case, n["unit"], b["value"], n["value"], b["scaled"], n["scaled"],
@@ -312,7 +313,8 @@ def changes_table(outcome: Outcome) -> str:
     rows = [head] + [(f"{c.entry}/{c.design}", c.key, c.case, f"{_num(c.base)} ({_num(c.base_scaled)})",
                       f"{_num(c.now)} ({_num(c.now_scaled)})",
                       f"{c.tolerance.abs:.3g} {c.unit} + {c.tolerance.rel:.3g} rel; c^ {c.tolerance.scaled:.3g}",
-                      ("yes (new)" if c.new_violation else "yes" if c.violates else "no") + (f"; {c.note}" if c.note else ""))
+                      ("yes (new)" if c.new_violation else "yes" if c.violates else "no")
+                      + (f"; {c.note}" if c.note else ""))
                      for c in bad]
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     return "\n".join("  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip() for r in rows) + \

@@ -1,9 +1,10 @@
 """Running a run file: the sequence of steps (thesis Sec. 6.5), the run folder and ``result.json``.
 
 Each step starts from the previous step's tunables, builds its min-max problem, solves it with
-:func:`mops.engine.step.solve_step` (a solver back-end through :func:`mops.solve_minmax`) and records every evaluation. A resumed run (``resume=True``) takes the
-recorded evaluations instead of recomputing them: the solvers are deterministic, so they retrace the
-killed run's path from the record and go on from where it stopped.
+:func:`mops.engine.step.solve_step` (a solver back-end through :func:`mops.solve_minmax`) and records
+every evaluation; the result goes to ``result.json`` through :mod:`mops.record.writer`. A resumed run
+(``resume=True``) takes the recorded evaluations instead of recomputing them: the solvers are
+deterministic, so they retrace the killed run's path from the record and go on from where it stopped.
 """
 
 from __future__ import annotations
@@ -25,14 +26,17 @@ from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailur
 from mops.engine.evaluation import Evaluation, Evaluator, parallel_note, single_threaded_blas
 from mops.engine.interrupts import Guard, interruptible
 from mops.engine.problem import StepProblem, build_step
-from mops.record.recorder import SCHEMA_VERSION, Recorder, content_hash, step_definition
-from mops.record.runfolder import LockedRunFolder, RunFolderExists
-from mops.core.scaling import Scaling
-from mops.solvers import COMMON_OPTIONS
+from mops.record.recorder import SCHEMA_VERSION, Recorder, content_hash, read_meta, step_definition
+from mops.record.results import Perturbation, RunResult, StepResult, feas_tol
+from mops.record.runfolder import LockedRunFolder, RecordMismatch, RunFolderExists
+from mops.record.writer import step_result, write_result
 from mops.engine.step import solve_step
+from mops.commands.report.live import LiveReport
+from mops.commands.report.write import write_report
+from mops.commands.worst import worst_case_loop
 
-__all__ = ["run", "Progress", "step_result", "unmet", "timings", "machine", "RunFolderExists", "SchedulerUnavailable",
-           "SCHEDULER_TIMEOUT_S"]
+__all__ = ["run", "perturbed_starts", "Progress", "unmet", "timings", "machine", "RunFolderExists",
+           "SchedulerUnavailable", "SCHEDULER_TIMEOUT_S"]
 
 
 class Progress:
@@ -64,51 +68,6 @@ class Progress:
                 f"{time.perf_counter() - self.t0:7.1f} s")
         self.stream.write(("\r" + line + end) if tty else (line + "\n"))
         self.stream.flush()
-
-
-def feas_tol(problem: StepProblem) -> float:
-    """The constraint violation the step still counts feasible (solver option ``feas_tol``)."""
-    return float(problem.config.solver.options.get("feas_tol", COMMON_OPTIONS["feas_tol"].default))
-
-
-def step_result(problem: StepProblem, ev: Evaluation, *, solver: str, nfev: int, success: bool,
-                message: str, status: str, starts: list[dict[str, Any]], **extra: Any) -> dict[str, Any]:
-    """The public ``result.json`` entry of a finished step (``extra``: more keys, e.g. ``added_cases``)."""
-    tol = feas_tol(problem)
-    failed = [f"{c.key} on {c.case}" for c, e in zip(problem.criteria, ev.errors, strict=True) if e is not None]
-    return {
-        "name": problem.config.name,
-        "solver": solver,
-        "minmax": None if not np.isfinite(ev.minmax) else ev.minmax,
-        "max_violation": ev.maxcv if np.isfinite(ev.maxcv) else None,
-        "feasible": bool(ev.maxcv <= tol) and not failed,
-        "failed_criteria": failed,
-        "feas_tol": tol,
-        "nfev": nfev,
-        "success": bool(success),
-        "status": status,
-        "message": message,
-        "starts": starts,
-        "must_meet": problem.config.must_meet,
-        "setups": list(problem.config.setups),
-        "cases": list(problem.cases),
-        "free": problem.space.names,
-        "tunables": {k: ev.tunables[k] for k in sorted(ev.tunables)},
-        "criteria": [
-            {"setup": c.setup, "case": c.case, "name": c.name, "role": c.role, "unit": c.unit,
-             "value": None if not np.isfinite(v) else float(v), "scaled": float(s), "demand": c.demand,
-             "target": c.target, "scaling": _scaling_fields(c.scaling), "failed": e is not None,
-             **({"error": e.splitlines()[0]} if e else {})}
-            for c, v, s, e in zip(problem.criteria, ev.values, ev.scaled, ev.errors)
-        ],
-    } | extra
-
-
-def _scaling_fields(s: Scaling) -> dict[str, float] | None:
-    if s.is_identity:
-        return None
-    fields = {"good_low": s.good_low, "bad_low": s.bad_low, "good_high": s.good_high, "bad_high": s.bad_high}
-    return {k: v for k, v in fields.items() if v is not None} | {"eps": s.eps}
 
 
 SCHEDULER_TIMEOUT_S = 10.0  # a Dask scheduler that does not answer within this time fails the run
@@ -170,16 +129,10 @@ def _count(n: int, word: str) -> str:
     return f"{n} {word}" if n == 1 else f"{n} {word[:-2] + 'es' if word.endswith('is') else word + 's'}"
 
 
-def _write_json(path: Path, data: dict[str, Any]) -> None:
-    """Write ``data`` whole or not at all (a temporary file renamed into place)."""
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
-    os.replace(tmp, path)
-
-
 def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False, force: bool = False,
         jobs: int = 1, backend: str = "loky", scheduler: str | None = None, report: bool = True,
-        progress: bool | TextIO | None = True, live_report_every: float | None = 10.0) -> dict[str, Any]:
+        progress: bool | TextIO | None = True, live_report_every: float | None = 10.0,
+        perturb_starts: float | None = None, perturb_seed: int | None = None) -> dict[str, Any]:
     """Run the run file at ``path`` into the folder ``out`` (default ``runs/<run name>``).
 
     Returns the ``result.json`` content. ``resume`` continues a killed run from its record; with
@@ -213,6 +166,11 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     live_report_every : float or None, default 10.0
         Rewrite ``report/`` from the record at most this often [s] while the run goes
         (:class:`mops.commands.report.live.LiveReport`); None: no live report (nor without ``report``).
+    perturb_starts : float, optional
+        REL: every tunable's start value multiplied by (1 + REL u), u uniform in [-1, 1], clipped into its
+        bounds (:func:`perturbed_starts`); recorded, and a resume takes the recorded values.
+    perturb_seed : int, optional
+        The seed K of the draws (default 0; only with ``perturb_starts``).
 
     Returns
     -------
@@ -225,21 +183,20 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     stream = sys.stderr if progress is True else (progress or None)
     loaded = load_run(path)
     _check_parallel(backend, scheduler)
+    _check_perturbation(perturb_starts, perturb_seed)
     out = Path(out) if out is not None else Path("runs") / loaded.config.run
     if stream is not None and (note := parallel_note(loaded.config.analyses.values(), jobs)):
         stream.write(note + "\n")
-    from mops.commands.report.live import LiveReport  # imported here: the report reads through mops.record.reader
-    from mops.commands.report.write import write_report
-
     load_start = os.getloadavg()
     with LockedRunFolder(out) as folder, interruptible() as guard, single_threaded_blas():
         try:
             state = folder.prepare(loaded.config.run, content_hash(loaded), SCHEMA_VERSION, resume=resume, force=force)
+            perturbation = _perturbation(loaded, folder, state, force, perturb_starts, perturb_seed)
             live = LiveReport(out, live_report_every if report else None)
             started = time.perf_counter()
             result = _run_steps(loaded, folder, state, guard, stream, live,
                                 dict(jobs=jobs, backend=backend, scheduler=scheduler, stream=stream),
-                                load_start)
+                                load_start, perturbation)
             if report:
                 write_report(out)
                 if stream is not None and (live.refreshes or live.error):
@@ -259,31 +216,74 @@ def run(path: str | Path, out: str | Path | None = None, *, resume: bool = False
     return result
 
 
+def perturbed_starts(loaded: LoadedRun, rel: float, seed: int) -> dict[str, float]:
+    """The run file's start values, each multiplied by (1 + ``rel`` u) with u uniform in [-1, 1] drawn from
+    ``numpy.random.default_rng(seed)`` in the run file's tunable order, clipped into the tunable's bounds
+    (physical values, by name)."""
+    tunables = loaded.config.tunables
+    u = np.random.default_rng(seed).uniform(-1.0, 1.0, len(tunables))
+    return {n: float(np.clip(t.start * (1.0 + rel * ui), t.lower, t.upper)) for (n, t), ui in zip(tunables.items(), u)}
+
+
+def _check_perturbation(rel: float | None, seed: int | None) -> None:
+    """Refuse a seed without REL, a negative or non-finite REL and a negative seed."""
+    if rel is None and seed is not None:
+        raise MopsError(f"--perturb-seed {seed} needs --perturb-starts REL")
+    if rel is not None and not (np.isfinite(rel) and rel >= 0.0):
+        raise MopsError(f"--perturb-starts {rel}: the relative perturbation must be finite and >= 0")
+    if seed is not None and seed < 0:
+        raise MopsError(f"--perturb-seed {seed}: the seed must be >= 0")
+
+
+def _perturbation(loaded: LoadedRun, folder: LockedRunFolder, state: str, force: bool, rel: float | None,
+                  seed: int | None) -> Perturbation | None:
+    """The perturbation of the start values for this run: the one asked for, or on a resume the recorded
+    one (another one asked for is refused unless ``force``: the recorded steps started elsewhere)."""
+    asked = None if rel is None else (float(rel), 0 if seed is None else int(seed))
+    if state != "new":
+        found = read_meta(folder.history).get("perturbation")
+        recorded = None if found is None else Perturbation.from_dict(json.loads(found))
+        was = None if recorded is None else (recorded.rel, recorded.seed)
+        if asked is None:
+            asked = was
+        elif asked != was and not force:
+            said = "no perturbation" if was is None else f"--perturb-starts {was[0]:g} --perturb-seed {was[1]}"
+            raise RecordMismatch(f"{folder.history}: recorded with {said}, now --perturb-starts {asked[0]:g} "
+                                 f"--perturb-seed {asked[1]}; resume with the recorded values (or none: they are "
+                                 f"taken from the record), --force to re-run with the new ones, or another --out")
+    return None if asked is None else Perturbation(asked[0], asked[1], perturbed_starts(loaded, *asked))
+
+
 def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Guard, stream: TextIO | None,
                live: Callable[[Evaluation], None], evaluator_options: dict[str, Any],
-               load_start: tuple[float, float, float]) -> dict[str, Any]:
+               load_start: tuple[float, float, float], perturbation: Perturbation | None) -> dict[str, Any]:
     """The steps of ``loaded`` into ``folder`` (prepared: ``state`` as :meth:`LockedRunFolder.prepare` says);
     ``live`` sees every recorded evaluation, ``evaluator_options`` go to each step's :class:`Evaluator`;
-    ``load_start``: the load averages when the run started (:func:`machine`)."""
+    ``load_start``: the load averages when the run started (:func:`machine`); ``perturbation``: the
+    perturbed start values, recorded with the run file."""
     out = folder.out
-    recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256, content=content_hash(loaded))
+    recorder = Recorder(folder.history, run=loaded.config.run, sha256=loaded.sha256, content=content_hash(loaded),
+                        perturbation=None if perturbation is None else perturbation.to_dict())
     try:
         (out / "run.yaml").write_text(loaded.resolved or loaded.text)
         (out / "run.sha256").write_text(loaded.sha256 + "\n")
         current: dict[str, float] = {n: t.start for n, t in loaded.config.tunables.items()}
-        steps: list[dict[str, Any]] = []
+        if perturbation is not None:
+            current.update(perturbation.starts)
+        steps: list[StepResult] = []
         rerun = state == "new"  # once a step is computed, every later one is too
         added: dict[str, dict[str, float]] = {}  # cases the steps' worst-case loops added (family "added")
         for index in range(len(loaded.config.steps)):
             with_added = loaded.with_cases(added, ADDED)
             problem = build_step(with_added, index, current)
             definition = step_definition(with_added, problem, current)
-            done = None if rerun else recorder.step_result(index, definition)
-            if done is not None:
-                done["must_meet"] = problem.config.must_meet  # verdict only: the run file's value now
+            recorded = None if rerun else recorder.step_result(index, definition)
+            if recorded is not None:
+                done = StepResult.from_dict(recorded)
+                done.must_meet = problem.config.must_meet  # verdict only: the run file's value now
                 steps.append(done)
-                current.update(done["tunables"])
-                added.update(done.get("added_cases") or {})
+                current.update(done.tunables)
+                added.update(done.added_cases or {})
                 continue
             if not rerun:
                 recorder.forget_steps(index)
@@ -296,21 +296,18 @@ def _run_steps(loaded: LoadedRun, folder: LockedRunFolder, state: str, guard: Gu
             if problem.config.worst_case is None:
                 ev, info, problem = tune(with_added, current)
             else:
-                from mops.commands.worst import worst_case_loop  # imported here: mops.commands.worst uses the runner's feas_tol
-
                 ev, info, problem, found, report = worst_case_loop(with_added, index, current, tune, stream,
                                                                    evaluator_options)
                 info |= {"added_cases": found, "worst_case": report}
                 added.update(found)
             result = _step_entry(problem, ev, info, stream)
-            recorder.save_step(index, problem.config.name, result, definition)
+            recorder.save_step(index, problem.config.name, result.to_dict(), definition)
             steps.append(result)
-            current.update(result["tunables"])
+            current.update(result.tunables)
     finally:
         recorder.close()
-    result = {"run": loaded.config.run, "sha256": loaded.sha256, "machine": machine(load_start), "steps": steps}
-    _write_json(out / "result.json", result)
-    return result
+    return write_result(out / "result.json", RunResult(loaded.config.run, loaded.sha256, steps, machine(load_start),
+                                                       perturbation))
 
 
 def _tune(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO | None,
@@ -337,7 +334,8 @@ def _tune(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO
     try:
         n = evaluator.preload(recorder.recorded(problem))
         if stream is not None:
-            stream.write(f"[{name}] {_count(len(problem.cases), 'case')} x {_count(len(problem.analyses), 'analysis')}: "
+            stream.write(f"[{name}] {_count(len(problem.cases), 'case')} x "
+                         f"{_count(len(problem.analyses), 'analysis')}: "
                          f"{_count(len(problem.needed), 'analysis run')} per evaluation\n")
             if n:
                 stream.write(f"[{name}] resuming: {n} recorded evaluations taken from the record\n")
@@ -376,11 +374,11 @@ def machine(load_avg_start: tuple[float, float, float]) -> dict[str, Any]:
             "load_avg_end": [round(x, 2) for x in os.getloadavg()]}
 
 
-def _step_entry(problem: StepProblem, ev: Evaluation, info: dict[str, Any], stream: TextIO | None) -> dict[str, Any]:
-    """The step's ``result.json`` entry, with a warning line where criteria failed at its result."""
+def _step_entry(problem: StepProblem, ev: Evaluation, info: dict[str, Any], stream: TextIO | None) -> StepResult:
+    """The step's result, with a warning line where criteria failed at its result."""
     name = problem.config.name
     result = step_result(problem, ev, solver=problem.config.solver.method, **info)
-    failed = result["failed_criteria"]
+    failed = result.failed_criteria
     if failed and stream is not None:
         first = next(e for e in ev.errors if e is not None)
         stream.write(f"[{name}] warning: {len(failed)} of {len(ev.errors)} criteria failed at the "

@@ -35,7 +35,7 @@ from mops.engine.evaluation import Evaluation
 from mops.solvers.minmax import solve_minmax
 from mops.engine.problem import StepProblem
 from mops.record.reader import Criterion, Reevaluation, evaluate_design
-from mops.commands.runner import feas_tol
+from mops.record.results import feas_tol
 
 __all__ = ["ALL_CORNERS_UP_TO", "uncertain_box", "select", "corners", "box_samples", "violation", "WorstCase",
            "find_worst", "case_entry", "worst_case_loop", "rounds_table"]
@@ -328,8 +328,9 @@ def rounds_table(step: str, report: Mapping[str, Any]) -> str:
     lines += [f"| {r['round']} | {r['criterion']} | {_label(r['case'])} | {r['evaluated']} | {num(r['before'])} "
               f"| {r['added'] or '- (no new violation)'} | {num(r.get('after'))} |" for r in report["rounds"]]
     c = report["check"]
-    lines += ["", f"Final check (seed {c['seed']}) on {c['corners']} corners and {c['evaluated'] - c['corners']} random "
-                  f"points inside the box, not used in the loop: worst "
-                  f"{c['criterion']} scaled {num(c['scaled'])} at {_label(c['case'])}, violation {c['violation']:+.3g}: "
+    lines += ["", f"Final check (seed {c['seed']}) on {c['corners']} corners and {c['evaluated'] - c['corners']} "
+                  f"random points inside the box, not used in the loop: worst "
+                  f"{c['criterion']} scaled {num(c['scaled'])} at {_label(c['case'])}, violation "
+                  f"{c['violation']:+.3g}: "
                   f"{'a demand is VIOLATED' if c['violated'] else 'no demand violated'}.", ""]
     return "\n".join(lines)

@@ -1,19 +1,18 @@
-"""The typed run record: a run folder read as objects, and a step's problem re-evaluated at a design.
+"""The typed run record read back: a run folder as objects.
 
 :class:`RunFolder` reads what ``mops run`` writes (``run.yaml``, ``result.json``, ``history.sqlite``;
-format in docs/run-folder.md): the run file, each step's result (:class:`Step`, with its tunables and
-criteria) and every recorded evaluation (:class:`RecordedEvaluation`). A half-finished run (killed, or
-still running) has no ``result.json``: its completed steps come from the record. The record's schema
-version is checked on open.
+format in docs/run-folder.md): the run file, the typed result (:class:`~mops.record.results.RunResult`),
+each step's result (:class:`Step`, with its tunables, held tunables and criteria) and every recorded
+evaluation (:class:`RecordedEvaluation`). A half-finished run (killed, or still running) has no
+``result.json``: its completed steps come from the record. The record's schema version is checked on
+open. Nothing here writes (the runner writes through :mod:`mops.record.writer`).
 
-:func:`evaluate_design` (and :meth:`RunFolder.evaluate`) rebuilds one step's min-max problem from a run
-file and computes its analyses and criteria at a given design, without optimising: ``mops regress``,
-replays and assessments start from it.
+:func:`evaluate_design` (and :meth:`RunFolder.evaluate`, from :mod:`mops.record.replay`) rebuilds one
+step's min-max problem from a run file and computes its analyses and criteria at a given design.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -24,11 +23,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mops.runfile import ADDED, LoadedRun, RunConfig, load_run
-from mops.engine.evaluation import Evaluator
-from mops.engine.problem import build_step
+from mops.core.held import NOTHING_HELD, Held
 from mops.record.recorder import read_history, read_meta, read_steps
-from mops.commands.runner import feas_tol
+from mops.record.replay import Reevaluation, evaluate_design, step_index
+from mops.record.results import Criterion, Perturbation, RunResult, StepResult
+from mops.runfile import ADDED, RunConfig, load_run
 
 __all__ = ["Criterion", "TunableValue", "Step", "RecordedEvaluation", "Reevaluation", "RunFolder",
            "evaluate_design", "result_tunables"]
@@ -40,63 +39,6 @@ def result_tunables(path: str | Path, step: str | None = None) -> dict[str, floa
     steps = json.loads(Path(path).read_text())["steps"]
     chosen = next((s for s in steps if s["name"] == step), steps[-1])
     return {k: float(v) for k, v in chosen["tunables"].items()}
-
-
-@dataclass(frozen=True)
-class Criterion:
-    """One criterion on one case, as recorded or re-evaluated.
-
-    ``value`` is the raw number in ``unit`` (None where it failed), ``scaled`` the scaled value c^
-    (dimensionless; the failure value where it failed); ``demand`` (inequality) and ``target``
-    (equality, in ``unit``) as they held in the step.
-    """
-
-    setup: str
-    name: str
-    case: str
-    role: str
-    unit: str
-    value: float | None
-    scaled: float
-    demand: float | None = None
-    target: float | None = None
-    scaling: Mapping[str, float] | None = None
-    error: str | None = None
-
-    @property
-    def key(self) -> str:
-        """``setup.criterion``, the name step overrides and regression tolerances match."""
-        return f"{self.setup}.{self.name}"
-
-    @property
-    def failed(self) -> bool:
-        """True where the analysis or the criterion failed."""
-        return self.error is not None
-
-    def status(self, feas_tol: float = 1e-6) -> str:
-        """``ok``, ``NOT MET`` (objective above 1, inequality above its demand), ``off`` (equality away
-        from its target), ``FAILED``, or ``""`` for a passive criterion; constraints judged with the
-        solver's feasibility tolerance ``feas_tol`` (the criterion's unit for equalities)."""
-        if self.failed:
-            return "FAILED"
-        if self.role == "passive":
-            return ""
-        if self.role == "equality":
-            return "ok" if self.value is not None and abs(self.value - float(self.target)) <= feas_tol else "off"
-        if self.role == "inequality":
-            return "ok" if self.scaled - (1.0 if self.demand is None else self.demand) <= feas_tol else "NOT MET"
-        return "ok" if self.scaled <= 1.0 else "NOT MET"
-
-    def violates(self, feas_tol: float = 1e-6) -> bool:
-        """True where the criterion fails or misses its demand (see :meth:`status`)."""
-        return self.status(feas_tol) in ("NOT MET", "off", "FAILED")
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Criterion:
-        """From a ``criteria`` entry of ``result.json`` or of :func:`mops.record.recorder.read_history`."""
-        error = d.get("error") or ("failed" if d.get("failed") else None)
-        return cls(d["setup"], d["name"], d["case"], d["role"], d.get("unit", ""), d.get("value"), float(d["scaled"]),
-                   d.get("demand"), d.get("target"), d.get("scaling"), error)
 
 
 @dataclass(frozen=True)
@@ -118,7 +60,8 @@ class Step:
     ``status`` is the recorded one where the run wrote it; otherwise ``failed`` (a criterion failed at
     the result), ``infeasible`` or ``feasible``. ``starts``, ``added_cases`` and ``timings`` are None
     where the run did not record them; ``must_meet`` is the step's run-file key (True where not
-    recorded). ``data`` holds the whole entry (keys may grow).
+    recorded); ``held`` the tunables the step held at other runs' results (none in files that predate
+    them). ``result`` is the typed entry, ``data`` the whole entry as read (keys may grow).
     """
 
     index: int
@@ -140,6 +83,8 @@ class Step:
     added_cases: dict[str, dict[str, float]] | None = None
     timings: Mapping[str, Any] | None = None
     must_meet: bool = True
+    held: Held = NOTHING_HELD
+    result: StepResult | None = field(default=None, repr=False)
     data: Mapping[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -170,102 +115,6 @@ class RecordedEvaluation:
     criteria: list[Criterion]
 
 
-@dataclass
-class Reevaluation:
-    """A step's problem evaluated at one design (:func:`evaluate_design`).
-
-    ``results`` maps (analysis, case) to the analysis result (an
-    :class:`mops.engine.evaluation.AnalysisFailure` where the analysis raised), ready for a figure or replay;
-    ``criteria`` hold raw and scaled values in the step's order; ``minmax`` is the largest scaled
-    objective (NaN without objectives), ``max_violation`` the largest constraint violation.
-    """
-
-    step: str
-    step_index: int
-    tunables: dict[str, float]
-    results: dict[tuple[str, str], Any]
-    criteria: list[Criterion]
-    minmax: float
-    max_violation: float
-    feas_tol: float
-
-    @property
-    def failed(self) -> list[Criterion]:
-        """The criteria that failed."""
-        return [c for c in self.criteria if c.failed]
-
-
-def _step_index(run: LoadedRun, step: int | str | None) -> int:
-    steps = run.config.steps
-    if step is None:
-        return len(steps) - 1
-    if isinstance(step, int):
-        if not -len(steps) <= step < len(steps):
-            raise IndexError(f"run {run.config.run!r} has {len(steps)} steps, no step {step}")
-        return step % len(steps)
-    names = [s.name for s in steps]
-    if step not in names:
-        raise KeyError(f"run {run.config.run!r} has no step {step!r} (steps: {', '.join(names)})")
-    return names.index(step)
-
-
-def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], step: int | str | None = None,
-                    cases: Sequence[str] | None = None,
-                    extra_cases: Mapping[str, Mapping[str, float]] | None = None,
-                    evaluator_options: Mapping[str, Any] | None = None) -> Reevaluation:
-    """Evaluate the problem of one step of a run file at a design, without optimising.
-
-    Parameters
-    ----------
-    run
-        The run file (a path, or a run loaded by :func:`mops.runfile.config.load_run`); its ``modules`` are
-        imported, its functions resolved.
-    tunables
-        Physical tunable values by name (each in its declared unit); tunables not given keep their
-        start values from the run file.
-    step
-        The step (index or name) whose set-ups, roles, demands and scalings apply; default the last.
-    cases
-        Case or family names to evaluate on, in place of the step's active cases; default the step's.
-    extra_cases
-        Cases not in the run file (name -> case parameters), e.g. corners of the uncertain box.
-    evaluator_options
-        Keyword arguments of the :class:`~mops.engine.evaluation.Evaluator` (``jobs``, ``backend``, ...): with
-        ``jobs`` above 1 the cases of expensive analyses go to parallel workers.
-
-    Returns
-    -------
-    Reevaluation
-        Analysis results per (analysis, case), and raw (in each criterion's unit) and scaled
-        (dimensionless) criteria.
-    """
-    loaded = run if isinstance(run, LoadedRun) else load_run(run)
-    if extra_cases:
-        loaded = loaded.with_cases(extra_cases)
-    index = _step_index(loaded, step)
-    unknown = sorted(set(tunables) - set(loaded.config.tunables))
-    if unknown:
-        raise KeyError(f"run {loaded.config.run!r} has no tunables {', '.join(unknown)}")
-    if cases is not None:
-        missing = [c for c in cases if not loaded.case_names([c])]
-        if missing:
-            raise KeyError(f"run {loaded.config.run!r} has no cases {', '.join(missing)}")
-        steps = list(loaded.config.steps)
-        steps[index] = steps[index].model_copy(update={"cases": list(cases)})
-        loaded = dataclasses.replace(loaded, config=loaded.config.model_copy(update={"steps": steps}))
-    point = {n: t.start for n, t in loaded.config.tunables.items()} | {k: float(v) for k, v in tunables.items()}
-    problem = build_step(loaded, index, point)
-    evaluator = Evaluator(problem, **(evaluator_options or {}))
-    try:
-        ev, results = evaluator.evaluate_with_results(point)
-    finally:
-        evaluator.close()
-    criteria = [Criterion(c.setup, c.name, c.case, c.role, c.unit, None if not np.isfinite(v) else float(v), float(s),
-                          c.demand, c.target, None, e)
-                for c, v, s, e in zip(problem.criteria, ev.values, ev.scaled, ev.errors, strict=True)]
-    return Reevaluation(problem.config.name, index, point, results, criteria, ev.minmax, ev.maxcv, feas_tol(problem))
-
-
 class RunFolder:
     """A run folder written by ``mops run``, read as objects (format: docs/run-folder.md).
 
@@ -288,6 +137,16 @@ class RunFolder:
         self.meta: dict[str, str] = read_meta(self._db) if self._db.exists() else {}
         self.result: dict[str, Any] = self._read_result()
         self._evaluations: list[RecordedEvaluation] | None = None
+
+    @property
+    def run_result(self) -> RunResult:
+        """The typed result (:class:`~mops.record.results.RunResult`; the completed steps of a half-finished run)."""
+        return RunResult.from_dict(self.result)
+
+    @property
+    def perturbation(self) -> Perturbation | None:
+        """The perturbation of the start values (``mops run --perturb-starts``), None where there was none."""
+        return self.run_result.perturbation
 
     def _read_result(self) -> dict[str, Any]:
         result = self.path / "result.json"
@@ -389,7 +248,7 @@ class RunFolder:
         """
         added = {n: p for s in self.steps for n, p in (s.added_cases or {}).items()}
         loaded = load_run(self.path / "run.yaml").with_cases(added, ADDED)
-        index = _step_index(loaded, step)
+        index = step_index(loaded, step)
         done = [s for s in self.steps if s.name == loaded.config.steps[index].name]
         base = done[0].values if done else {}
         if cases is None and done and done[0].added_cases:
@@ -398,16 +257,13 @@ class RunFolder:
 
     def _step(self, index: int, d: Mapping[str, Any]) -> Step:
         declared = self.config.tunables if (self.path / "run.yaml").exists() else {}
-        free = set(d.get("free", []))
-        tun = {n: TunableValue(n, float(v), declared[n].unit if n in declared else "",
+        r = StepResult.from_dict(d)
+        tun = {n: TunableValue(n, v, declared[n].unit if n in declared else "",
                                declared[n].lower if n in declared else -np.inf,
-                               declared[n].upper if n in declared else np.inf, n in free)
-               for n, v in d["tunables"].items()}
-        criteria = [Criterion.from_dict(c) for c in d["criteria"]]
-        status = d.get("status") or ("failed" if any(c.failed for c in criteria)
-                                     else "feasible" if d.get("feasible") else "infeasible")
-        return Step(index, d["name"], d["solver"], status, d.get("minmax"), d.get("max_violation"),
-                    bool(d.get("feasible")), float(d.get("feas_tol", 1e-6)), int(d.get("nfev", 0)),
-                    bool(d.get("success")), str(d.get("message", "")), list(d.get("setups", [])),
-                    list(d.get("cases", [])), tun, criteria, d.get("starts"), d.get("added_cases"), d.get("timings"),
-                    bool(d.get("must_meet", True)), d)
+                               declared[n].upper if n in declared else np.inf, n in r.free)
+               for n, v in r.tunables.items()}
+        status = r.status or ("failed" if any(c.failed for c in r.criteria)
+                              else "feasible" if r.feasible else "infeasible")
+        return Step(index, r.name, r.solver, status, r.minmax, r.max_violation, r.feasible, r.feas_tol, r.nfev,
+                    r.success, r.message, r.setups, r.cases, tun, r.criteria, r.starts, r.added_cases, r.timings,
+                    r.must_meet, r.held, r, d)

@@ -64,7 +64,8 @@ def _check_schema(path: Path, meta: dict[str, str]) -> None:
     found = meta.get("schema")
     if found is not None and found != SCHEMA_VERSION:
         raise SchemaMismatch(f"{path}: record schema version {found}, but this mops reads and writes version "
-                             f"{SCHEMA_VERSION}; open it with the mops version that wrote it, or start a fresh run folder")
+                             f"{SCHEMA_VERSION}; open it with the mops version that wrote it, or start a fresh run "
+                             f"folder")
 
 
 def _num(x: float) -> float | None:
@@ -97,6 +98,8 @@ def content_hash(run: LoadedRun) -> str:
     """SHA-256 of the run file's parsed content (canonical JSON): a resume compares this, so that
     comments, blank lines and layout are not a change, nor the steps' verdict-only keys (``must_meet``)."""
     content = run.config.model_dump(mode="json", exclude={"steps": {"__all__": _VERDICT_ONLY}})
+    content["steps"] = [_without_empty_hold(s) for s in content.get("steps", [])]
+    content["setups"] = {n: _without_empty_hold(s) for n, s in content.get("setups", {}).items()}
     return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()
 
 
@@ -106,12 +109,15 @@ def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float
     The step's own configuration (set-ups, cases, overrides, solver and its options, and whatever
     step options later come, except the verdict-only ``must_meet``), the configuration of its free
     tunables, the physical start values of all tunables, its criteria with their effective role,
-    demand, target and scaling, the analyses they use and the cases' parameters, and the run's modules.
-    Parsed values only: comments and layout of the run file do not count.
+    demand, target and scaling, the analyses they use and the cases' parameters, the run's modules, and
+    where the step holds tunables the held result files (path, step, SHA-256 of the file's bytes: a
+    changed held file changes the definition). Parsed values only: comments and layout of the run
+    file do not count.
     """
     cfg = run.config
+    held = problem.held
     return json.dumps({
-        "step": problem.config.model_dump(mode="json", exclude=_VERDICT_ONLY),
+        "step": _without_empty_hold(problem.config.model_dump(mode="json", exclude=_VERDICT_ONLY)),
         "tunables": {n: cfg.tunables[n].model_dump(mode="json", exclude={"description"}) for n in problem.space.names},
         "start": {k: float(v) for k, v in start.items()},
         "criteria": [[c.key, c.case, c.analysis, c.unit, c.role, c.demand, c.target, _criterion_definition(problem, c)]
@@ -119,22 +125,34 @@ def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float
         "analyses": {n: cfg.analyses[n].model_dump(mode="json") for n in problem.analyses},
         "cases": {n: dict(c.params) for n, c in problem.cases.items()},
         "modules": list(cfg.modules),
-    }, sort_keys=True, default=repr)
+    } | ({"held": [[s.path, s.step, s.sha256] for s in held.sources]} if held else {}), sort_keys=True, default=repr)
+
+
+def _without_empty_hold(section: dict[str, Any]) -> dict[str, Any]:
+    """``section`` without an empty ``hold`` key: a run file that holds nothing keeps the content hash and
+    step definitions it had before held tunables existed (its records resume)."""
+    return {k: v for k, v in section.items() if not (k == "hold" and not v)}
 
 
 def _criterion_definition(problem: StepProblem, c: Any) -> str:
     """What makes one criterion's numbers: its own definition (which holds its analysis's function and
-    step-merged args) and its case's parameters."""
-    return json.dumps([json.loads(c.definition), _jsonable(dict(problem.cases[c.case].params))], sort_keys=True)
+    step-merged args), its case's parameters, and the step's held values where it holds any (the
+    evaluations' tunables do not show them)."""
+    held = problem.held
+    parts = [json.loads(c.definition), _jsonable(dict(problem.cases[c.case].params))]
+    return json.dumps([*parts, dict(held.values)] if held else parts, sort_keys=True)
 
 
 class Recorder:
-    """Writes (and on resume reads) ``history.sqlite`` of one run.
+    """Writes (and on resume reads) ``history.sqlite`` of one run; ``perturbation`` (``rel``, ``seed``,
+    ``starts``: the perturbed start values, :func:`mops.commands.runner.perturbed_starts`) goes into
+    ``meta`` beside the run file's hashes.
 
     The run folder (:class:`mops.record.runfolder.LockedRunFolder`) has checked the record against the run file.
     """
 
-    def __init__(self, path: str | Path, *, run: str, sha256: str, content: str = ""):
+    def __init__(self, path: str | Path, *, run: str, sha256: str, content: str = "",
+                 perturbation: dict[str, Any] | None = None):
         self.path = Path(path)
         self.db = sqlite3.connect(self.path)
         self.db.execute("PRAGMA journal_mode=WAL")
@@ -152,6 +170,11 @@ class Recorder:
             self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
                                 [("run", run), ("sha256", sha256), ("content_sha256", content),
                                  ("schema", SCHEMA_VERSION)])
+            if perturbation is None:
+                self.db.execute("DELETE FROM meta WHERE key = 'perturbation'")
+            else:
+                self.db.execute("INSERT OR REPLACE INTO meta VALUES ('perturbation', ?)",
+                                (json.dumps(perturbation, sort_keys=True),))
 
     def close(self) -> None:
         """Close the database (all rows are already committed)."""
@@ -191,11 +214,13 @@ class Recorder:
                  json.dumps({i: e for i, e in enumerate(ev.errors) if e is not None})),
             )
 
-    def recorded(self, problem: StepProblem) -> Iterator[tuple[dict[str, float], np.ndarray, np.ndarray, list[str | None]]]:
+    def recorded(self, problem: StepProblem
+                 ) -> Iterator[tuple[dict[str, float], np.ndarray, np.ndarray, list[str | None]]]:
         """Recorded evaluations of ``problem``'s step made with the same criteria layout."""
         lid = self._layout(problem)
         for tunables, raw, scaled, errors in self.db.execute(
-                "SELECT tunables, raw, scaled, errors FROM evaluations WHERE step_index = ? AND layout_id = ? ORDER BY id",
+                "SELECT tunables, raw, scaled, errors FROM evaluations WHERE step_index = ? AND layout_id = ? "
+                "ORDER BY id",
                 (problem.index, lid)).fetchall():
             yield json.loads(tunables), _array(raw), _array(scaled), _errors(errors, len(problem.criteria))
 
@@ -304,7 +329,8 @@ def read_history(path: str | Path, after_id: int = 0) -> list[dict[str, Any]]:
             lay = layouts[lid]
             crit = [{"setup": s, "name": n, "case": c, "role": r, "unit": u, "demand": d, "target": t,
                      "value": None if np.isnan(v) else float(v), "scaled": float(sc), "error": e}
-                    for (s, n, c, r, u, d, t), v, sc, e in zip(lay, _array(raw), _array(scaled), _errors(errors, len(lay)))]
+                    for (s, n, c, r, u, d, t), v, sc, e in zip(lay, _array(raw), _array(scaled),
+                                                               _errors(errors, len(lay)))]
             out.append({"id": eid, "step_index": si, "step": step, "tunables": json.loads(tun), "minmax": mm,
                         "maxcv": cv, "seconds": sec, "criteria": crit})
         return out
