@@ -67,8 +67,9 @@ def test_batched_flag_must_fit_the_function(toy_run):
     with pytest.raises(ConfigError, match=r"toy\.yaml:\d+: analyses\.pt\.batched: toy_setup:point does not accept "
                                           r"the batched form"):
         load_run(toy_run(_with('pt: {function: "toy_setup:point", batched: true}')))
-    with pytest.raises(ConfigError, match=r"analyses\.pt\.function: toy_setup:points is a batched analysis"):
-        load_run(toy_run(_with('pt: {function: "toy_setup:points"}')))
+    with pytest.raises(ConfigError, match=r"analyses\.pt\.batched: toy_setup:points is a batched analysis"):
+        load_run(toy_run(_with('pt: {function: "toy_setup:points", batched: false}')))
+    assert load_run(toy_run(_with('pt: {function: "toy_setup:points"}'))).config.analyses["pt"].batched
     with pytest.raises(ConfigError, match=r"analyses\.pt\.args: args do not fit"):
         load_run(toy_run(_with('pt: {function: "toy_setup:point_pairs", batched: true, args: {nope: 1}}')))
 

@@ -55,10 +55,10 @@ def check_analyses(cfg: RunConfig) -> Found:
             continue
         if a.batched != is_batched(fn):
             yield (["analyses", aname, "batched"], f"{a.function} does not accept the batched form "
-                   "f(points, cases, **args) -> list (declare it with mops.core.batching.batched, or wrap a one-pair "
-                   "analysis with mops.core.batching.per_pair)") if a.batched else (
-                   ["analyses", aname, "function"], f"{a.function} is a batched analysis f(points, cases, **args): "
-                   "give it batched: true")
+                   "f(points, cases, **args) -> list (declare it with @mops.analysis(batched=True), or wrap a "
+                   "one-pair analysis with mops.core.batching.per_pair)") if a.batched else (
+                   ["analyses", aname, "batched"], f"{a.function} is a batched analysis f(points, cases, **args) "
+                   "(its declaration says so): drop batched: false")
             continue
         leading = ([], []) if a.batched else ({}, None)
         err = bind_error(fn, leading, a.args)

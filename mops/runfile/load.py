@@ -12,6 +12,7 @@ from pydantic import ValidationError
 from mops.core.cases import Case
 from mops.runfile.checks import (check_analyses, check_assessment, check_case_parameters, check_modules,
                                  check_setups, check_steps)
+from mops.runfile.declared import check_declared_tunables, with_declared_forms
 from mops.runfile.hold import absolute_holds, held_per_step
 from mops.runfile.include import merge_includes, resolved_text
 from mops.runfile.loaded import LoadedRun
@@ -63,12 +64,13 @@ def load_run(path: str | Path) -> LoadedRun:
         cases.update({e.name: e for e in expanded})
     holds = any(s.hold for s in cfg.steps) or any(s.hold for s in cfg.setups.values())
     resolved = resolved_text(path, absolute_holds(data, path.parent)) if cfg.include or holds else text
+    cfg = with_declared_forms(cfg)
     held, found = held_per_step(cfg, path.parent)
     run = LoadedRun(cfg, path, text, hashlib.sha256(text.encode()).hexdigest(), cases, families, resolved,
                     tuple(held))
     known = set(families) | set(cases)
     found += [*check_modules(cfg), *check_analyses(cfg), *check_setups(cfg, known), *check_steps(cfg, known),
-              *check_assessment(cfg, known)]
+              *check_assessment(cfg, known), *check_declared_tunables(cfg)]
     if not found:  # the case check resolves the functions and names the checks above validated
         found = list(check_case_parameters(cfg, run))
     if found:

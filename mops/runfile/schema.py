@@ -112,15 +112,16 @@ class AnalysisConfig(Section):
     """An analysis: ``function`` as ``"module:name"``, fixed ``args``, its ``cost`` and form.
 
     ``cost: expensive`` analyses go out in parallel batches when the run has more than one job;
-    ``cheap`` ones (the default) always run in-process. ``batched: true``: the function takes every
-    uncached (design, case) pair of a batch in one call, ``f(points, cases, **args) -> list``
-    (:mod:`mops.core.batching`).
+    ``cheap`` ones always run in-process. ``batched: true``: the function takes every uncached (design,
+    case) pair of a batch in one call, ``f(points, cases, **args) -> list`` (:mod:`mops.core.batching`).
+    Both default to what the function declares (:func:`mops.core.analysis.analysis`), else ``cheap`` and
+    the one-pair form; a loaded run holds the values that apply (:mod:`mops.runfile.declared`).
     """
 
     function: str
     args: dict[str, Any] = Field(default_factory=dict)
-    cost: Literal["cheap", "expensive"] = "cheap"
-    batched: bool = False
+    cost: Literal["cheap", "expensive"] | None = None
+    batched: bool | None = None
 
 
 class StepAnalysisConfig(Section):
