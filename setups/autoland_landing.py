@@ -2,7 +2,8 @@
 
 The landing model (:mod:`models.scenarios.landing`) with the autoland controller (:mod:`models.laws.autoland`:
 SCA, TECS, glide slope, flare, retard, localiser), whose parameters are the tunables by name
-(``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...). Two batched analyses (:mod:`mops.core.batching`):
+(``tecs_K_TP``, ``gs_K_h``, ``fl_H_flare``, ``sca_K_theta`` ...): each analysis declares the law's parameter
+table (:data:`AUTOLAND_LAW`) as the tunables it takes. Three batched analyses (:mod:`mops.core.batching`):
 
 * :func:`nominal`: one deterministic landing per (design, case), in calm air without sensor noise
   (the disturbance inputs zero; biases and the case's parameters as given). Returns a
@@ -53,16 +54,18 @@ from criteria.types import SampleSet, TimeResponse
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, LandingModel, autoland_landing_model
 from models.landing_inputs import LandingInputs, prepare
 from models.laws.autoland import NO_STEP_T
+from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import draw
 from models.parameters import ParameterError
-from mops.core.batching import analysis_threads, batched
+from mops.core.analysis import analysis
+from mops.core.batching import analysis_threads
 from mops.core.cases import Case
 from mops.record.reader import result_tunables
 from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",
            "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK",
-           "MC_CHUNK", "NormalLandings"]
+           "MC_CHUNK", "NormalLandings", "AUTOLAND_LAW"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
 VCAS_FILTER = 5.0  # s, first-order filter of Vcas for maxVCdev (docs/autoland-setups.md, Table 6.4)
@@ -242,7 +245,7 @@ def _reduce(model: LandingModel, raw, batch) -> tuple[dict[str, np.ndarray], np.
     return values, failed
 
 
-@batched
+@analysis(batched=True, cost="expensive", tunables=AUTOLAND_LAW)
 def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
                 duration: float = 80.0, x_start: float = -3500.0, first: int = 0,
                 indices: Sequence[int] | None = None, log: Sequence[str] = (),
@@ -350,7 +353,7 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
             "DEdot": tailplane_activity(L["dT"][before], L["cmd_dT_c"][before], dt, tau_surface, rate_dT)}
 
 
-@batched
+@analysis(batched=True, cost="cheap", tunables=AUTOLAND_LAW)
 def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 80.0,
             x_start: float = -3500.0, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
     """Analysis: one landing per (design, case) pair in calm air without sensor noise; ``fixed_from``
@@ -386,7 +389,7 @@ def _unstepped(params: Mapping[str, float]) -> dict[str, float]:
     return {**params, "ap_step_t": NO_STEP_T}
 
 
-@batched
+@analysis(batched=True, cost="cheap", tunables=AUTOLAND_LAW)
 def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, sim: str, duration: float = 30.0,
              x_start: float = -3500.0, seed: int = 1, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
     """Analysis: the approach simulation ``sim`` of :data:`APPROACH_SIMS` per (design, case) pair, ``duration``

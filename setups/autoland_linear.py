@@ -22,10 +22,11 @@ import casadi as ca
 
 from criteria.types import LinearLoop
 from models.laws import autoland
+from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.scenarios.landing import autoland_landing_model
 from models.parameters import ParameterError
 from models.trim import TrimError
-from mops.core.batching import batched
+from mops.core.analysis import analysis
 from mops.core.cases import Case
 from setups.autoland_landing import with_fixed_tunables
 
@@ -45,7 +46,7 @@ def continuous_law(inputs: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX
     return s_dot, cmd
 
 
-@batched
+@analysis(batched=True, cost="cheap", tunables=AUTOLAND_LAW)
 def approach_loop(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, x_start: float = -3500.0,
                   pade_order: int = 1, fixed_from: Sequence[str] = ()) -> list[LinearLoop | Exception]:
     """Analysis: the linearised approach (module doc) per (design, case) pair, the design's tunables and
@@ -58,8 +59,8 @@ def approach_loop(points: Sequence[Mapping[str, float]], cases: Sequence[Case], 
     out: list[LinearLoop | Exception] = []
     for point, case in zip(points, cases):
         try:
-            plant, controller = model.linear_loop({**case.params, **point, **_LINEAR}, continuous_law, CONTINUOUS_STATES,
-                                                  x_start=x_start, pade_order=pade_order)
+            plant, controller = model.linear_loop({**case.params, **point, **_LINEAR}, continuous_law,
+                                                  CONTINUOUS_STATES, x_start=x_start, pade_order=pade_order)
             out.append(LinearLoop(plant, controller))
         except (ParameterError, TrimError) as exc:
             out.append(exc)

@@ -120,9 +120,10 @@ def main(argv: list[str]) -> dict:
         "peak_mem_mb": peak_resident_mb(),
         "identical": bool(identical),
     }
-    result["pass"] = bool(result["overhead"] <= LIMITS["overhead"] and result["cores_effective"] >= LIMITS["cores_effective"]
-                          and jobs2_s <= LIMITS["jobs2_ratio"] * batch_s and result["peak_mem_mb"] < LIMITS["peak_mem_mb"]
-                          and identical)
+    result["pass"] = bool(result["overhead"] <= LIMITS["overhead"]
+                          and result["cores_effective"] >= LIMITS["cores_effective"]
+                          and jobs2_s <= LIMITS["jobs2_ratio"] * batch_s
+                          and result["peak_mem_mb"] < LIMITS["peak_mem_mb"] and identical)
     _log(f"bare simulator {1e3 * per_landing:.2f} ms/landing; single design through the engine {single_s:.2f} s")
     _log(f"batch in-process {batch_s:.2f} s (overhead {100 * result['overhead']:+.1f} %, limit "
          f"{100 * LIMITS['overhead']:g} %; cores effective {result['cores_effective']:.2f}, limit "

@@ -17,11 +17,13 @@ import numpy as np
 from criteria.loops import interconnect_all
 from criteria.types import LinearLoop, TimeResponse
 from models.lti import step_states
+from mops.core.analysis import analysis
 from mops.core.cases import Case
 
-__all__ = ["CASE_PARAMETERS", "plant", "linear_loop", "step_response"]
+__all__ = ["CASE_PARAMETERS", "GAINS", "plant", "linear_loop", "step_response"]
 
 CASE_PARAMETERS = ("gain", "delay_s")  # the plant parameters a case sets (names of plant())
+GAINS = ("kp", "ki")  # the PI controller's gains: the tunables the analyses take
 
 
 @lru_cache(maxsize=64)
@@ -40,6 +42,7 @@ def _controller(kp: float, ki: float) -> control.StateSpace:
                       states=["xi"], name="pi")
 
 
+@analysis(cost="cheap", tunables=GAINS)
 def linear_loop(tunables: Mapping[str, float], case: Case) -> LinearLoop:
     """Analysis ``lin``: the loop of plant and PI controller for one case (``kp`` [-], ``ki`` [1/s])."""
     p = plant(float(case.params["gain"]), float(case.params["delay_s"]))
@@ -49,6 +52,7 @@ def linear_loop(tunables: Mapping[str, float], case: Case) -> LinearLoop:
 linear_loop.case_parameters = CASE_PARAMETERS  # type: ignore[attr-defined]
 
 
+@analysis(cost="cheap", tunables=GAINS)
 def step_response(tunables: Mapping[str, float], case: Case, *, t_end: float = 10.0, n: int = 1001) -> TimeResponse:
     """Analysis ``step``: unit step of the reference r at t = 0 over ``t_end`` [s] in ``n`` samples;
     signals ``y``, ``u``, ``r``.

@@ -15,7 +15,8 @@ tunable        unit        state
 
 Cases carry exactly the model parameters :data:`CASE_PARAMETERS`: ``eas`` [m/s EAS] and
 ``mass_factor`` [-] (the analyses declare them as ``case_parameters``, which the engine checks against
-the run file's cases). Analyses take ``actuator`` (a key of ``models.flutter.ACTUATORS``).
+the run file's cases); they take the gains :data:`GAINS` as their tunables, and ``actuator`` (a key of
+``models.flutter.ACTUATORS``).
 
 Analyses for the run file: :func:`closed_loop`, :func:`alpha0_step`. Study helpers for the report
 and tests: batch Gamma values over many gains and cases (:func:`closed_loop_poles`,
@@ -36,11 +37,12 @@ from criteria.linear import (max_modulus, max_real_part, min_damping, poles_max_
 from criteria.types import TimeResponse
 from models.flutter import INPUTS, OUTPUTS, STATES, WING_STATES, plant
 from models.lti import step_states
+from mops.core.analysis import analysis
 from mops.core.cases import Case
 from mops.core.scaling import Scaling
 
-__all__ = ["GAINS", "CASE_PARAMETERS", "OSCILLATORY_DAMPING", "case_plant", "gain_vector", "closed_loop_matrix", "closed_loop", "alpha0_step",
-           "case_grid", "gamma_worst", "closed_loop_poles", "gamma_values",
+__all__ = ["GAINS", "CASE_PARAMETERS", "OSCILLATORY_DAMPING", "case_plant", "gain_vector", "closed_loop_matrix",
+           "closed_loop", "alpha0_step", "case_grid", "gamma_worst", "closed_loop_poles", "gamma_values",
            "gain_plane", "retune", "bench"]
 
 GAINS = ("k_h", "k_theta", "k_hdot", "k_thetadot")  # tunable names, in WING_STATES order
@@ -65,6 +67,7 @@ def closed_loop_matrix(k: np.ndarray, sys: control.StateSpace) -> np.ndarray:
     return sys.A + np.outer(sys.B[:, _ZETA_C], np.asarray(k) @ sys.C[_WING])
 
 
+@analysis(cost="cheap", tunables=GAINS)
 def closed_loop(tunables: Mapping[str, float], case: Case,
                 actuator: str = "robust_12hz") -> control.StateSpace:
     """Analysis: the closed loop at ``case`` with the tuned feedback, inputs (zeta_c, alpha0) [rad].
@@ -81,14 +84,15 @@ def closed_loop(tunables: Mapping[str, float], case: Case,
 closed_loop.case_parameters = CASE_PARAMETERS  # type: ignore[attr-defined]
 
 
+@analysis(cost="cheap", tunables=GAINS)
 def alpha0_step(tunables: Mapping[str, float], case: Case, actuator: str = "robust_12hz",
                 amplitude_deg: float = 1.0, t_end: float = 2.0, dt: float = 0.004,
                 t_step: float = 0.0) -> TimeResponse:
     """Analysis: response to a step of ``amplitude_deg`` [deg] in alpha0 at ``t_step`` [s].
 
-    Exact solution of the linear closed loop (:func:`models.lti.step_states`) on a uniform grid of ``dt`` [s] up to ``t_end``
-    [s]; signals as the closed-loop outputs plus ``alpha0`` [rad], SI units. ``meta``: ``t_cmd``
-    [s] and ``amplitude`` [rad].
+    Exact solution of the linear closed loop (:func:`models.lti.step_states`) on a uniform grid of ``dt``
+    [s] up to ``t_end`` [s]; signals as the closed-loop outputs plus ``alpha0`` [rad], SI units. ``meta``:
+    ``t_cmd`` [s] and ``amplitude`` [rad].
     """
     sys = case_plant(case, actuator)
     a = closed_loop_matrix(gain_vector(tunables), sys)
@@ -237,7 +241,8 @@ def bench(argv: Sequence[str]) -> dict:
     median = float(np.median(seconds))
     step_one = _order_minmax(run_file)
     print(f"step 1 min-max over 24 tunable orders: {min(step_one):.4f} to {max(step_one):.4f}", file=sys.stderr)
-    return {"order_spread": max(step_one) - min(step_one), "order_minmax": step_one,"run_seconds": median, "budget_ratio": median / 60.0,
+    return {"order_spread": max(step_one) - min(step_one), "order_minmax": step_one, "run_seconds": median,
+            "budget_ratio": median / 60.0,
             "flutter_speed": flutter_speed(lambda u: plant(u).A, 0.0, 1000.0).speed,
             "gains": {g: tuned[g] for g in GAINS}, "minmax": [s["minmax"] for s in result["steps"]],
             **{f"dense_{k}": v for k, v in worst.items()}}

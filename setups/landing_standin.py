@@ -1,8 +1,9 @@
 """Set-up ``landing_standin``: Monte Carlo landings of the RCAM with the stand-in autopilot.
 
-The landing model (:mod:`models.scenarios.landing`) with :mod:`models.rcam.autopilot_standin`, whose gains are the
-tunables (run-file tunables are named after its parameters, ``ap_K_theta`` ...). One analysis,
-:func:`landings`, flies ``n`` landings of the autoland Monte Carlo set (:data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`,
+The landing model (:mod:`models.scenarios.landing`) with :mod:`models.rcam.autopilot_standin`, whose gains
+are the tunables (run-file tunables are named after its parameters, ``ap_K_theta`` ...; the analysis
+declares the stand-in's parameter table as the tunables it takes). One analysis, :func:`landings`, flies
+``n`` landings of the autoland Monte Carlo set (:data:`models.scenarios.landing.AUTOLAND_MONTE_CARLO`,
 thesis Ch. 6) per (design, case) with common random numbers: landing i has the same parameters, wind,
 turbulence and sensor noise at every design and every perturbed point, since they depend on (seed, i)
 only. It is batched (:mod:`mops.core.batching`): all designs of a batch fly in one compiled simulation
@@ -21,7 +22,9 @@ from criteria.types import SampleSet
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
-from mops.core.batching import analysis_threads, batched
+from models.rcam.autopilot_standin import PARAMETERS as STANDIN_LAW
+from mops.core.analysis import analysis
+from mops.core.batching import analysis_threads
 from mops.core.cases import Case
 
 __all__ = ["landings", "QUANTITIES"]
@@ -37,7 +40,7 @@ def _samples(n: int, seed: int, fixed: tuple[tuple[str, float], ...]) -> tuple[d
     return tuple({**s, **dict(fixed)} for s in drawn)
 
 
-@batched
+@analysis(batched=True, cost="expensive", tunables=STANDIN_LAW)
 def landings(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
              duration: float = 80.0, x_start: float = -3500.0) -> list[SampleSet | Exception]:
     """Analysis: ``n`` Monte Carlo landings for each (design, case) pair, flown for ``duration`` [s] from

@@ -10,7 +10,9 @@ Analyses for the run files (``f(tunables, case, **args)``; tunables by the law's
   :class:`criteria.types.TimeResponse` (SI, rad), with the command sizes and step time in ``meta``.
 
 Both take ``aircraft`` (a ``models`` plug-in name, default ``"rcam"``; a run file names it in the
-analysis's ``args``), the aircraft the level flight flies (:func:`models.scenarios.level_flight.level_flight`).
+analysis's ``args``), the aircraft the level flight flies (:func:`models.scenarios.level_flight.level_flight`),
+and declare the SCA law's parameters of the aircraft the SCA run files fly as the tunables they take
+(:data:`SCA_LAW`): a run tuning the whole autoland (setups/autoland.yaml) passes them only those.
 The study helpers below work on the RCAM's tolerance table.
 
 Study helpers: :func:`worst_corners` (the worst corners of the tolerances for a design, by the linear
@@ -34,17 +36,19 @@ from criteria.linear import gain_margin_db, min_damping, phase_margin_deg
 from criteria.types import LinearLoop, TimeResponse
 from models.environment.turbulence import stationary_state
 from models.environment.units import DEG
+from models.laws import sca as sca_law
 from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import sample_generator
 from models.rcam import aircraft
 from models.scenarios.level_flight import LevelFlight, level_flight
+from mops.core.analysis import analysis
 from mops.core.cases import Case
 from mops.solvers.minmax import solve_minmax
 from mops.core.scaling import Scaling
 
-__all__ = ["LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "logged", "linear", "simulation",
-           "LINEAR_CRITERIA", "linear_worst", "tolerance_corner", "worst_corners", "refine_worst", "worst_damping",
-           "fresh_corner_damping", "bench"]
+__all__ = ["SCA_AIRCRAFT", "SCA_LAW", "LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "logged", "linear",
+           "simulation", "LINEAR_CRITERIA", "linear_worst", "tolerance_corner", "worst_corners", "refine_worst",
+           "worst_damping", "fresh_corner_damping", "bench"]
 
 LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cl_dA", "tol_Cl_dR",
                       "tol_Cn_beta", "tol_Cn_p", "tol_Cn_r", "tol_Cn_dR", "tol_Ixx", "tol_Izz", "tol_Ixz")
@@ -53,6 +57,11 @@ LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "to
 LATERAL_STATES = ("v", "p", "r", "phi", "psi", "dA", "dR", "int_p", "int_r", "beta_hat", "beta_int")
 """States whose modes count as lateral for the damping criterion (participation >= 0.1)."""
 
+SCA_AIRCRAFT = ("rcam", "b737")
+"""The aircraft the SCA run files fly (``setups/sca_*.yaml``): ``models`` plug-in names."""
+SCA_LAW = tuple({q.name: q for ac in SCA_AIRCRAFT for q in sca_law.parameters(ac)}.values())
+"""The SCA law's parameters (:func:`models.laws.sca.parameters`) of the aircraft of :data:`SCA_AIRCRAFT`, each name
+once (the tables share the gains and differ in the inverse model's tolerances): the analyses' tunables."""
 _AUTOLAND_PARAMETERS = frozenset(AUTOLAND_LAW.names)
 TURBULENCE_START_STREAM = 3  # stream of the turbulence start state (as the landing's)
 _BREAKS = {"ada": "dA_c", "adr": "dR_c", "asp": "p", "asr": "r"}  # thesis names -> loop breaks
@@ -85,7 +94,7 @@ def _scenario(aircraft: str) -> LevelFlight:
 
 def _law_tunables(tunables: Mapping[str, float], aircraft: str) -> dict[str, float]:
     """The tunables without the other autoland functions' parameters (TECS, glide slope, flare, ...), which
-    the level flight has no use for: a run tuning the whole autoland (setups/autoland.yaml) passes all."""
+    the level flight has no use for: for callers outside the engine (which passes only :data:`SCA_LAW`)."""
     own = set(_scenario(aircraft).parameters.names)
     return {k: v for k, v in tunables.items() if k in own or k not in _AUTOLAND_PARAMETERS}
 
@@ -100,12 +109,14 @@ def logged(aircraft: str = "rcam") -> tuple[str, ...]:
     return tuple(names.get(n, n) for n in LOG)
 
 
+@analysis(cost="cheap", tunables=SCA_LAW)
 def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1, aircraft: str = "rcam") -> LinearLoop:
     """Analysis: the closed loop of the level-flight scenario of ``aircraft`` linearised at the case's trim."""
     return LinearLoop(*_scenario(aircraft).linear_loop(dict(case.params), _law_tunables(tunables, aircraft),
                                                        pade_order=pade_order))
 
 
+@analysis(cost="cheap", tunables=SCA_LAW)
 def simulation(tunables: Mapping[str, float], case: Case, sim: str, aircraft: str = "rcam",
                scenario: Mapping[str, float] | None = None) -> TimeResponse:
     """Analysis: simulation ``sim`` of :data:`SIMULATIONS` (nonlinear, 50 Hz FCC, limits on, noise-free

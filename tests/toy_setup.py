@@ -11,7 +11,8 @@ from collections import Counter
 
 import numpy as np
 
-from mops.core.batching import batched, per_pair
+from mops.core.analysis import analysis
+from mops.core.batching import per_pair
 from mops.registry import register_figure
 
 CALLS: Counter[str] = Counter()
@@ -35,7 +36,7 @@ def point(tunables, case, *, fail_above=None, nan_above=None, sleep_s=0.0):
 BATCH_SIZES: list[int] = []  # pairs per call of the batched toy analysis
 
 
-@batched
+@analysis(batched=True)
 def points(points, cases, *, fail_k=None, raise_all=False, payload=0):
     """The batched form of :func:`point`: a failing pair is returned as its exception (case k = fail_k),
     ``raise_all`` raises for the whole call; ``payload`` adds a float64 array of that many entries."""
