@@ -70,3 +70,12 @@ def test_figures_and_views_register_by_decorator_only(monkeypatch):
     assert registry.register_view(Result)(view) is view
     assert registry.names("views") == [f"{Result.__module__}:{Result.__qualname__}"]
 
+
+def test_pyproject_announces_modules_not_figures():
+    """pyproject declares the modules that register figures and views (``mops.modules``), never a figure or view."""
+    import tomllib
+    from pathlib import Path
+
+    groups = tomllib.loads((Path(__file__).parent.parent / "pyproject.toml").read_text())["project"]["entry-points"]
+    assert "mops.figures" not in groups and "mops.views" not in groups
+    assert all(":" not in target for target in groups["mops.modules"].values())  # modules, not objects
