@@ -86,6 +86,8 @@ def test_changed_held_file_re_solves_without_the_old_evaluations(holding):
     data = json.loads(held.read_text())
     data["steps"][1]["tunables"]["b"] = new_b = 0.75
     held.write_text(json.dumps(data))
+    replay = RunFolder(out).evaluate()  # a recorded step re-evaluates with the values it held
+    assert [c.value for c in replay.criteria if c.name == "bpos"] == _bpos(result["steps"][0])
     toy_setup.CALLS.clear()
     again = _run(path, out, resume=True)  # the run file is unchanged: no --force needed
     step = again["steps"][0]

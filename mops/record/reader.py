@@ -13,6 +13,7 @@ step's min-max problem from a run file and computes its analyses and criteria at
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -223,7 +224,8 @@ class RunFolder:
                  cases: Sequence[str] | None = None,
                  extra_cases: Mapping[str, Mapping[str, float]] | None = None,
                  evaluator_options: Mapping[str, Any] | None = None) -> Reevaluation:
-        """Re-evaluate a step's problem at a design, importing the run's modules.
+        """Re-evaluate a step's problem at a design, importing the run's modules; a completed step holds
+        the values it recorded (``Step.held``), even where its held file changed since.
 
         Parameters
         ----------
@@ -248,6 +250,10 @@ class RunFolder:
         """
         added = {n: p for s in self.steps for n, p in (s.added_cases or {}).items()}
         loaded = load_run(self.path / "run.yaml").with_cases(added, ADDED)
+        recorded = {s.index: s.held for s in self.steps if s.held}
+        if recorded:
+            loaded = dataclasses.replace(loaded, held=tuple(recorded.get(i, loaded.held_for(i))
+                                                            for i in range(len(loaded.config.steps))))
         index = step_index(loaded, step)
         done = [s for s in self.steps if s.name == loaded.config.steps[index].name]
         base = done[0].values if done else {}
