@@ -13,7 +13,8 @@ Running and reading runs
     :func:`run` runs a run file end to end, :func:`load_run` only loads and checks it (a
     :class:`LoadedRun`: :class:`RunConfig` and its :class:`StepConfig` steps, :func:`effective` a
     criterion's settings in a step); :class:`RunFolder` reads a run folder and re-evaluates a step at
-    any design; :class:`Held` and :class:`HeldSource` are a step's held tunables and their files.
+    any design; :class:`RunResult` and :class:`StepResult` are ``result.json`` typed, :class:`Held` and
+    :class:`HeldSource` a step's held tunables and their files.
 Figures and views
     :func:`register_figure` and :func:`register_view` (decorators), :func:`names` (what is registered);
     :mod:`explore <mops.commands.explore>` (select, replay and draw recorded designs) and the report's
@@ -46,6 +47,7 @@ from mops.engine.evaluation import Evaluator
 from mops.engine.problem import StepProblem, build_step, tunable_objects
 from mops.errors import MopsError
 from mops.record.reader import RunFolder, result_tunables
+from mops.record.results import RunResult, StepResult
 from mops.registry import (names, register_benchmark, register_error, register_figure, register_model,
                            register_solver, register_view)
 from mops.runfile import ConfigError, LoadedRun, RunConfig, StepConfig, effective, load_run
@@ -59,8 +61,8 @@ __all__ = [
     "analysis", "declaration_of", "AnalysisDeclaration", "TunableDeclaration", "per_pair", "analysis_threads",
     "Case", "Scaling",
     # running and reading runs
-    "run", "load_run", "LoadedRun", "RunConfig", "StepConfig", "effective", "RunFolder", "Held",
-    "HeldSource", "result_tunables",
+    "run", "load_run", "LoadedRun", "RunConfig", "StepConfig", "effective", "RunFolder", "RunResult",
+    "StepResult", "Held", "HeldSource", "result_tunables",
     # figures and views
     "register_figure", "register_view", "names", "explore", "criteria_table", "evaluations_table",
     "parallel_coordinates", "grouped_parallel_coordinates", "grouped_parallel_png", "convergence_figure",

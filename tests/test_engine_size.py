@@ -25,8 +25,8 @@ def wide_lines(folder: Path, max_width: int = MAX_WIDTH) -> list[str]:
             if len(line) > max_width]
 
 
-# modules being split; while one is over the limit the rule is expected to fail (the marker goes with the last)
-SPLITTING = ("commands/report.py", "commands/assess.py", "cli.py", "runfile/config.py", "record/reader.py")
+# modules still being split; while one is over the limit the rule is expected to fail (the marker goes with them)
+SPLITTING = ("cli.py",)
 
 
 @pytest.mark.xfail(bool(set(SPLITTING) & set(long_modules(ENGINE))), strict=True,
@@ -35,7 +35,8 @@ def test_no_engine_module_over_400_lines():
     assert not long_modules(ENGINE), f"modules of mops/ over {MAX_LINES} lines: {long_modules(ENGINE)}"
 
 
-@pytest.mark.xfail(strict=True, reason="left: 43 lines over 120 characters in mops/ (being wrapped)")
+@pytest.mark.xfail(strict=True, reason="left: 4 lines over 120 characters in mops/ (commands/bench.py, "
+                                       "commands/explore.py, engine/step.py)")
 def test_no_engine_line_over_120_characters():
     assert not wide_lines(ENGINE), f"lines of mops/ over {MAX_WIDTH} characters: {wide_lines(ENGINE)}"
 

@@ -77,22 +77,7 @@ def layer(name: str) -> int:
     raise ValueError(f"{name} is in no layer of docs/architecture.md")
 
 
-# Edges the engine's split is removing; while one is there the rules below are expected to fail (the markers
-# go when the last is gone)
-LEFT = (("mops.runfile.config", "mops.engine.step"), ("mops.record.reader", "mops.commands.runner"),
-        ("mops.commands.report", "mops.commands.runner"), ("mops.commands.worst", "mops.commands.runner"),
-        ("mops.commands.explore", "mops.commands.runner"))
-
-
-def _left_in_mops() -> bool:
-    graph = import_graph(modules("mops"))
-    return any(graph.has_edge(a, b) for a, b in LEFT)
-
-
-LEFT_MARK = pytest.mark.xfail(_left_in_mops(), strict=True, reason="left: " + ", ".join(f"{a} -> {b}" for a, b in LEFT))
-
-
-@pytest.mark.parametrize("package", [pytest.param("mops", marks=LEFT_MARK), "models", "criteria"])
+@pytest.mark.parametrize("package", PACKAGES)
 def test_no_import_cycle(package):
     graph = import_graph(modules(package))
     assert graph.number_of_nodes() > 10
@@ -109,7 +94,6 @@ def test_every_engine_module_is_in_a_layer():
     assert not outside, f"modules of mops/ in no layer: {outside}"
 
 
-@LEFT_MARK
 def test_the_engine_imports_downward_only():
     graph = import_graph(modules("mops"))
     upward = [f"{a} (layer {layer(a)}) line {graph.edges[a, b]['line']} -> {b} (layer {layer(b)})"
