@@ -35,8 +35,8 @@ def test_no_engine_module_over_400_lines():
     assert not long_modules(ENGINE), f"modules of mops/ over {MAX_LINES} lines: {long_modules(ENGINE)}"
 
 
-@pytest.mark.xfail(strict=True, reason="left: 4 lines over 120 characters in mops/ (commands/bench.py, "
-                                       "commands/explore.py, engine/step.py)")
+@pytest.mark.xfail(strict=True, reason="left: 4 lines over 120 characters (mops/commands/bench.py, "
+                                       "mops/commands/explore.py, mops/engine/step.py)")
 def test_no_engine_line_over_120_characters():
     assert not wide_lines(ENGINE), f"lines of mops/ over {MAX_WIDTH} characters: {wide_lines(ENGINE)}"
 
