@@ -17,7 +17,7 @@ import pytest
 
 import mops
 import mops.api
-from source_imports import import_statements, python_sources
+from source_imports import FENCE, import_statements, python_sources
 
 ROOT = Path(__file__).resolve().parents[1]
 PUBLIC = {"mops": set(mops.__all__), "mops.api": set(mops.api.__all__)}
@@ -115,6 +115,19 @@ def test_the_api_page_lists_every_exported_name():
     rows = [line for line in page.splitlines() if line.startswith("| ") and not line.startswith("| for ")]
     listed = {name for row in rows for name in re.findall(r"`(\w+)`", row.split("|")[2])}
     assert listed == set(mops.api.__all__)
+
+
+def _without_engine_imports(text: str) -> list[str]:
+    return [line for line in text.splitlines() if not line.startswith(("from mops", "import mops"))]
+
+
+def test_the_set_up_guide_shows_the_example_set_up_whole():
+    guide = (ROOT / "docs" / "setup-guide.md").read_text()
+    module = FENCE.findall(guide)[0]
+    run_file = re.search(r"^```yaml\n(.*?)^```", guide, re.M | re.S).group(1)
+    assert _without_engine_imports(module) == _without_engine_imports((ROOT / "setups" / "example.py").read_text())
+    assert "from mops.api import Case, analysis" in module
+    assert run_file == (ROOT / "setups" / "example.yaml").read_text()
 
 
 def test_a_planted_engine_import_fails_the_check(tmp_path):
