@@ -86,6 +86,7 @@ def test_changed_held_file_re_solves_without_the_old_evaluations(holding):
     data = json.loads(held.read_text())
     data["steps"][1]["tunables"]["b"] = new_b = 0.75
     held.write_text(json.dumps(data))
+    assert RunFolder(out).load().held_for(0).values == result["steps"][0]["held"]["values"]
     replay = RunFolder(out).evaluate()  # a recorded step re-evaluates with the values it held
     assert [c.value for c in replay.criteria if c.name == "bpos"] == _bpos(result["steps"][0])
     toy_setup.CALLS.clear()

@@ -28,7 +28,7 @@ from mops.core.held import NOTHING_HELD, Held
 from mops.record.recorder import read_history, read_meta, read_steps
 from mops.record.replay import Reevaluation, evaluate_design, step_index
 from mops.record.results import Criterion, Perturbation, RunResult, StepResult
-from mops.runfile import ADDED, RunConfig, load_run
+from mops.runfile import ADDED, LoadedRun, RunConfig, load_run
 
 __all__ = ["Criterion", "TunableValue", "Step", "RecordedEvaluation", "Reevaluation", "RunFolder",
            "evaluate_design", "result_tunables"]
@@ -220,6 +220,17 @@ class RunFolder:
         """Wall time of all recorded evaluations, in s."""
         return float(sum(e.seconds or 0.0 for e in self.evaluations))
 
+    def load(self) -> LoadedRun:
+        """The recorded run file loaded (its modules imported), as the run ran: with the cases its worst-case
+        loops added (family ``added``) and, for each completed step, the held values it recorded."""
+        added = {n: p for s in self.steps for n, p in (s.added_cases or {}).items()}
+        loaded = load_run(self.path / "run.yaml").with_cases(added, ADDED)
+        recorded = {s.index: s.held for s in self.steps if s.held}
+        if not recorded:
+            return loaded
+        return dataclasses.replace(loaded, held=tuple(recorded.get(i, loaded.held_for(i))
+                                                      for i in range(len(loaded.config.steps))))
+
     def evaluate(self, tunables: Mapping[str, float] | None = None, step: int | str | None = None,
                  cases: Sequence[str] | None = None,
                  extra_cases: Mapping[str, Mapping[str, float]] | None = None,
@@ -248,12 +259,7 @@ class RunFolder:
         Reevaluation
             Analysis results and raw and scaled criteria (see :func:`evaluate_design`).
         """
-        added = {n: p for s in self.steps for n, p in (s.added_cases or {}).items()}
-        loaded = load_run(self.path / "run.yaml").with_cases(added, ADDED)
-        recorded = {s.index: s.held for s in self.steps if s.held}
-        if recorded:
-            loaded = dataclasses.replace(loaded, held=tuple(recorded.get(i, loaded.held_for(i))
-                                                            for i in range(len(loaded.config.steps))))
+        loaded = self.load()
         index = step_index(loaded, step)
         done = [s for s in self.steps if s.name == loaded.config.steps[index].name]
         base = done[0].values if done else {}
