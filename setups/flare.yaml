@@ -1,7 +1,7 @@
 # Flare of the autoland laws (thesis Sec. 6.4, Table 6.5, eq. 6.8; docs/autoland-setups.md "Set-up flare"):
 # the flare-law parameters of models/laws/flare.py tuned on one nominal landing and on on-line Monte
 # Carlo landings (16 operational parameters, docs/models/autoland.md sec. 5, common random numbers: the
-# same draws, wind and noise at every design). The SCA gains are held at the SCA runs' results (fixed_from:
+# same draws, wind and noise at every design). The SCA gains are held at the SCA runs' results (hold:
 # setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json), TECS and the glide
 # slope at their documented start values (models/laws/tecs.py, glideslope.py). Limits
 # (docs/models/autoland.md sec. 1): touchdown within 60..900 m past the threshold, sink rate below 3.05 m/s,
@@ -37,12 +37,14 @@ cases:
   nominal: {params: {}}
 analyses:
   nom: {function: "setups.autoland_landing:nominal", batched: true,
-        args: {duration: 80.0, x_start: -3500.0, fixed_from: &sca [setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json]}}
+        args: {duration: 80.0, x_start: -3500.0}}
   mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
-       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0, fixed_from: *sca}}
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
 setups:
   flare:
     tunables: [fl_H_flare, fl_H_bias, fl_tau_h, fl_K_RW, fl_K_FL, fl_K_FW, fl_theta_ramp, fl_H_retard, fl_K_H1, fl_K_H2]
+    # the SCA inner loops at the SCA runs' results (paths relative to this file)
+    hold: [{from: results/sca_lateral.result.json}, {from: results/sca_longitudinal.result.json}]
     criteria:
       # nominal landing: touchdown near 300..450 m (ILS aim point 286 m past the threshold), gently
       XTDnom:    {analysis: nom, function: "criteria.landing:nominal_value", args: {name: XTDnom}, unit: m,

@@ -4,7 +4,7 @@
 # statistics between 10 s after the start and each landing's flare initiation), and on the capture/offset
 # step (sim 1): in calm air the glide-path reference steps 10 m above the beam 5 s after engagement
 # (gs_ref_offset of models/laws/glideslope.py; the landings start trimmed on the beam), GSrt, GSos, GSst
-# on the antenna's height above the beam. The SCA gains are held at the SCA runs' results (fixed_from:
+# on the antenna's height above the beam. The SCA gains are held at the SCA runs' results (hold:
 # the committed setups/results/sca_lateral.result.json and setups/results/sca_longitudinal.result.json),
 # TECS at its documented start values (models/laws/tecs.py).
 # Good/bad values are project choices (assumptions) with the reason as comment.
@@ -18,13 +18,14 @@ cases:
   nominal: {params: {}}
 analyses:
   mc: {function: "setups.autoland_landing:monte_carlo", batched: true, cost: expensive,
-       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0, fixed_from: &sca [setups/results/sca_lateral.result.json,
-                                                                             setups/results/sca_longitudinal.result.json]}}
+       args: {n: 400, seed: 1, duration: 80.0, x_start: -3500.0}}
   step: {function: "setups.autoland_landing:approach", batched: true,
-         args: {sim: gs_offset, duration: 40.0, fixed_from: *sca}}
+         args: {sim: gs_offset, duration: 40.0}}
 setups:
   glideslope:
     tunables: [gs_K_h, gs_tau_h]
+    # the SCA inner loops at the SCA runs' results (paths relative to this file)
+    hold: [{from: results/sca_lateral.result.json}, {from: results/sca_longitudinal.result.json}]
     criteria:
       # capture/offset step of 10 m: eq. 6.6 closes the beam with about 1 / K_h (6.7 s at the start value),
       # a first-order 10-90 % rise of 2.2 / K_h; 8 s good (a brisk capture), 15 s bad (still half a dot

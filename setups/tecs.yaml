@@ -1,6 +1,6 @@
 # Speed and path tracking by TECS (thesis Sec. 6.3, Fig. 6.4; Table 6.3 as reconstructed in
 # docs/autoland-setups.md "Set-up SPT/TECS"), on the approach at x = -3500 m on the RCAM's 3 deg path with
-# the SCA inner loops at the SCA runs' results (fixed_from: setups/results/sca_lateral.result.json and
+# the SCA inner loops held at the SCA runs' results (hold: setups/results/sca_lateral.result.json and
 # setups/results/sca_longitudinal.result.json). Sim 1: flight-path angle step of 1 deg; sim 2: speed step of 5 m/s (glide slope
 # mode off, calm air; both measured against the same approach flown without the step, which is no
 # equilibrium: setups/autoland_landing.py); sim 3: the glide slope approach in turbulence and sensor noise. The margins
@@ -22,14 +22,16 @@ cases:
   nominal: {params: {}}
 analyses:
   gamma: {function: "setups.autoland_landing:approach", batched: true,
-          args: {sim: gamma, duration: 35.0, fixed_from: &sca [setups/results/sca_lateral.result.json, setups/results/sca_longitudinal.result.json]}}
-  speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0, fixed_from: *sca}}
+          args: {sim: gamma, duration: 35.0}}
+  speed: {function: "setups.autoland_landing:approach", batched: true, args: {sim: speed, duration: 35.0}}
   turbulence: {function: "setups.autoland_landing:approach", batched: true,
-               args: {sim: turbulence, duration: 35.0, seed: 1, fixed_from: *sca}}
-  lin: {function: "setups.autoland_linear:approach_loop", batched: true, args: {fixed_from: *sca}}
+               args: {sim: turbulence, duration: 35.0, seed: 1}}
+  lin: {function: "setups.autoland_linear:approach_loop", batched: true}
 setups:
   tecs:
     tunables: [tecs_K_TP, tecs_K_TI, tecs_K_EP, tecs_K_EI, tecs_K_F, tecs_K_V, tecs_tau_V]
+    # the SCA inner loops at the SCA runs' results (paths relative to this file)
+    hold: [{from: results/sca_lateral.result.json}, {from: results/sca_longitudinal.result.json}]
     criteria:
       # a transport's path response: 4 s good, 8 s bad (assumption)
       GArt: {analysis: gamma, function: "criteria.time:rise_time", args: {signal: gamma}, unit: s,

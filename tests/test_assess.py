@@ -242,7 +242,8 @@ def test_the_flare_assessment_names_its_keys_after_the_quantities_of_setups_flar
     block = yaml.safe_load((REPO / "setups/flare.yaml").read_text())["assessment"]
     folder = tmp_path / "flare"
     folder.mkdir()
-    (folder / "run.yaml").write_text((REPO / "setups/flare.yaml").read_text().replace("{n_boot: 50}", "{n_boot: 2}"))
+    text = (REPO / "setups/flare.yaml").read_text().replace("{n_boot: 50}", "{n_boot: 2}")
+    (folder / "run.yaml").write_text(text.replace("{from: results/", f"{{from: {REPO / 'setups/results'}/"))
     shutil.copy(REPO / "setups/regress/flare.result.json", folder / "result.json")
     a = assess(folder, landings=30, histories=False, stream=None)
     line = a.summary

@@ -39,6 +39,7 @@ def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
         text = text.replace(old, new)
     text = re.sub(r"args: \{n: \d+(?!\d|, seed)", f"args: {{n: {max(n // 2, 2)}", text)  # steps' own counts
     text = re.sub(r"max_evals: \d+", f"max_evals: {evals}", text)
+    text = text.replace("{from: results/", f"{{from: {ROOT / 'setups' / 'results'}/")  # held results, from here
     path = tmp_path / (name + "-small.yaml")
     path.write_text(text)
     return path
