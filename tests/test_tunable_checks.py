@@ -3,8 +3,10 @@
 than the law's, all refused with file, line and key before any analysis runs; undeclared analyses not
 checked; the declared form and cost where the run file gives none."""
 
+import re
 import textwrap
 from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 
@@ -116,7 +118,8 @@ def test_a_name_the_law_does_not_have_is_refused_with_a_did_you_mean(tmp_path):
     path, message = _refused(tmp_path, text)
     line = _line(path, "tunables: [fl_K_RWW")
     assert (f"{path}:{line}: setups.flare.tunables[0]: no analysis of set-up 'flare' takes tunable 'fl_K_RWW' "
-            "(its criteria use landing, pairs, which declare their tunables): did you mean 'fl_K_RW' or 'fl_K_FW'?") in message
+            "(its criteria use landing, pairs, which declare their tunables): "
+            "did you mean 'fl_K_RW' or 'fl_K_FW'?") in message
     assert message.count("\n") == 0  # the one problem
 
 
@@ -132,10 +135,10 @@ def test_a_range_outside_the_laws_is_refused_at_the_bound(tmp_path):
     path, message = _refused(tmp_path, text)
     rows = message.splitlines()
     assert rows == [
-        f"{path}:{_line(path, 'fl_tau_h:  {')}: tunables.fl_tau_h.lower: lower 0.1 is below the range [0.5, 15] s "
-        "that analysis 'landing' (test_tunable_checks:flare_landing) declares for 'fl_tau_h'",
-        f"{path}:{_line(path, 'fl_K_FW:')}: tunables.fl_K_FW.upper: upper 2.5 is above the range [0, 2] 1 "
-        "that analysis 'landing' (test_tunable_checks:flare_landing) declares for 'fl_K_FW'",
+        (f"{path}:{_line(path, 'fl_tau_h:  {')}: tunables.fl_tau_h.lower: lower 0.1 is below the range [0.5, 15] s "
+         "that analysis 'landing' (test_tunable_checks:flare_landing) declares for 'fl_tau_h'"),
+        (f"{path}:{_line(path, 'fl_K_FW:')}: tunables.fl_K_FW.upper: upper 2.5 is above the range [0, 2] 1 "
+         "that analysis 'landing' (test_tunable_checks:flare_landing) declares for 'fl_K_FW'"),
     ]
 
 
@@ -161,3 +164,35 @@ def test_an_include_override_outside_the_law_is_refused_at_the_include_entry(tmp
     with pytest.raises(ConfigError) as err:
         load_run(path)
     assert f"{path}:5: include[0].tunables.fl_K_RW.upper: upper 1.2 is above the range [0, 1]" in str(err.value)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _flare(tmp_path, change):
+    """setups/flare.yaml changed by ``change`` (its held results found from the temporary folder)."""
+    text = (ROOT / "setups" / "flare.yaml").read_text()
+    text = text.replace("{from: results/", f"{{from: {ROOT / 'setups' / 'results'}/")
+    path = tmp_path / "flare.yaml"
+    path.write_text(change(text))
+    return path
+
+
+def test_the_flare_run_file_names_a_tunable_the_flare_law_does_not_have(tmp_path):
+    path = _flare(tmp_path, lambda text: re.sub(r"\bfl_K_RW\b", "fl_K_RV", text))
+    with pytest.raises(ConfigError) as err:
+        load_run(path)
+    rows = str(err.value).splitlines()
+    line = _line(path, "    tunables: [fl_H_flare")
+    assert len(rows) == 1 and f"{path}:{line}: setups.flare.tunables[3]: " in rows[0]
+    assert "takes tunable 'fl_K_RV'" in rows[0] and "did you mean 'fl_K_RW'" in rows[0]
+
+
+def test_the_flare_run_file_gives_a_range_outside_the_flare_laws(tmp_path):
+    # models/laws/flare.py: fl_K_RW in [0, 1] rad/(m/s)
+    wider = r"(fl_K_RW: +\{start: [0-9.]+, +lower: [0-9.]+, +upper: )[0-9.]+"
+    path = _flare(tmp_path, lambda text: re.sub(wider, r"\g<1>1.5", text))
+    with pytest.raises(ConfigError) as err:
+        load_run(path)
+    assert str(err.value) == (f"{path}:{_line(path, 'fl_K_RW:')}: tunables.fl_K_RW.upper: upper 1.5 is above the "
+                              "range [0, 1] rad/(m/s) that analyses 'nom', 'mc' declare for 'fl_K_RW'")

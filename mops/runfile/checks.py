@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib
 import inspect
 from collections.abc import Callable, Iterator, Mapping
+from typing import Any
 
 from mops import registry
 from mops.core.batching import is_batched

@@ -7,13 +7,13 @@ not checked (they take every tunable).
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 from mops.core.analysis import AnalysisDeclaration, TunableDeclaration, declaration_of
 from mops.core.functions import resolve_function
 from mops.runfile.checks import Found
-from mops.runfile.schema import RunConfig, SetupConfig, TunableConfig
+from mops.runfile.schema import RunConfig, TunableConfig
 
 __all__ = ["DEFAULT_COST", "with_declared_forms", "check_declared_tunables", "same_unit"]
 
@@ -57,7 +57,7 @@ def check_declared_tunables(cfg: RunConfig) -> Found:
     them takes (when all of them declare their tunables), a run-file range outside a declared one, a unit
     other than the declared one."""
     declared = _declarations(cfg)
-    seen: set[tuple[str, str]] = set()
+    seen: set[tuple[TunableDeclaration | str, ...]] = set()  # a row and its analyses: reported once
     for sname, setup in cfg.setups.items():
         reached = [a for a in dict.fromkeys(c.analysis for c in setup.criteria.values()) if a in declared]
         tables = {a: {t.name: t for t in declared[a][1].tunables} for a in reached
@@ -70,15 +70,20 @@ def check_declared_tunables(cfg: RunConfig) -> Found:
             rows = [(a, tables[a][name]) for a in tables if name in tables[a]]
             if not rows:
                 if len(tables) == len(reached):
-                    yield ["setups", sname, "tunables", i], _unknown(name, sname, setup, tables)
+                    yield ["setups", sname, "tunables", i], _unknown(name, sname, tables)
                 continue
+            by_row: dict[TunableDeclaration, list[str]] = {}
             for a, row in rows:
-                if (name, a) not in seen:
-                    seen.add((name, a))
-                    yield from _against(name, cfg.tunables[name], row, f"analysis {a!r} ({declared[a][0]})")
+                by_row.setdefault(row, []).append(a)
+            for row, names in by_row.items():
+                if (row, *names) not in seen:
+                    seen.add((row, *names))
+                    by = (f"analysis {names[0]!r} ({declared[names[0]][0]}) declares" if len(names) == 1 else
+                          f"analyses {', '.join(map(repr, names))} declare")
+                    yield from _against(name, cfg.tunables[name], row, by)
 
 
-def _unknown(name: str, sname: str, setup: SetupConfig, tables: Mapping[str, Mapping[str, Any]]) -> str:
+def _unknown(name: str, sname: str, tables: Mapping[str, Mapping[str, Any]]) -> str:
     """The message of a set-up tunable that none of its analyses takes, with the closest declared names."""
     names = sorted({n for table in tables.values() for n in table})
     close = difflib.get_close_matches(name, names, n=3)
@@ -88,19 +93,16 @@ def _unknown(name: str, sname: str, setup: SetupConfig, tables: Mapping[str, Map
 
 
 def _against(name: str, given: TunableConfig, row: TunableDeclaration, by: str) -> Found:
-    """A run-file tunable against one declared row: bounds within the declared ones, the same unit."""
-    within: list[tuple[str, float, float | None, Callable[[float, float], bool], str]] = [
-        ("lower", given.lower, row.lower, lambda g, d: g < d, "below"),
-        ("upper", given.upper, row.upper, lambda g, d: g > d, "above"),
-    ]
-    for key, value, bound, outside, side in within:
-        if bound is not None and outside(value, bound):
-            unit = f" {row.unit}" if row.unit else ""
-            yield ["tunables", name, key], (f"{key} {value:g} is {side} the range [{_show(row.lower)}, "
-                                            f"{_show(row.upper)}]{unit} that {by} declares for {name!r}")
+    """A run-file tunable against one declared row (``by``: who declares it): bounds within the declared
+    ones, the same unit."""
+    declared = f"the range [{_show(row.lower)}, {_show(row.upper)}]{f' {row.unit}' if row.unit else ''} that {by}"
+    if row.lower is not None and given.lower < row.lower:
+        yield ["tunables", name, "lower"], f"lower {given.lower:g} is below {declared} for {name!r}"
+    if row.upper is not None and given.upper > row.upper:
+        yield ["tunables", name, "upper"], f"upper {given.upper:g} is above {declared} for {name!r}"
     if row.unit is not None and not same_unit(row.unit, given.unit):
         yield ["tunables", name, "unit"], (f"unit {given.unit!r} differs from the unit {row.unit!r} that {by} "
-                                           f"declares for {name!r}")
+                                           f"for {name!r}")
 
 
 def _show(bound: float | None) -> str:
