@@ -3,8 +3,10 @@
 One job per module: :mod:`~mops.runfile.schema` (pydantic models, :func:`json_schema`),
 :mod:`~mops.runfile.assessment` (the ``assessment:`` block's models), :mod:`~mops.runfile.yamltext` (YAML with
 line numbers, :class:`ConfigError`), :mod:`~mops.runfile.include` (``include:``), :mod:`~mops.runfile.checks`
-(cross-checks), :mod:`~mops.runfile.loaded` (:class:`LoadedRun` and the run queries) and
-:mod:`~mops.runfile.load` (:func:`load_run`). Function lookup is :mod:`mops.core.functions`'.
+(cross-checks), :mod:`~mops.runfile.declared` (the analyses' declarations: form, cost, tunables checked),
+:mod:`~mops.runfile.hold` (``hold:``, the held result files read), :mod:`~mops.runfile.loaded`
+(:class:`LoadedRun` and the run queries) and :mod:`~mops.runfile.load` (:func:`load_run`). Function lookup
+is :mod:`mops.core.functions`'.
 """
 
 from mops.runfile.assessment import (AssessmentConfig, AssessProbabilityConfig, AssessQuantityConfig,

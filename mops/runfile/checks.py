@@ -24,6 +24,7 @@ Found = Iterator[tuple[list, str]]
 
 
 def bind_error(fn: Callable[..., Any], leading: tuple, args: Mapping[str, Any]) -> str | None:
+    """Why ``fn(*leading, **args)`` would not bind to ``fn``'s signature (None: it would, or ``fn`` has none)."""
     try:
         inspect.signature(fn).bind(*leading, **args)
     except TypeError as exc:
@@ -34,6 +35,7 @@ def bind_error(fn: Callable[..., Any], leading: tuple, args: Mapping[str, Any]) 
 
 
 def check_modules(cfg: RunConfig) -> Found:
+    """The ``modules`` import; the report's figures are registered names."""
     for i, mod in enumerate(cfg.modules):
         try:
             importlib.import_module(mod)
@@ -48,6 +50,7 @@ def check_modules(cfg: RunConfig) -> Found:
 
 
 def check_analyses(cfg: RunConfig) -> Found:
+    """Each analysis function resolves, its form fits ``batched``, its args (run level and each step's) bind."""
     for aname, a in cfg.analyses.items():
         try:
             fn = resolve_function(a.function)
@@ -73,6 +76,7 @@ def check_analyses(cfg: RunConfig) -> Found:
 
 
 def check_assessment(cfg: RunConfig, known_cases: set[str]) -> Found:
+    """The ``assessment`` block: its analysis, the calls it makes of it, an untuned seed, its statistics and case."""
     block = cfg.assessment
     if block is None:
         return
@@ -103,6 +107,7 @@ def check_assessment(cfg: RunConfig, known_cases: set[str]) -> Found:
 
 
 def check_setups(cfg: RunConfig, known_cases: set[str]) -> Found:
+    """Set-ups' tunables are declared; criteria name known analyses and cases, resolve, bind, fit a declared unit."""
     for sname, s in cfg.setups.items():
         for i, t in enumerate(s.tunables):
             if t not in cfg.tunables:
@@ -130,6 +135,8 @@ def check_setups(cfg: RunConfig, known_cases: set[str]) -> Found:
 
 
 def check_steps(cfg: RunConfig, known_cases: set[str]) -> Found:
+    """Steps: unique names, known set-ups, cases and analyses, overrides that match, a met last step, a solver,
+    an objective, equality criteria with targets."""
     patterns = [f"{s}.{c}" for s, st in cfg.setups.items() for c in st.criteria]
     names = [s.name for s in cfg.steps]
     for i, step in enumerate(cfg.steps):
