@@ -150,7 +150,7 @@ def build_step(run: LoadedRun, index: int, current: Mapping[str, float]) -> Step
     index : int
         The step's position in ``steps``.
     current : mapping of str to float
-        Physical values of the tunables the step starts from (those it does not free are held).
+        Physical values of the tunables the step starts from (those it does not free stay at these values).
 
     Returns
     -------
