@@ -74,7 +74,7 @@ def held_per_step(cfg: RunConfig, folder: Path) -> tuple[list[Held], list[Proble
     held: list[Held] = []
     problems: list[Problem] = []
     reported: set[tuple[str, ...]] = set()
-    for index, step in enumerate(cfg.steps):
+    for index in range(len(cfg.steps)):
         values: dict[str, float] = {}
         sources: dict[tuple[str, str], HeldSource] = {}
         for where, entry in _entries(cfg, index):
