@@ -13,7 +13,7 @@ import re
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from mops.core.cases import Case
 from mops.core.scaling import DEFAULT_EPS, Scaling
@@ -174,8 +174,6 @@ class HoldConfig(Section):
     (path relative to the run file's folder, as ``include:`` paths are) held fixed: the analyses receive
     them beneath the free tunables. The file is read when the run file loads; its SHA-256 is part of the
     definition of each step that holds it."""
-
-    model_config = ConfigDict(populate_by_name=True)
 
     source: str = Field(alias="from")
     step: str = "last"
