@@ -187,7 +187,8 @@ def select(run: RunFolder | str | Path, ranges: Mapping[str, tuple[float, float]
     return [e for e, keep in zip(evaluations, inside, strict=True) if keep]
 
 
-def replay(run: RunFolder | str | Path, evaluation: RecordedEvaluation, cases: Sequence[str] | None = None) -> Reevaluation:
+def replay(run: RunFolder | str | Path, evaluation: RecordedEvaluation,
+           cases: Sequence[str] | None = None) -> Reevaluation:
     """Re-run the analyses of a recorded evaluation (its step and tunables) without optimising.
 
     Parameters
@@ -229,8 +230,9 @@ def view_for(result: Any, analysis_function: str | None = None) -> Callable[...,
     for name in candidates:
         if name in known:
             return registry.get("views", name)
-    raise registry.UnknownPlugin(f"no view registered for {' or '.join(candidates[:-1])} (known: {', '.join(known) or 'none'}); "
-                                 f"import the set-up's views (e.g. setups.views)")
+    raise registry.UnknownPlugin(f"no view registered for {' or '.join(candidates[:-1])} "
+                                 f"(known: {', '.join(known) or 'none'}); import the set-up's views "
+                                 f"(e.g. setups.views)")
 
 
 def _function(folder: RunFolder, analysis: str) -> str:
