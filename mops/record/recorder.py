@@ -6,12 +6,13 @@ commit costs about 0.15 ms (docs/stack.md). Tables:
 ``meta(key, value)``
     ``run``, ``sha256`` of the run file's text, ``content_sha256`` of its parsed content
     (:func:`content_hash`: comments and layout do not count), ``schema`` version (2:
-    ``steps.definition`` added).
+    ``steps.definition`` added) and, where the start values were perturbed, ``perturbation`` (JSON
+    ``{rel, seed, starts}``; a resume takes it from here).
 ``layouts(layout_id, position, setup, name, case_name, role, unit, demand, target, definition)``
     the criteria of a step, in order (one layout per distinct list of criteria); ``definition`` is
     JSON of what makes a criterion's numbers (function, args, scaling, failure value, its analysis's
-    function and args, the case's parameters), so that a resumed run never takes recorded values
-    computed under another definition.
+    function and args, the case's parameters, the step's held values where it holds any), so that a
+    resumed run never takes recorded values computed under another definition.
 ``evaluations(id, step_index, step, layout_id, tunables, minmax, maxcv, n_failed, seconds, raw, scaled, errors)``
     one row per evaluation: ``tunables`` is JSON of all physical tunable values (exact floats);
     ``raw`` and ``scaled`` are float64 little-endian BLOBs in layout order (raw NaN where a value
