@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from mops.core.held import Held, HeldSource
 from mops.commands.runner import run
+from mops.core.held import Held, HeldSource
 from mops.record.reader import RunFolder
 from mops.record.results import Criterion, RunResult, StepResult
 
