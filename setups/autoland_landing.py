@@ -27,10 +27,9 @@ table (:data:`AUTOLAND_LAW`) as the tunables it takes. Three batched analyses (:
   start and its flare initiation (:func:`window_statistics`); only these (a
   :class:`~criteria.types.SampleSet`) leave the analysis, never the time histories.
 
-Every analysis takes ``fixed_from``: committed result files (``*.result.json`` of ``mops run``, paths from
-the repository root) whose last step's tunables are held fixed in the landing model, e.g. the SCA gains
-of the SCA runs (``setups/results/sca_lateral.result.json``, ``setups/results/sca_longitudinal.result.json``);
-a set-up's own tunables override them (:func:`fixed_tunables`).
+Gains held at another run's result (e.g. the SCA gains of ``setups/results/sca_lateral.result.json``)
+reach the analyses as tunables: a run file holds them (``hold:``) and the engine passes them beneath the
+design's own.
   For the assessment
   (``mops assess``, docs/assess.md) it flies any landings of a seed (``first`` .. ``first + n - 1``, or
   ``indices``) and, given ``log``, returns their time histories too (:class:`LandingHistories`).
@@ -44,7 +43,6 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 from scipy.signal import lfilter
@@ -60,11 +58,10 @@ from models.parameters import ParameterError
 from mops.core.analysis import analysis
 from mops.core.batching import analysis_threads
 from mops.core.cases import Case
-from mops.record.reader import result_tunables
 from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",
-           "fixed_tunables", "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK",
+           "MC_QUANTITIES", "NOMINAL_SIGNALS", "APPROACH_SIMS", "LandingHistories", "HALF_TRACK",
            "MC_CHUNK", "NormalLandings", "AUTOLAND_LAW"]
 
 WINDOW_START = 10.0  # s after the start: the statistics window opens (docs/autoland-setups.md, Table 6.4)
@@ -109,25 +106,6 @@ APPROACH_SIMS = {
 """The TECS and glide slope set-ups' approach simulations: design-independent parameters, calm air or not, commands."""
 APPROACH_SIGNALS = ("true_gamma", "true_Vcas", "cmd_dth1_c", "thr1", "ctrl_thr_demand", "ctrl_theta_ref", "theta",
                     "true_gs_dev", "x")
-
-
-_ROOT = Path(__file__).resolve().parents[1]  # the repository: result file paths are relative to it
-
-
-@lru_cache(maxsize=8)
-def fixed_tunables(files: tuple[str, ...]) -> Mapping[str, float]:
-    """The tunables [physical units] of the last step of each result file (``*.result.json``, path from the
-    repository root), later files overriding earlier ones."""
-    values: dict[str, float] = {}
-    for name in files:
-        values.update(result_tunables(_ROOT / name))
-    return values
-
-
-def with_fixed_tunables(points: Sequence[Mapping[str, float]], fixed_from: Sequence[str]) -> list[dict[str, float]]:
-    """The points with the tunables of ``fixed_from`` (:func:`fixed_tunables`) added beneath them."""
-    fixed = fixed_tunables(tuple(fixed_from))
-    return [{**fixed, **p} for p in points]
 
 
 def _by_case(cases: Sequence[Case]) -> list[list[int]]:
@@ -248,17 +226,14 @@ def _reduce(model: LandingModel, raw, batch) -> tuple[dict[str, np.ndarray], np.
 @analysis(batched=True, cost="expensive", tunables=AUTOLAND_LAW)
 def monte_carlo(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n: int = 400, seed: int = 1,
                 duration: float = 80.0, x_start: float = -3500.0, first: int = 0,
-                indices: Sequence[int] | None = None, log: Sequence[str] = (),
-                fixed_from: Sequence[str] = ()) -> list[SampleSet | Exception]:
+                indices: Sequence[int] | None = None, log: Sequence[str] = ()) -> list[SampleSet | Exception]:
     """Analysis: ``n`` Monte Carlo landings per (design, case) pair, flown for ``duration`` [s] from runway
     x ``x_start`` [m], Monte Carlo ``seed`` (module doc): landings ``first`` .. ``first + n - 1``, or the
     landings ``indices`` (then ``n`` and ``first`` do not count). Landing i of a seed is the same whatever
     ``n``, ``first`` or ``indices`` (common random numbers). Returns per pair the per-landing scalars
     :data:`MC_QUANTITIES` (n,) with the failed landings flagged (their values NaN), or the pair's
     :class:`~models.parameters.ParameterError`; with ``log`` (signal names of the landing model) a
-    :class:`LandingHistories` holding those signals' time histories too; ``fixed_from`` result files of
-    held tunables (module doc)."""
-    points = with_fixed_tunables(points, fixed_from)
+    :class:`LandingHistories` holding those signals' time histories too."""
     model = autoland_landing_model()
     out: list[SampleSet | Exception | None] = [None] * len(points)
     runs = _runs(int(n), int(first), indices)
@@ -298,16 +273,16 @@ class NormalLandings:
         return LandingInputs.of(autoland_landing_model(), AUTOLAND_MONTE_CARLO, duration).dimension
 
     def __call__(self, design: Mapping[str, float], case: Mapping[str, float], z: np.ndarray, *,
-                 duration: float = 80.0, x_start: float = -3500.0, fixed_from: Sequence[str] = (),
+                 duration: float = 80.0, x_start: float = -3500.0,
                  log: Sequence[str] = ()) -> tuple[dict[str, np.ndarray], np.ndarray, dict[str, np.ndarray]]:
-        """Fly the landings of vectors ``z`` (M, :meth:`dimension`) at ``design`` (tunables by name, over
-        those of ``fixed_from``) on a case's parameters ``case`` (over the drawn ones): the scalars
+        """Fly the landings of vectors ``z`` (M, :meth:`dimension`) at ``design`` (tunables by name, held
+        ones included) on a case's parameters ``case`` (over the drawn ones): the scalars
         :data:`MC_QUANTITIES` (M,), the failed flags (M,) and the logs (M, n_frames) of ``log``."""
         model = autoland_landing_model()
         inputs = LandingInputs.of(model, AUTOLAND_MONTE_CARLO, duration)
         values, failed, logs = {}, [], {s: [] for s in log}
         for start in range(0, len(z), MC_CHUNK):
-            fixed = {**case, **with_fixed_tunables([design], fixed_from)[0]}
+            fixed = {**case, **design}
             batch = prepare(model, inputs, AUTOLAND_MONTE_CARLO, z[start:start + MC_CHUNK], fixed=fixed,
                             x_start=x_start)
             raw = model.simulator(tuple(dict.fromkeys((*_WINDOW_LOG, *log))), inputs.n_frames).run(
@@ -355,10 +330,8 @@ def _nominal_measures(L: Mapping[str, np.ndarray], t: np.ndarray, t_td: float, d
 
 @analysis(batched=True, cost="cheap", tunables=AUTOLAND_LAW)
 def nominal(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, duration: float = 80.0,
-            x_start: float = -3500.0, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
-    """Analysis: one landing per (design, case) pair in calm air without sensor noise; ``fixed_from``
-    result files of held tunables (module doc)."""
-    points = with_fixed_tunables(points, fixed_from)
+            x_start: float = -3500.0) -> list[TimeResponse | Exception]:
+    """Analysis: one landing per (design, case) pair in calm air without sensor noise."""
     model = autoland_landing_model()
     out: list[TimeResponse | Exception | None] = [None] * len(points)
     for pairs in _by_case(cases):
@@ -391,17 +364,15 @@ def _unstepped(params: Mapping[str, float]) -> dict[str, float]:
 
 @analysis(batched=True, cost="cheap", tunables=AUTOLAND_LAW)
 def approach(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, sim: str, duration: float = 30.0,
-             x_start: float = -3500.0, seed: int = 1, fixed_from: Sequence[str] = ()) -> list[TimeResponse | Exception]:
+             x_start: float = -3500.0, seed: int = 1) -> list[TimeResponse | Exception]:
     """Analysis: the approach simulation ``sim`` of :data:`APPROACH_SIMS` per (design, case) pair, ``duration``
     [s] from runway x ``x_start`` [m] (disturbances of Monte Carlo sample 0 of ``seed`` unless calm).
     Signals ``gamma`` [rad], ``Vcas`` [m/s], ``gs_height`` (the ILS antenna's height above the beam [m],
-    :func:`gs_height`) and :data:`APPROACH_SIGNALS` by their model names; ``fixed_from`` result files of
-    held tunables (module doc). For the command steps ``gamma``, ``Vcas`` and ``gs_height`` are the
-    response to the command: the difference to the same approach flown without the step (the approach
-    is no equilibrium: it descends through the mean wind profile, and the laws' filters settle after
-    engagement, a drift of 0.2 deg in gamma and 0.4 m/s in speed at the laws' defaults, which would
-    otherwise count as response); the ``true_*`` signals stay the stepped approach's."""
-    points = with_fixed_tunables(points, fixed_from)
+    :func:`gs_height`) and :data:`APPROACH_SIGNALS` by their model names. For the command steps ``gamma``, ``Vcas``
+    and ``gs_height`` are the response to the command: the difference to the same approach flown without the step
+    (the approach is no equilibrium: it descends through the mean wind profile, and the laws' filters settle after
+    engagement, a drift of 0.2 deg in gamma and 0.4 m/s in speed at the laws' defaults, which would otherwise count
+    as response); the ``true_*`` signals stay the stepped approach's."""
     spec = APPROACH_SIMS[sim]
     stepped = bool(spec["commands"])
     model = autoland_landing_model()

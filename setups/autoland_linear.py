@@ -28,7 +28,6 @@ from models.parameters import ParameterError
 from models.trim import TrimError
 from mops.core.analysis import analysis
 from mops.core.cases import Case
-from setups.autoland_landing import with_fixed_tunables
 
 __all__ = ["approach_loop", "continuous_law", "CONTINUOUS_STATES"]
 
@@ -48,13 +47,11 @@ def continuous_law(inputs: Mapping[str, ca.SX], xa: ca.SX, p: Mapping[str, ca.SX
 
 @analysis(batched=True, cost="cheap", tunables=AUTOLAND_LAW)
 def approach_loop(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, x_start: float = -3500.0,
-                  pade_order: int = 1, fixed_from: Sequence[str] = ()) -> list[LinearLoop | Exception]:
+                  pade_order: int = 1) -> list[LinearLoop | Exception]:
     """Analysis: the linearised approach (module doc) per (design, case) pair, the design's tunables and
     the case's params as landing-model parameters by name; a pair that does not trim or has unknown or
     out-of-range values gets its :class:`~models.trim.TrimError` or
-    :class:`~models.parameters.ParameterError`; ``fixed_from``: result files of held tunables
-    (:func:`setups.autoland_landing.fixed_tunables`)."""
-    points = with_fixed_tunables(points, fixed_from)
+    :class:`~models.parameters.ParameterError`."""
     model = autoland_landing_model()
     out: list[LinearLoop | Exception] = []
     for point, case in zip(points, cases):

@@ -37,7 +37,6 @@ from criteria.types import LinearLoop, TimeResponse
 from models.environment.turbulence import stationary_state
 from models.environment.units import DEG
 from models.laws import sca as sca_law
-from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import sample_generator
 from models.rcam import aircraft
 from models.scenarios.level_flight import LevelFlight, level_flight
@@ -62,7 +61,6 @@ SCA_AIRCRAFT = ("rcam", "b737")
 SCA_LAW = tuple({q.name: q for ac in SCA_AIRCRAFT for q in sca_law.parameters(ac)}.values())
 """The SCA law's parameters (:func:`models.laws.sca.parameters`) of the aircraft of :data:`SCA_AIRCRAFT`, each name
 once (the tables share the gains and differ in the inverse model's tolerances): the analyses' tunables."""
-_AUTOLAND_PARAMETERS = frozenset(AUTOLAND_LAW.names)
 TURBULENCE_START_STREAM = 3  # stream of the turbulence start state (as the landing's)
 _BREAKS = {"ada": "dA_c", "adr": "dR_c", "asp": "p", "asr": "r"}  # thesis names -> loop breaks
 SIMULATIONS: dict[str, dict] = {
@@ -92,13 +90,6 @@ def _scenario(aircraft: str) -> LevelFlight:
     return level_flight(aircraft=aircraft)
 
 
-def _law_tunables(tunables: Mapping[str, float], aircraft: str) -> dict[str, float]:
-    """The tunables without the other autoland functions' parameters (TECS, glide slope, flare, ...), which
-    the level flight has no use for: for callers outside the engine (which passes only :data:`SCA_LAW`)."""
-    own = set(_scenario(aircraft).parameters.names)
-    return {k: v for k, v in tunables.items() if k in own or k not in _AUTOLAND_PARAMETERS}
-
-
 def logged(aircraft: str = "rcam") -> tuple[str, ...]:
     """:data:`LOG` with the surfaces ``dA, dT, dR`` and their commands ``dA_c, dT_c, dR_c`` renamed to
     ``aircraft``'s ``SURFACES`` and the inputs whose ``TRIM_POSITIONS`` they are."""
@@ -112,8 +103,7 @@ def logged(aircraft: str = "rcam") -> tuple[str, ...]:
 @analysis(cost="cheap", tunables=SCA_LAW)
 def linear(tunables: Mapping[str, float], case: Case, pade_order: int = 1, aircraft: str = "rcam") -> LinearLoop:
     """Analysis: the closed loop of the level-flight scenario of ``aircraft`` linearised at the case's trim."""
-    return LinearLoop(*_scenario(aircraft).linear_loop(dict(case.params), _law_tunables(tunables, aircraft),
-                                                       pade_order=pade_order))
+    return LinearLoop(*_scenario(aircraft).linear_loop(dict(case.params), dict(tunables), pade_order=pade_order))
 
 
 @analysis(cost="cheap", tunables=SCA_LAW)
@@ -130,7 +120,7 @@ def simulation(tunables: Mapping[str, float], case: Case, sim: str, aircraft: st
     lf = _scenario(aircraft)
     params = dict(case.params)
     trim = lf.trim(params)
-    p = lf.parameter_vector(params, _law_tunables(tunables, aircraft), scen)
+    p = lf.parameter_vector(params, dict(tunables), scen)
     n = int(round(spec["duration"] / lf.dt))
     seed = spec.get("seed")
     turbulence = None if seed is None else stationary_state(sample_generator(seed, 0, TURBULENCE_START_STREAM))

@@ -23,7 +23,7 @@ from mops.commands.assess.figure import exceedance_figure
 from mops.commands.assess.files import write
 from mops.commands.assess.folder import AssessError
 from mops.commands.assess.normal import assess
-from mops.core.batching import batched
+from mops.core.analysis import analysis
 from mops.cli import main
 from mops.runfile import ConfigError, load_run
 
@@ -31,7 +31,7 @@ REPO = Path(__file__).resolve().parents[1]
 LIMIT_HIGH, LIMIT_LOW = 6.0, -6.0  # toy limits, in units of the toy's sd 1
 
 
-@batched
+@analysis(batched=True)
 def toy_landings(points, cases, *, n=400, seed=1, first=0, indices=None, log=(), fail=()):
     """Toy analysis: value v of landing i = m + s N(0, 1) drawn from (seed, i); landings in ``fail`` fail."""
     idx = np.arange(first, first + n) if indices is None else np.asarray(indices, dtype=int)

@@ -12,12 +12,13 @@ import pytest
 
 from criteria.landing import maximum
 from models.scenarios.landing import AUTOLAND_MONTE_CARLO
+from mops.core.analysis import declaration_of
 from mops.core.cases import Case
 from mops.runfile import load_run
 from mops.engine.evaluation import Evaluator
 from mops.engine.problem import build_step, tunable_objects
-from setups.autoland_landing import (MC_QUANTITIES, WINDOW_NAMES, approach, fixed_tunables, monte_carlo, nominal,
-                                     tailplane_activity)
+from mops.record.reader import result_tunables
+from setups.autoland_landing import MC_QUANTITIES, WINDOW_NAMES, approach, monte_carlo, nominal, tailplane_activity
 
 ROOT = Path(__file__).parents[1]
 SHORT = {"duration": 30.0, "x_start": -1200.0}  # a 1.2 km final: touchdown after about 21 s
@@ -92,16 +93,15 @@ def test_tailplane_activity_is_the_rate_while_the_actuator_follows_and_the_deman
     assert big == pytest.approx([0.1 / tau, 0.2 / tau], rel=1e-6) and big[0] > limit
 
 
-def test_sca_gains_come_from_the_committed_result_files_and_the_set_up_overrides_them():
-    files = ("setups/results/sca_lateral.result.json", "setups/results/sca_longitudinal.result.json")
-    fixed = fixed_tunables(files)
-    for name in files:
-        last = json.loads((ROOT / name).read_text())["steps"][-1]["tunables"]
-        assert {k: fixed[k] for k in last} == pytest.approx(last)
-    k_theta = fixed["sca_K_theta"]
-    assert k_theta != 1.0  # not the documented start value
-    # the held gain reaches the landing model; a tunable of the set-up itself wins over the file
-    held, own = (nominal([p], [Case("nominal")], fixed_from=files, **SHORT)[0] for p in ({}, {"sca_K_theta": 1.0}))
+def test_the_flare_run_holds_the_committed_sca_gains_and_the_landing_flies_them(tmp_path):
+    files = [ROOT / "setups/results/sca_lateral.result.json", ROOT / "setups/results/sca_longitudinal.result.json"]
+    problem = build_step(load_run(small("flare", tmp_path)), 0, {})
+    expected = {k: v for f in files for k, v in result_tunables(f).items()}
+    assert dict(problem.held.values) == pytest.approx(expected) and expected["sca_K_theta"] != 1.0
+    # the held gains reach the landing (the engine passes them beneath the point's); a design's own wins
+    spec = problem.analyses["nom"]
+    held, own = (nominal([spec.inputs(p, problem.held.values)], [Case("nominal")], **SHORT)[0]
+                 for p in ({}, {"sca_K_theta": 1.0}))
     start = nominal([{}], [Case("nominal")], **SHORT)[0]
     assert held.meta["XTDnom"] != start.meta["XTDnom"] and own.meta["XTDnom"] != held.meta["XTDnom"]
 
@@ -247,5 +247,5 @@ def test_the_sca_gains_move_the_landing_and_the_level_flight():
     roll = [simulation(t, case, "roll").signals["phi"] for t in ({}, soft)]
     pitch = [simulation(t, case, "pitch").signals["theta"] for t in ({}, soft)]
     assert not np.array_equal(*roll) and not np.array_equal(*pitch)
-    # the other functions' tunables of a whole-autoland run reach the level flight and change nothing there
-    np.testing.assert_array_equal(simulation({"tecs_K_TP": 2.0, "fl_tau_h": 15.0}, case, "roll").signals["phi"], roll[0])
+    # the other functions' tunables of a whole-autoland run do not reach the level flight (its declared tunables)
+    assert not {"tecs_K_TP", "fl_tau_h"} & {t.name for t in declaration_of(simulation).tunables}

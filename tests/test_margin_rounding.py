@@ -85,8 +85,9 @@ def test_linear_criteria_hold_under_rounding_perturbations(entry: str, design: s
         if (c.analysis, c.case) not in loops:
             spec = problem.analyses[c.analysis]
             case = problem.cases[c.case]
-            loops[(c.analysis, c.case)] = (spec.call([point], [case], **spec.args)[0] if spec.batched
-                                           else spec.call(point, case, **spec.args))
+            given = spec.inputs(point, problem.held.values)  # what the engine passes the analysis
+            loops[(c.analysis, c.case)] = (spec.call([given], [case], **spec.args)[0] if spec.batched
+                                           else spec.call(given, case, **spec.args))
     checked = 0
     for (analysis, case), loop in loops.items():
         variants = [loop] + [_perturbed_result(loop, np.random.default_rng(seed)) for seed in SEEDS]

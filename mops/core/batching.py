@@ -17,27 +17,14 @@ import inspect
 import os
 from collections.abc import Callable, Mapping, Sequence
 from functools import wraps
-from typing import Any, TypeVar
+from typing import Any
 
 from mops.core.analysis import analysis, declaration_of
 from mops.core.cases import Case
 
-__all__ = ["batched", "is_batched", "per_pair", "analysis_threads", "worker_threads"]
+__all__ = ["per_pair", "analysis_threads", "worker_threads"]
 
-F = TypeVar("F", bound=Callable[..., Any])
 _worker_threads: int | None = None  # set in a parallel worker: the threads an analysis may use there
-
-
-def batched(fn: F) -> F:
-    """Declare ``fn(points: list[dict], cases: list[Case], **args) -> list[result]`` a batched analysis,
-    keeping the rest of its declaration (the short form of ``@analysis(batched=True)``)."""
-    d = declaration_of(fn)
-    return analysis(batched=True, cost=d.cost, tunables=d.tunables)(fn)
-
-
-def is_batched(fn: Callable[..., Any]) -> bool:
-    """Whether ``fn`` declares the batched form (:func:`mops.core.analysis.declaration_of`)."""
-    return declaration_of(fn).batched
 
 
 def per_pair(fn: Callable[..., Any]) -> Callable[..., list[Any]]:
@@ -60,7 +47,8 @@ def per_pair(fn: Callable[..., Any]) -> Callable[..., list[Any]]:
     pair = [inspect.Parameter(n, inspect.Parameter.POSITIONAL_OR_KEYWORD) for n in ("points", "cases")]
     each.__signature__ = inspect.signature(fn).replace(parameters=pair + rest,  # type: ignore[attr-defined]
                                                        return_annotation=list)
-    return batched(each)
+    d = declaration_of(fn)
+    return analysis(batched=True, cost=d.cost, tunables=d.tunables)(each)
 
 
 def analysis_threads() -> int:

@@ -10,7 +10,7 @@ from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 from mops import registry
-from mops.core.batching import is_batched
+from mops.core.analysis import declaration_of
 from mops.core.functions import import_failure, resolve_function
 from mops.runfile.loaded import LoadedRun, analysis_args, effective, matches, tuning_seeds
 from mops.runfile.schema import ADDED, RunConfig, SolverConfig
@@ -57,7 +57,7 @@ def check_analyses(cfg: RunConfig) -> Found:
         except ValueError as exc:
             yield ["analyses", aname, "function"], str(exc)
             continue
-        if a.batched != is_batched(fn):
+        if a.batched != declaration_of(fn).batched:
             yield (["analyses", aname, "batched"], f"{a.function} does not accept the batched form "
                    "f(points, cases, **args) -> list (declare it with @mops.analysis(batched=True), or wrap a "
                    "one-pair analysis with mops.core.batching.per_pair)") if a.batched else (
