@@ -1,7 +1,7 @@
 """The ``mops`` command line.
 
 ``mops run FILE.yaml [--out DIR] [--resume] [--force] [--jobs N] [--backend loky|dask --scheduler ADDR]
-[--live-report-every S | --no-live-report] [--json]``
+[--live-report-every S | --no-live-report] [--perturb-starts REL [--perturb-seed K]] [--json]``
 ``mops report RUN_DIR``
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
@@ -75,7 +75,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         result = run(a.file, a.out, resume=a.resume, force=a.force, jobs=a.jobs, backend=a.backend,
                      scheduler=a.scheduler, report=not a.no_report,
-                     live_report_every=None if a.no_live_report else a.live_report_every)
+                     live_report_every=None if a.no_live_report else a.live_report_every,
+                     perturb_starts=a.perturb_starts, perturb_seed=a.perturb_seed)
     summary = {"run": result["run"], "steps": [{**{k: s[k] for k in ("name", "solver", "minmax", "feasible", "nfev",
                                                                       "success", "message")},
                                                 "must_meet": s.get("must_meet", True)}
@@ -277,6 +278,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--live-report-every", type=float, default=10.0, metavar="S",
                    help="rewrite report/ from the record at most every S seconds while the run goes (default 10)")
     r.add_argument("--no-live-report", action="store_true", help="write report/ only at the end")
+    r.add_argument("--perturb-starts", type=float, metavar="REL",
+                   help="multiply every start value by (1 + REL u), u uniform in [-1, 1], clipped into its bounds")
+    r.add_argument("--perturb-seed", type=int, metavar="K", help="seed of the draws of --perturb-starts (default 0)")
     r.add_argument("--json", action="store_true", help="print a one-line JSON summary on stdout")
     rp = sub.add_parser("report", help="(re)write the report of a run folder")
     rp.add_argument("run_dir")

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from conftest import TOY_RUN
 
+from mops import cli
 from mops.commands.runner import perturbed_starts, run
 from mops.errors import MopsError
 from mops.record.reader import RunFolder
@@ -87,3 +88,12 @@ def test_invalid_values_are_refused_before_the_run_folder_is_written(toy_run, tm
         with pytest.raises(MopsError, match=message):
             _run(toy_run(), tmp_path / "out", **kw)
         assert not (tmp_path / "out" / "history.sqlite").exists()
+
+
+def test_the_command_line_flags_reach_the_run(toy_run, tmp_path):
+    out = tmp_path / "cli"
+    assert cli.main(["run", str(toy_run()), "--out", str(out), "--no-report", "--perturb-starts", "0.1",
+                     "--perturb-seed", "3"]) == 0
+    recorded = json.loads((out / "result.json").read_text())["perturbation"]
+    assert (recorded["rel"], recorded["seed"]) == (0.1, 3)
+    assert recorded["starts"] == perturbed_starts(load_run(toy_run()), 0.1, 3)
