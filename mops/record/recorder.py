@@ -111,9 +111,9 @@ def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float
     step options later come, except the verdict-only ``must_meet``), the configuration of its free
     tunables, the physical start values of all tunables, its criteria with their effective role,
     demand, target and scaling, the analyses they use and the cases' parameters, the run's modules, and
-    where the step holds tunables the held result files (path, step, SHA-256 of the file's bytes: a
-    changed held file changes the definition). Parsed values only: comments and layout of the run
-    file do not count.
+    where the step holds tunables the held result files (file name, step, SHA-256 of the file's bytes: a
+    changed held file changes the definition, a checkout moved elsewhere does not). Parsed values only:
+    comments and layout of the run file do not count.
     """
     cfg = run.config
     held = problem.held
@@ -126,7 +126,8 @@ def step_definition(run: LoadedRun, problem: StepProblem, start: dict[str, float
         "analyses": {n: cfg.analyses[n].model_dump(mode="json") for n in problem.analyses},
         "cases": {n: dict(c.params) for n, c in problem.cases.items()},
         "modules": list(cfg.modules),
-    } | ({"held": [[s.path, s.step, s.sha256] for s in held.sources]} if held else {}), sort_keys=True, default=repr)
+    } | ({"held": [[Path(s.path).name, s.step, s.sha256] for s in held.sources]} if held else {}),
+        sort_keys=True, default=repr)
 
 
 def _without_empty_hold(section: dict[str, Any]) -> dict[str, Any]:
