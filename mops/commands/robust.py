@@ -32,7 +32,6 @@ import numpy as np
 from mops import registry
 from mops.core.cases import Case
 from mops.core.functions import resolve_function
-from mops.runfile import load_run
 from mops.record.reader import RunFolder
 from mops.commands.worst import select, uncertain_box
 
@@ -114,7 +113,7 @@ def robust(run_dir: str | Path, step: str | None = None, parameters: Sequence[st
         done = folder.step(step)
     except KeyError as exc:
         raise ValueError(exc.args[0]) from None
-    loaded = load_run(folder.path / "run.yaml")
+    loaded = folder.load()  # as the run ran: the held values its steps recorded
     cfg = loaded.config
     box = uncertain_box(cfg)
     if not box:

@@ -8,7 +8,7 @@ from typing import TextIO
 
 from mops.errors import MopsError
 from mops.record.reader import RunFolder
-from mops.runfile import AssessmentConfig, LoadedRun, load_run
+from mops.runfile import AssessmentConfig, LoadedRun
 
 __all__ = ["AssessError", "assessed", "say"]
 
@@ -18,10 +18,10 @@ class AssessError(MopsError, ValueError):
 
 
 def assessed(run_dir: str | Path) -> tuple[RunFolder, LoadedRun, AssessmentConfig]:
-    """The run folder, its run file and its ``assessment:`` block; AssessError where it has no block or no
-    completed step."""
+    """The run folder, its run file as the run ran (:meth:`RunFolder.load`: the held values its steps recorded)
+    and its ``assessment:`` block; AssessError where it has no block or no completed step."""
     folder = RunFolder(run_dir)
-    loaded = load_run(folder.path / "run.yaml")
+    loaded = folder.load()
     block = loaded.config.assessment
     if block is None:
         raise AssessError(f"{folder.path / 'run.yaml'} declares no assessment: block (docs/assess.md)")
