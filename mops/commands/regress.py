@@ -133,7 +133,7 @@ class Outcome:
 
 
 def load_suite(path: str | Path) -> Suite:
-    """Read and validate a suite file; :class:`mops.runfile.config.ConfigError` names file, line and key.
+    """Read and validate a suite file; :class:`mops.runfile.ConfigError` names file, line and key.
 
     Parameters
     ----------

@@ -68,7 +68,7 @@ def evaluate_design(run: LoadedRun | str | Path, tunables: Mapping[str, float], 
     Parameters
     ----------
     run
-        The run file (a path, or a run loaded by :func:`mops.runfile.config.load_run`); its ``modules`` are
+        The run file (a path, or a run loaded by :func:`mops.runfile.load_run`); its ``modules`` are
         imported, its functions resolved.
     tunables
         Physical tunable values by name (each in its declared unit); tunables not given keep their
