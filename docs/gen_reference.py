@@ -57,9 +57,9 @@ def _block(title: str, text: str, level: str = "##") -> list[str]:
 def commands_page() -> str:
     """The command reference: ``mops --help`` and the help of every sub-command, benchmark and model."""
     os.environ["COLUMNS"] = WIDTH
-    from mops import cli, registry
+    from mops import arguments, cli, registry
 
-    parser = cli._parser()
+    parser = arguments.parser()
     lines = ["# Command reference", "",
              "Generated from the command line's parsers at every build of this site. Exit codes: 0 success; 1 a step unmet (`mops run`), a regression found (`mops regress`)",
              "or an assessment not passed (`mops assess`); 2 bad input or a refused run; 130 / 143 stopped by",

@@ -6,9 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mops.record.reader import RunFolder
-from mops.registry import register_figure
-from mops.commands.report.grouped import grouped_parallel_coordinates, grouped_parallel_png
+from mops.api import RunFolder, grouped_parallel_coordinates, grouped_parallel_png, register_figure
 
 __all__ = ["GROUPS", "draw_parallel"]
 

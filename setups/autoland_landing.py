@@ -55,9 +55,7 @@ from models.laws.autoland import NO_STEP_T
 from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.montecarlo import draw
 from models.parameters import ParameterError
-from mops.core.analysis import analysis
-from mops.core.batching import analysis_threads
-from mops.core.cases import Case
+from mops.api import Case, analysis, analysis_threads
 from setups.landing_standin import QUANTITIES
 
 __all__ = ["nominal", "monte_carlo", "approach", "window_statistics", "tailplane_activity", "gs_height",

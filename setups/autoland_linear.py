@@ -26,8 +26,7 @@ from models.laws.autoland import PARAMETERS as AUTOLAND_LAW
 from models.scenarios.landing import autoland_landing_model
 from models.parameters import ParameterError
 from models.trim import TrimError
-from mops.core.analysis import analysis
-from mops.core.cases import Case
+from mops.api import Case, analysis
 
 __all__ = ["approach_loop", "continuous_law", "CONTINUOUS_STATES"]
 

@@ -31,8 +31,7 @@ import numpy as np  # noqa: E402
 from criteria.landing import activity  # noqa: E402
 from criteria.types import TimeResponse  # noqa: E402
 from models.environment.units import DEG  # noqa: E402
-from mops.core.cases import Case  # noqa: E402
-from mops.record.reader import result_tunables  # noqa: E402
+from mops.api import Case, result_tunables  # noqa: E402
 from setups.autoland_landing import approach  # noqa: E402
 
 __all__ = ["Plant", "PLANTS", "FIXED_FROM", "SHOWN_WIDTH_IN", "held_gains", "fly", "tracking", "backlash_view",

@@ -30,11 +30,8 @@ import numpy as np
 
 from models.bench_sim import peak_resident_mb
 from models.scenarios.landing import landing_model
-from mops.core.batching import analysis_threads
-from mops.runfile import load_run
-from mops.engine.evaluation import Evaluator
-from mops.engine.problem import build_step
-from setups.landing_standin import _samples
+from mops.api import Evaluator, analysis_threads, build_step, load_run
+from setups.landing_standin import drawn_samples
 
 __all__ = ["main"]
 
@@ -81,7 +78,7 @@ def main(argv: list[str]) -> dict:
 
     model = landing_model()
     t0 = time.perf_counter()
-    samples = _samples(a.samples, args["seed"], tuple(sorted(case.params.items())))
+    samples = drawn_samples(a.samples, args["seed"], tuple(sorted(case.params.items())))
     prepared = model.prepare_designs(samples, [points[0]], args["duration"], seed=args["seed"], x_start=args["x_start"])
     prep_s = time.perf_counter() - t0
     sim = model.simulator((), prepared.n_frames)

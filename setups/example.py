@@ -17,8 +17,7 @@ import numpy as np
 from criteria.loops import interconnect_all
 from criteria.types import LinearLoop, TimeResponse
 from models.lti import step_states
-from mops.core.analysis import analysis
-from mops.core.cases import Case
+from mops.api import Case, analysis
 
 __all__ = ["CASE_PARAMETERS", "GAINS", "plant", "linear_loop", "step_response"]
 

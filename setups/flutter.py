@@ -37,9 +37,7 @@ from criteria.linear import (max_modulus, max_real_part, min_damping, poles_max_
 from criteria.types import TimeResponse
 from models.flutter import INPUTS, OUTPUTS, STATES, WING_STATES, plant
 from models.lti import step_states
-from mops.core.analysis import analysis
-from mops.core.cases import Case
-from mops.core.scaling import Scaling
+from mops.api import Case, Scaling, analysis
 
 __all__ = ["GAINS", "CASE_PARAMETERS", "OSCILLATORY_DAMPING", "case_plant", "gain_vector", "closed_loop_matrix",
            "closed_loop", "alpha0_step", "case_grid", "gamma_worst", "closed_loop_poles", "gamma_values",
@@ -193,7 +191,7 @@ def _order_minmax(run_file: Path) -> list[float]:
 
     import yaml  # noqa: PLC0415
 
-    from mops.commands.runner import run  # noqa: PLC0415
+    from mops.api import run  # noqa: PLC0415
 
     spec = yaml.safe_load(run_file.read_text())
     spec["steps"], spec["report"] = spec["steps"][:1], {"figures": []}
@@ -223,7 +221,7 @@ def bench(argv: Sequence[str]) -> dict:
     import time  # noqa: PLC0415
 
     from models.flutter import flutter_speed  # noqa: PLC0415
-    from mops.commands.runner import run  # noqa: PLC0415
+    from mops.api import run  # noqa: PLC0415
 
     parser = argparse.ArgumentParser(prog="mops bench flutter")
     parser.add_argument("--repeat", type=int, default=1)

@@ -28,11 +28,8 @@ from criteria.linear import max_real_part, min_damping  # noqa: E402
 from criteria.time import peak_abs  # noqa: E402
 from models.flutter import (ACTUATORS, PARAMETERS, WING_STATES, divergence_speed, flutter_speed,  # noqa: E402
                             locked_aileron_matrix, plant, structural_matrices)
-from mops.core.cases import Case  # noqa: E402
-from mops.runfile import RunConfig, StepConfig, effective  # noqa: E402
-from mops.record.reader import RunFolder  # noqa: E402
-from mops.registry import register_figure, register_view  # noqa: E402
-from mops.core.scaling import Scaling  # noqa: E402
+from mops.api import (Case, RunConfig, RunFolder, Scaling, StepConfig, effective, register_figure,  # noqa: E402
+                      register_view)
 from setups.flutter import (GAINS, alpha0_step, case_plant, closed_loop,  # noqa: E402
                             closed_loop_poles, gain_plane, gamma_values, retune)
 from setups.flutter_lmi import regional_pole_placement  # noqa: E402

@@ -23,18 +23,16 @@ from models.scenarios.landing import AUTOLAND_MONTE_CARLO, landing_model
 from models.montecarlo import draw
 from models.parameters import ParameterError
 from models.rcam.autopilot_standin import PARAMETERS as STANDIN_LAW
-from mops.core.analysis import analysis
-from mops.core.batching import analysis_threads
-from mops.core.cases import Case
+from mops.api import Case, analysis, analysis_threads
 
-__all__ = ["landings", "QUANTITIES"]
+__all__ = ["landings", "drawn_samples", "QUANTITIES"]
 
 QUANTITIES = ("x_td", "y_td", "vz_td", "t_td", "phi_td", "vgnd_td", "htp60")
 """Touchdown quantities a landing result holds (:class:`models.scenarios.landing.LandingResult`; SI units)."""
 
 
 @lru_cache(maxsize=8)
-def _samples(n: int, seed: int, fixed: tuple[tuple[str, float], ...]) -> tuple[dict[str, float], ...]:
+def drawn_samples(n: int, seed: int, fixed: tuple[tuple[str, float], ...]) -> tuple[dict[str, float], ...]:
     """Samples 0 .. n - 1 of the autoland Monte Carlo set, with a case's ``fixed`` parameters over them."""
     drawn = draw(AUTOLAND_MONTE_CARLO, n, seed, parameters=landing_model().parameters)
     return tuple({**s, **dict(fixed)} for s in drawn)
@@ -58,7 +56,7 @@ def landings(points: Sequence[Mapping[str, float]], cases: Sequence[Case], *, n:
         by_case.setdefault(case.name, []).append(k)
     for pairs in by_case.values():
         case = cases[pairs[0]]
-        samples = _samples(int(n), int(seed), tuple(sorted(case.params.items())))
+        samples = drawn_samples(int(n), int(seed), tuple(sorted(case.params.items())))
         flown = []
         for k in pairs:
             try:

@@ -24,7 +24,7 @@ import numpy as np
 
 from criteria.montecarlo import exceedance_curve, valid_values
 from criteria.types import SampleSet, TimeResponse
-from mops.registry import register_view
+from mops.api import register_view
 from setups.autoland_landing import LandingHistories, monte_carlo, nominal
 
 __all__ = ["nominal_landing_view", "touchdown_view", "landing_histories_view", "LIMITS"]

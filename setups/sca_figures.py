@@ -19,11 +19,9 @@ import numpy as np  # noqa: E402
 
 from criteria.linear import eigenvalues  # noqa: E402
 from criteria.loops import loop_gain_matrices  # noqa: E402
-from mops.runfile import load_run  # noqa: E402
-from mops.record.reader import RunFolder  # noqa: E402
-from mops.registry import register_figure, register_view  # noqa: E402
+from mops.api import RunFolder, load_run, register_figure, register_view  # noqa: E402
 from setups.sca_lateral import (  # noqa: E402
-    _BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping)
+    LOOP_BREAKS, fresh_corner_damping, linear, linear_worst, simulation, worst_damping)
 
 __all__ = ["case_criteria", "axis_labels", "parallel_panels", "parallel_coordinates_view", "draw_parallel", "draw_simulations", "draw_loops", "draw_poles", "draw_fresh_damping"]
 
@@ -155,16 +153,16 @@ def draw_loops(run_dir: Path, out_dir: Path) -> list[Path]:
     steps, cases = _controllers(Path(run_dir))
     tunables = steps[-1][1]
     w = np.logspace(-2, 2, 400)
-    fig, axes = plt.subplots(2, len(_BREAKS), figsize=(14, 6), sharex=True)
+    fig, axes = plt.subplots(2, len(LOOP_BREAKS), figsize=(14, 6), sharex=True)
     for j, case in enumerate(cases.values()):
         loop = linear(tunables, case)
-        for i, brk in enumerate(_BREAKS.values()):
+        for i, brk in enumerate(LOOP_BREAKS.values()):
             A, b, c, d = loop_gain_matrices(loop, brk)
             L = np.array([c @ np.linalg.solve(1j * wk * np.eye(len(A)) - A, b) + d for wk in w])
             axes[0, i].semilogx(w, 20 * np.log10(np.abs(L)), color=f"C{j}", lw=1, label=case.name)
             axes[1, i].semilogx(w, np.degrees(np.unwrap(np.angle(L))), color=f"C{j}", lw=1)
             axes[0, i].set_title(f"L at {brk}")
-    for i in range(len(_BREAKS)):
+    for i in range(len(LOOP_BREAKS)):
         axes[0, i].axhline(0.0, color="k", lw=0.5)
         axes[1, i].axhline(-180.0, color="k", lw=0.5)
         axes[1, i].set_xlabel("w [rad/s]")

@@ -40,14 +40,11 @@ from models.laws import sca as sca_law
 from models.montecarlo import sample_generator
 from models.rcam import aircraft
 from models.scenarios.level_flight import LevelFlight, level_flight
-from mops.core.analysis import analysis
-from mops.core.cases import Case
-from mops.solvers.minmax import solve_minmax
-from mops.core.scaling import Scaling
+from mops.api import Case, Scaling, analysis, solve_minmax
 
 __all__ = ["SCA_AIRCRAFT", "SCA_LAW", "LATERAL_TOLERANCES", "LATERAL_STATES", "SIMULATIONS", "LOG", "logged", "linear",
            "simulation", "LINEAR_CRITERIA", "linear_worst", "tolerance_corner", "worst_corners", "refine_worst",
-           "worst_damping", "fresh_corner_damping", "bench"]
+           "worst_damping", "fresh_corner_damping", "bench", "LOOP_BREAKS"]
 
 LATERAL_TOLERANCES = ("tol_CY_beta", "tol_CY_dR", "tol_Cl_beta", "tol_Cl_p", "tol_Cl_r", "tol_Cl_dA", "tol_Cl_dR",
                       "tol_Cn_beta", "tol_Cn_p", "tol_Cn_r", "tol_Cn_dR", "tol_Ixx", "tol_Izz", "tol_Ixz")
@@ -62,7 +59,7 @@ SCA_LAW = tuple({q.name: q for ac in SCA_AIRCRAFT for q in sca_law.parameters(ac
 """The SCA law's parameters (:func:`models.laws.sca.parameters`) of the aircraft of :data:`SCA_AIRCRAFT`, each name
 once (the tables share the gains and differ in the inverse model's tolerances): the analyses' tunables."""
 TURBULENCE_START_STREAM = 3  # stream of the turbulence start state (as the landing's)
-_BREAKS = {"ada": "dA_c", "adr": "dR_c", "asp": "p", "asr": "r"}  # thesis names -> loop breaks
+LOOP_BREAKS = {"ada": "dA_c", "adr": "dR_c", "asp": "p", "asr": "r"}  # thesis names -> loop breaks (signals)
 SIMULATIONS: dict[str, dict] = {
     # thesis Table 5.1: steps at t_s = 1 s; sim 1 phi_ref 10 deg with the coordinated-turn yaw rate,
     # sim 2 psi_ref 5 deg with phi_ref 0, sim 3 a crosswind step of 16 m/s at t = 0
@@ -145,8 +142,8 @@ def simulation(tunables: Mapping[str, float], case: Case, sim: str, aircraft: st
 LINEAR_CRITERIA: dict[str, tuple] = {
     # name: (criterion function, break point or None, Scaling): the linear part of Table 5.1 with the
     # scalings of setups/sca_lateral.yaml (for the corner study; the run file is what the run uses)
-    **{f"gm{k}": (gain_margin_db, b, Scaling(good_low=6.0, bad_low=4.0)) for k, b in _BREAKS.items()},
-    **{f"pm{k}": (phase_margin_deg, b, Scaling(good_low=60.0, bad_low=45.0)) for k, b in _BREAKS.items()},
+    **{f"gm{k}": (gain_margin_db, b, Scaling(good_low=6.0, bad_low=4.0)) for k, b in LOOP_BREAKS.items()},
+    **{f"pm{k}": (phase_margin_deg, b, Scaling(good_low=60.0, bad_low=45.0)) for k, b in LOOP_BREAKS.items()},
     "damp": (min_damping, None, Scaling(good_low=0.5, bad_low=0.4)),
 }
 
@@ -264,9 +261,7 @@ def bench(argv: Sequence[str]) -> dict:
     lateral set-up's last step (4 cases x (linear set + 3 simulations) and their criteria: ``eval_s``),
     of one SQP gradient batch (one perturbed design per free tunable, 15: ``grad_s``), of one linear set
     (``linear_s``) and of one simulation (``sim_s``); building and compiling once per process is not timed."""
-    from mops.runfile import load_run  # noqa: PLC0415 - benchmark-only imports
-    from mops.engine.evaluation import Evaluator  # noqa: PLC0415
-    from mops.engine.problem import build_step, tunable_objects  # noqa: PLC0415
+    from mops.api import Evaluator, build_step, load_run, tunable_objects  # noqa: PLC0415 - benchmark-only imports
 
     repeat = int(argv[list(argv).index("--repeat") + 1]) if "--repeat" in argv else 5
     run = load_run(Path(__file__).with_name("sca_lateral.yaml"))

@@ -24,7 +24,7 @@ from criteria.linear import eigenvalues
 from criteria.loops import break_points
 from criteria.montecarlo import exceedance_curve
 from criteria.types import LinearLoop, SampleSet, TimeResponse
-from mops.registry import register_view
+from mops.api import register_view
 
 __all__ = ["time_response_view", "nichols_view", "poles_view", "exceedance_view"]
 

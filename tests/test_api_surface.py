@@ -70,26 +70,20 @@ def folder_violations(folder: Path, only: str | None = None) -> dict[str, list[s
     return out
 
 
-PAGES_OF_OTHERS = ("explore.md", "run-folder.md", "models/jsbsim.md")   # import lines rewritten last
 DOC_PAGES = sorted(p.relative_to(ROOT / "docs").as_posix() for p in (ROOT / "docs").rglob("*.md")
                    if "```python" in p.read_text())
-REWRITTEN_LAST = pytest.mark.xfail(strict=True, reason="import lines of the set-ups, the notebook and these pages "
-                                                       "move to mops.api last")
 
 
-@pytest.mark.parametrize("page", [pytest.param(p, marks=REWRITTEN_LAST) if p in PAGES_OF_OTHERS else p
-                                  for p in DOC_PAGES])
+@pytest.mark.parametrize("page", DOC_PAGES)
 def test_the_docs_examples_use_the_public_api(page):
     found = folder_violations(ROOT / "docs", only=f"{page}:")
     assert not found, found
 
 
-@REWRITTEN_LAST
 def test_the_set_ups_use_the_public_api():
     assert not folder_violations(ROOT / "setups")
 
 
-@REWRITTEN_LAST
 def test_the_notebooks_use_the_public_api():
     assert not folder_violations(ROOT / "notebooks")
 

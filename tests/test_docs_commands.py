@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from mops import cli, registry
+from mops import arguments, cli, registry
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").rglob("*.md")])
@@ -60,7 +60,7 @@ def _synopsis_problem(argv: list[str], command: str) -> str | None:
     if argv[1] == "bench":
         unknown = [n for n in argv[2].split("|") if n not in registry.names("benchmarks")]
         return f"unknown benchmarks {unknown}" if unknown else None
-    subs = {a.dest: a for a in cli._parser()._actions if isinstance(a, cli.argparse._SubParsersAction)}
+    subs = {a.dest: a for a in arguments.parser()._actions if isinstance(a, cli.argparse._SubParsersAction)}
     sub = subs["command"].choices.get(argv[1])
     if sub is None:
         return f"unknown command {argv[1]}"
@@ -93,7 +93,7 @@ def problem(command: str) -> str | None:
         registry.get("models", args[1]).add_arguments(parser)
         rest = args[2:]
     else:
-        parser, rest = _strict(cli._parser()), args
+        parser, rest = _strict(arguments.parser()), args
     err = io.StringIO()
     try:
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):

@@ -62,11 +62,11 @@ def undocumented(page: str, schema: dict) -> list[str]:
 
 
 def test_command_reference_covers_every_command_option_benchmark_and_model():
-    from mops import cli, registry
+    from mops import arguments, cli, registry
 
     gen = _generator()
     page = gen.commands_page()
-    for name, sub in gen._subparsers(cli._parser()).items():
+    for name, sub in gen._subparsers(arguments.parser()).items():
         assert f"\n## mops {name}\n" in page, f"no section for mops {name}"
         missing = [o for a in sub._actions for o in a.option_strings if o not in page]
         assert not missing, f"mops {name}: options {missing} not on the page"

@@ -26,7 +26,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("mops.engine",),
     ("mops.record",),
     ("mops.commands",),
-    ("mops.cli", "mops.api", "mops"),
+    ("mops.arguments", "mops.cli", "mops.api", "mops"),
 )
 NOT_IN_THE_ENGINE = ("models", "criteria", "setups", "slycot", "cvxpy", "openturns", "jsbsim")
 

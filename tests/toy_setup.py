@@ -11,9 +11,7 @@ from collections import Counter
 
 import numpy as np
 
-from mops.core.analysis import analysis
-from mops.core.batching import per_pair
-from mops.registry import register_figure
+from mops.api import analysis, per_pair, register_figure
 
 CALLS: Counter[str] = Counter()
 

@@ -99,7 +99,8 @@ def minmax(argv: list[str]) -> dict[str, Any]:
               f"{'SLSQP err':>9} {'calls':>6}\n")
     for r in cmp["rows"]:
         err.write(f"{r['problem']:<16}{r['n']:>3} {r['fstar']:>11.5g} | {r['sqp_error']:>9.2e} {r['sqp_calls']:>6} | "
-                  f"{r['pattern_error']:>11.2e} {r['pattern_calls']:>6} | {r['baseline_error']:>9.2e} {r['baseline_calls']:>6}\n")
+                  f"{r['pattern_error']:>11.2e} {r['pattern_calls']:>6} | "
+                  f"{r['baseline_error']:>9.2e} {r['baseline_calls']:>6}\n")
     m = cmp["methods"]
     err.write("solved: " + "; ".join(f"{k} {v['solved']}/{v['problems']} in {v['evaluations']} calls"
                                      for k, v in m.items()) + " (baseline: plain SLSQP on the epigraph form)\n")

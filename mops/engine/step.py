@@ -14,7 +14,8 @@ from mops.solvers import Status, solver
 __all__ = ["solve_step"]
 
 
-def solve_step(problem: StepProblem, evaluator: Evaluator, start: Mapping[str, float]) -> tuple[Evaluation, dict[str, Any]]:
+def solve_step(problem: StepProblem, evaluator: Evaluator,
+               start: Mapping[str, float]) -> tuple[Evaluation, dict[str, Any]]:
     """Solve the step from the physical tunable values ``start``; returns the evaluation at the
     result and ``nfev``, ``success``, ``status``, ``message`` and ``starts`` (one entry per start:
     ``tunables`` by name in physical values, ``minmax``, ``feasible``, ``nfev``)."""
