@@ -120,3 +120,35 @@ def test_limit_state_sides_and_failed_landings():
     values, failed = {"x": np.array([850.0, 950.0, np.nan])}, np.array([False, False, True])
     np.testing.assert_array_equal(landings.limit_state_of(upper, values, failed), [50.0, -50.0, np.nan])
     np.testing.assert_array_equal(landings.limit_state_of(lower, values, failed, False), [790.0, 890.0, np.inf])
+
+
+def test_the_landings_fly_the_held_tunables_beneath_the_design(monkeypatch, tmp_path):
+    """A run that holds gains (flare.yaml holds the SCA's): the subset path flies them, the design's own
+    values over them, as the engine passes them to the run's analyses."""
+    from types import SimpleNamespace
+
+    from mops.core.held import Held
+
+    loaded = load_run(ROOT / "setups/flare.yaml")
+    held = loaded.held_for(len(loaded.config.steps) - 1)
+    assert held and "sca_K_phi" in held.values
+    design = {n: t.start for n, t in loaded.config.tunables.items()}
+    step = SimpleNamespace(index=len(loaded.config.steps) - 1, name="last", values=design, added_cases=None,
+                           held=Held({**held.values, "fl_K_RW": -1.0}, held.sources))
+    folder = SimpleNamespace(path=tmp_path, steps=[step], step=lambda i: step)
+    monkeypatch.setattr(subset, "assessed", lambda run_dir: (folder, loaded, loaded.config.assessment))
+    flown = []
+
+    class Flown(Exception):
+        pass
+
+    def rare(design, case_params, u, **args):
+        flown.append(dict(design))
+        raise Flown
+
+    rare.dimension = lambda **args: 3
+    rare.subset = lambda limit_state, dimension, **kw: limit_state(np.zeros((2, dimension)))
+    monkeypatch.setattr(subset, "_rare_path", lambda loaded, block: (rare, {}))
+    with pytest.raises(Flown):
+        assess_subset(tmp_path, target_cov=0.9, max_landings=900, landings=100, normal=False, stream=None)
+    assert flown[0] == {**held.values, **design}   # every held gain, and the design's fl_K_RW over the held -1
