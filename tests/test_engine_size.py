@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
-
 ENGINE = Path(__file__).resolve().parents[1] / "mops"
 MAX_LINES = 400
 MAX_WIDTH = 120
@@ -25,18 +23,10 @@ def wide_lines(folder: Path, max_width: int = MAX_WIDTH) -> list[str]:
             if len(line) > max_width]
 
 
-# modules still being split; while one is over the limit the rule is expected to fail (the marker goes with them)
-SPLITTING = ("cli.py",)
-
-
-@pytest.mark.xfail(bool(set(SPLITTING) & set(long_modules(ENGINE))), strict=True,
-                   reason=f"left: {sorted(set(SPLITTING) & set(long_modules(ENGINE)))} over {MAX_LINES} lines")
 def test_no_engine_module_over_400_lines():
     assert not long_modules(ENGINE), f"modules of mops/ over {MAX_LINES} lines: {long_modules(ENGINE)}"
 
 
-@pytest.mark.xfail(strict=True, reason="left: 4 lines over 120 characters (mops/commands/bench.py, "
-                                       "mops/commands/explore.py, mops/engine/step.py)")
 def test_no_engine_line_over_120_characters():
     assert not wide_lines(ENGINE), f"lines of mops/ over {MAX_WIDTH} characters: {wide_lines(ENGINE)}"
 
