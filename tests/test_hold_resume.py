@@ -5,6 +5,7 @@ and a resume with the file unchanged re-evaluates nothing."""
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 
 import pytest
@@ -117,3 +118,11 @@ def test_held_file_changed_elsewhere_re_solves_from_the_record(holding):
     assert step["held"]["sources"][0]["sha256"] != result["steps"][0]["held"]["sources"][0]["sha256"]
     assert step["timings"]["resumed"] > 0 and step["timings"]["nfev"] == 0 and toy_setup.CALLS["point"] == 0
     assert step["tunables"] == result["steps"][0]["tunables"]
+
+
+def test_the_run_shows_what_it_holds(holding, tmp_path):
+    path, _, held, _ = holding
+    shown = io.StringIO()
+    run(path, tmp_path / "shown", report=False, progress=shown)
+    digest = hashlib.sha256(held.read_bytes()).hexdigest()[:12]
+    assert f"[only] holds a, b at step 'two' of {held} (sha256 {digest})" in shown.getvalue()

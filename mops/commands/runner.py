@@ -317,6 +317,9 @@ def _tune(problem: StepProblem, recorder: Recorder, guard: Guard, stream: TextIO
     the solver's information."""
     name = problem.config.name
     shown = Progress(name, stream, feas_tol=feas_tol(problem))
+    for source in problem.held.sources if stream is not None else ():
+        print(f"[{name}] holds {', '.join(source.tunables)} at step {source.step!r} of {source.path} "
+              f"(sha256 {source.sha256[:12]})", file=stream, flush=True)
 
     def on_evaluation(ev: Evaluation) -> None:
         if guard.holds():  # interrupted or aborted: what comes now is not recorded
