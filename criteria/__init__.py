@@ -1,7 +1,7 @@
 """The criteria library: plain functions from analysis results to numbers in declared units.
 
 Each criterion is ``g(result, **args) -> float`` (docs/architecture.md contract); ``g.unit`` declares its unit
-where it is fixed (:mod:`criteria._declare`). Modules:
+where it is fixed: the decorator :func:`unit` (``@criteria.unit("dB")``) sets it. Modules:
 
 * :mod:`criteria.time` -- step and window metrics on a :class:`~criteria.types.TimeResponse`.
 * :mod:`criteria.linear` -- margins (loop broken by name), disk margins, damping, pole region, norms
@@ -11,3 +11,7 @@ where it is fixed (:mod:`criteria._declare`). Modules:
   :class:`~criteria.types.SampleSet`.
 * :mod:`criteria.bench` -- ``mops bench criteria``.
 """
+
+from criteria._declare import unit
+
+__all__ = ["unit"]
