@@ -10,9 +10,10 @@
 # One tunable is one law parameter: sca_K_phi ... are read by the level-flight scenarios of the SCA
 # analyses and by the landing model's SCA inner loops alike (models/laws/autoland.py takes
 # models/laws/sca.py PARAMETERS), so the SCA steps move the landings.
-# Monte Carlo: 20 landings while the flare is shaped on its nominal landing, 100 while the glide slope and
-# the flare are tuned (common random numbers: the first 20 and 100 of the 400 draws), the full 400 in the
-# last step.
+# Monte Carlo (common random numbers: the first n of the 400 draws): 40 landings while the flare is shaped
+# from its start, 100 while the flare alone is tuned, the full 400 wherever the glide slope's criteria
+# decide: they are maxima over the landings (maxGLDdev50, maxTHEdev, maxVCdev), which 100 landings
+# understate (a design at 0.58 on 100 landings was at 1.42 on the 400).
 run: autoland
 description: the autoland (SCA, TECS, glide slope, flare) tuned in one sequential run, thesis Sec. 6.5
 include:
@@ -21,7 +22,17 @@ include:
   # tecs.yaml and the SCA run files both name a simulation "turbulence" and a linearisation "lin"
   # the TECS's criteria on the nominal approach only (cases: below): the SCA steps add loading corners
   - {file: tecs.yaml, rename: {turbulence: approach_turbulence, lin: approach_lin}, cases: [nominal]}
-  - glideslope.yaml
+  # the glide slope starts where its own set-up's search ends (K_h about 0.3 1/s, tau_h near its bound
+  # 0.5 s; docs/autoland-setups.md "Glide slope capture/offset step"), not at the law's defaults (0.15 1/s,
+  # 4 s): the TECS steps fly the approach with the glide slope engaged, and a TECS tuned around the weak
+  # default left no later step room to raise K_h (it broke the approach damping tecs.DAMP), so the run
+  # ended with maxGLDdev50 8.7 m (bad 4 m). Its criteria on the nominal approach only (the landings draw
+  # the loading), also in the steps that keep the SCA's loading corners
+  - file: glideslope.yaml
+    cases: [nominal]
+    tunables:
+      gs_K_h: {start: 0.3}
+      gs_tau_h: {start: 0.6}
   - file: flare.yaml
     tunables:
       fl_H_flare: {start: 12.1}
@@ -55,6 +66,14 @@ steps:
     cases: [nominal, heavy_least_stable, light_nose_heavy]
     setups: [sca, sca_inverse, pitch]
     solver: {method: sqp, max_evals: 300, options: {fd_step: 0.01}}
+  # the TECS alone first (its criteria on the nominal approach, the SCA held at step 1's result), as its own
+  # set-up tunes it from the law defaults (docs/autoland-setups.md "TECS set-up"): from a start 1e-6 away
+  # the joint steps below otherwise stalled with the TECS unmet (SLSQP stopped at a jump after 133
+  # evaluations at 2.19, the pattern search at 1.74: VArt, VAGA, DAMP), and no later step recovered it
+  - name: tecs
+    cases: [nominal]
+    setups: [tecs]
+    solver: {method: pattern, max_evals: 300}
   - name: sca_tecs
     cases: [nominal, heavy_least_stable, light_nose_heavy]
     setups: [sca, sca_inverse, pitch, tecs]
@@ -79,13 +98,16 @@ steps:
   # VArt leading, with the step responses measured against the unstepped approach: docs/autoland-setups.md
   # "TECS set-up"), so that the landings' criteria are the objectives and the TECS stays satisfied; its
   # margins and the approach's damping among them (as objectives the glide slope's tuning traded DAMP
-  # 0.945 -> 2.74 for its own criteria in the run of 2026-12-21). A stepping stone (must_meet: false): it
-  # starts from sca_tecs_pattern's TECS at 1.24 (VAGA) and ends infeasible; flare_gs, which carries the
-  # same constraints, restores them, and the last step meets every criterion
+  # 0.945 -> 2.74 for its own criteria in the run of 2026-12-21). The glide slope with the TECS and the
+  # SCA's pitch loops (sca_K_theta, sca_K_q, sca_Kiq: the pitch deviation maxTHEdev in the shear landings
+  # moves with them), on the SCA's three cases (the pitch criteria) and all 400 landings (the glide
+  # slope's maxima): 12 tunables, where the pattern search moves them (still improving after 160
+  # evaluations); with the whole SCA free (30 tunables, 40 evaluations) gs_K_h never left its start.
+  # A stepping stone (must_meet: false): its maxima are finished by flare_gs and the last step
   - name: sca_tecs_gs
     must_meet: false
-    cases: [nominal]
-    setups: [sca, sca_inverse, pitch, tecs, glideslope]
+    cases: [nominal, heavy_least_stable, light_nose_heavy]
+    setups: [pitch, tecs, glideslope]
     roles: &constraints
       "sca.*": inequality
       "pitch.DEdot": inequality
@@ -100,22 +122,23 @@ steps:
       "tecs.gm*": inequality
       "tecs.pm*": inequality
       "tecs.DAMP": inequality
-    analyses: {mc: {args: {n: 100, duration: 90.0}}}
-    solver: {method: pattern, max_evals: 40}
+    analyses: {mc: {args: {duration: 90.0}}}
+    solver: {method: pattern, max_evals: 240}
   # the flare joins alone first, from the thesis's start (tau_h' 15 s): its 10 tunables free, the SCA, TECS
   # and glide slope held, so that the pattern search's polls go where the flare's criteria are. Shaping
-  # (flare_shape): the nominal landing's criteria and FAILmc decide, the Monte Carlo limits passive, on 40
-  # landings (cheap; the fewest for the passive GPD fits); from the thesis's start the nose drop THgrad
-  # (0.093 rad, bad 0.005) leads. Then every flare criterion on 100 landings (flare_100), then with the glide
-  # slope (flare_gs). The Monte Carlo steps fly 90 s (setups/flare.yaml, "The steps fly"). Measured on the
-  # flare alone (SCA results, TECS and glide slope at their start values; docs/autoland-setups.md): min-max
-  # 26.0 -> 0.24 (flare_shape, 152 evaluations) -> 5.69 (flare_100, 156) -> 3.87 on 400 landings (40).
+  # (flare_shape) on 40 landings (cheap), every flare criterion active, from the thesis's start and 7
+  # Sobol points of the flare's box (starts: 8, the best carried on): from the thesis's start the nose
+  # drop THgrad (0.093 rad, bad 0.005) leads and one pattern search of 150 evaluations ends where the
+  # starts a rounding error apart end (1.18 or 1.31 here, and flare_100 then 12.1 or 8.0). With the
+  # Monte Carlo limits passive the nominal landing decided: many designs meet it all (min-max 0.0003)
+  # and the one picked scattered badly (flare_100 9.3); with them active the best start's flare_100
+  # ended at 0.19 .. 0.55. Then every flare criterion on 100 landings (flare_100), then with the glide
+  # slope on the 400 (flare_gs). The Monte Carlo steps fly 90 s (setups/flare.yaml, "The steps fly").
   - name: flare_shape
     cases: [nominal]
     setups: [flare]
-    roles: {"flare.lim*": passive}
     analyses: {mc: {args: {n: 40, duration: 90.0}}}
-    solver: {method: pattern, max_evals: 150}
+    solver: {method: pattern, max_evals: 150, options: {starts: 8}}
   - name: flare_100
     cases: [nominal]
     setups: [flare]
@@ -134,14 +157,8 @@ steps:
       "tecs.gm*": inequality
       "tecs.pm*": inequality
       "tecs.DAMP": inequality
-    analyses: {mc: {args: {n: 100, duration: 90.0}}}
+    analyses: {mc: {args: {duration: 90.0}}}
     solver: {method: pattern, max_evals: 100}
-  - name: autoland_100
-    cases: [nominal]
-    setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]
-    roles: *constraints
-    analyses: {mc: {args: {n: 100, duration: 90.0}}}
-    solver: {method: pattern, max_evals: 80}
   - name: autoland
     cases: [nominal]
     setups: [sca, sca_inverse, pitch, tecs, glideslope, flare]

@@ -68,5 +68,7 @@ entries:
     run: autoland.yaml
     designs:
       tuned: {result: results/autoland.result.json}
+      # the design committed on 2026-12-21 (docs/autoland-results.md, docs/rare-events.md state its figures)
+      previous: {result: results/autoland_2026-12-21.result.json}
     baseline: regress/autoland.baseline.json
     tolerances: *landing_tolerances

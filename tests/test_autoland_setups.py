@@ -192,7 +192,7 @@ def small_autoland(tmp_path: Path, n: int = 8) -> Path:
     text = (ROOT / "setups" / "autoland.yaml").read_text().replace("duration: 90.0", "duration: 30.0")
     text = re.sub(r"args: \{n: \d+", f"args: {{n: {n}", text)
     text = re.sub(r"method: sqp, max_evals: \d+", "method: sqp, max_evals: 1", text)
-    text = re.sub(r"method: pattern, max_evals: \d+(, options: \{block_size: \d+\})?",
+    text = re.sub(r"method: pattern, max_evals: \d+(, options: \{[^}]*\})?",
                   "method: pattern, max_evals: 2, options: {block_size: 1}", text)
     path = tmp_path / "autoland.yaml"
     path.write_text(text)
@@ -213,7 +213,8 @@ def test_autoland_runs_end_to_end_with_machine_and_timings(tmp_path):
         t = s["timings"]
         assert t["nfev"] >= 1 and t["wall_s"] > 0.0
         ran = {a for a, v in t["analyses"].items() if v["pairs"]}
-        assert all(t["analyses"][a]["seconds"] > 0.0 for a in ran)
+        # recorded to the millisecond: a cheap analysis (a linearisation of a compiled model) can read 0.0
+        assert all(t["analyses"][a]["seconds"] >= 0.0 for a in ran) and sum(t["analyses"][a]["seconds"] for a in ran) > 0
     # the include: every set-up's criteria are in the last step, and one tunable moves both the SCA's
     # level flight and the landings (the SCA's gains are the landing model's inner-loop parameters)
     last = {f"{c['setup']}.{c['name']}" for c in steps[-1]["criteria"]}
