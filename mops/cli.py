@@ -275,17 +275,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _bench_cmd(argv[1:])
         command_line = arguments.parser()
         a = command_line.parse_args(argv)
+        if getattr(a, "scheduler", None) is not None and a.backend != "dask":  # run and assess
+            command_line.error("--scheduler needs --backend dask")
         if a.command == "run":
-            if a.scheduler is not None and a.backend != "dask":
-                command_line.error("--scheduler needs --backend dask")
             return _cmd_run(a)
         if a.command == "assess":
             if a.method != "subset" and (a.jobs != 1 or a.backend != "loky" or a.scheduler is not None
                                          or a.first_landings is not None):
                 command_line.error("--jobs, --backend, --scheduler and --first-landings apply to --method subset "
                                    "(the normal model's landings fly in one batch on the simulator's threads)")
-            if a.scheduler is not None and a.backend != "dask":
-                command_line.error("--scheduler needs --backend dask")
             return _cmd_assess(a)
         if a.command == "report":
             return _cmd_report(a)
