@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import norm
 
-__all__ = ["SubsetResult", "Level", "subset_simulation", "regenerate", "NpyRecord", "upper_bound",
+__all__ = ["SubsetResult", "Level", "subset_simulation", "regenerate", "NpyRecord", "upper_bound", "lower_bound",
            "PROPOSAL_WIDTH", "Z95"]
 
 PROPOSAL_WIDTH = 2.0
@@ -96,11 +96,22 @@ class SubsetResult:
     cov_independent: float | None = None
     lowest_batch: list[tuple[str, int]] = field(default_factory=list)
 
+    @property
+    def lower95(self) -> float | None:
+        """One-sided 95 % lower bound of the estimate (:func:`lower_bound`); None when only bounded."""
+        return None if self.probability is None or self.cov is None else lower_bound(self.probability, self.cov)
+
 
 def upper_bound(p: float, cov: float) -> float:
     """One-sided 95 % upper bound of a probability estimate ``p`` with coefficient of variation ``cov``,
     the estimate taken as log-normal (a product of level estimates): p exp(1.645 sqrt(ln(1 + cov^2)))."""
     return float(p * np.exp(Z95 * np.sqrt(np.log1p(cov * cov))))
+
+
+def lower_bound(p: float, cov: float) -> float:
+    """One-sided 95 % lower bound of a probability estimate ``p`` with coefficient of variation ``cov``, the
+    estimate taken as log-normal (:func:`upper_bound`): p exp(-1.645 sqrt(ln(1 + cov^2)))."""
+    return float(p * np.exp(-Z95 * np.sqrt(np.log1p(cov * cov))))
 
 
 class NpyRecord(MutableMapping[str, np.ndarray]):

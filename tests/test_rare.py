@@ -7,7 +7,7 @@ import pytest
 from scipy.stats import chi2, norm
 
 from criteria.bench_rare import _passes, problems, summarise
-from criteria.rare import NpyRecord, _candidates, _Lowest, regenerate, subset_simulation, upper_bound
+from criteria.rare import NpyRecord, _candidates, _Lowest, lower_bound, regenerate, subset_simulation, upper_bound
 
 D = 20
 
@@ -80,6 +80,12 @@ def test_resume_reads_the_record_and_replay_regenerates_the_vectors(tmp_path):
 def test_upper_bound_above_the_estimate():
     assert upper_bound(1e-6, 0.3) > 1e-6
     assert upper_bound(1e-6, 0.3) == pytest.approx(1e-6 * np.exp(1.6449 * np.sqrt(np.log(1.09))), rel=1e-4)
+
+
+def test_lower_bound_mirrors_the_upper_one_in_log():
+    assert lower_bound(1e-6, 0.3) == pytest.approx(1e-6 * np.exp(-1.6449 * np.sqrt(np.log(1.09))), rel=1e-4)
+    assert lower_bound(2e-5, 0.5) * upper_bound(2e-5, 0.5) == pytest.approx(4e-10, rel=1e-12)
+    assert lower_bound(1e-6, 0.0) == upper_bound(1e-6, 0.0) == 1e-6
 
 
 def test_bench_problems_exact_answers_and_pass_rule():

@@ -61,6 +61,14 @@ def test_the_spread_in_decades_of_a_log_normal_estimate():
     assert subset.sd_log10(None) is None
 
 
+def test_a_verdict_is_undecided_while_the_bounds_hold_the_allowed_probability():
+    assert subset.verdict(6e-7, 1.4e-7, 1e-6) == "met"
+    assert subset.verdict(4.9e-5, 1.0e-5, 1e-6) == "not met"
+    assert subset.verdict(2.4e-6, 1.0e-7, 1e-6) == "undecided"
+    assert subset.verdict(1.5e-8, None, 1e-6) == "met"  # only bounded: below the bound at 95 %
+    assert subset.verdict(2e-6, None, 1e-6) == "undecided"  # a bound above the allowance decides nothing
+
+
 def test_n_per_level_from_the_target_cov():
     assert subset_n_per_level(1e-6, 0.3) == 2340  # 35 x 6 levels / 0.09, up to a multiple of 10
     assert subset_n_per_level(1e-4, 0.3) < subset_n_per_level(1e-7, 0.3)
@@ -161,7 +169,12 @@ def test_every_quantity_answered_within_the_budget_with_its_lowest_landings_repl
         assert len(r["lowest"]) == 5 and all(low["reproduced"] for low in r["lowest"])
     summary = assessed.summary
     for q in (r["quantity"] for r in assessed.rows):
-        assert {f"p_{q}", f"cov_{q}", f"sd_log10_{q}", f"p95_{q}", f"lim_{q}"} <= set(summary)
+        keys = {f"p_{q}", f"cov_{q}", f"sd_log10_{q}", f"p95_{q}", f"p05_{q}", f"verdict_{q}", f"lim_{q}"}
+        assert keys <= set(summary)
+    for r in assessed.rows:
+        assert (r["p05"] is None) == r["bounded"] and (r["bounded"] or r["p05"] < r["p"] < r["p95"])
+        assert r["verdict"] == subset.verdict(r["p95"], r["p05"], r["probability"])
+        assert (r["verdict"] == "met") == r["met"]
     assert summary["landings_total"] == assessed.landings_total
 
 

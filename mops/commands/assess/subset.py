@@ -32,7 +32,7 @@ from mops.runfile import (
     tuning_seeds,
 )
 
-__all__ = ["SubsetAssessment", "assess_subset", "sd_log10"]
+__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict"]
 
 SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
 SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
@@ -40,6 +40,15 @@ SUBSET_PROBE_N = 500
 """Samples per level of the first estimate of every quantity: enough to bound a quantity below
 :data:`SUBSET_FLOOR` (ten levels, CoV about 0.8 at 1e-10: bound 3e-10) or to locate its probability,
 which sets the N of the second estimate (:func:`subset_n_per_level`)."""
+def verdict(p95: float, p05: float | None, allowed: float) -> str:
+    """A quantity's verdict from its estimate's one-sided 95 % bounds and its ``allowed`` probability: ``met``
+    (the upper bound below it), ``not met`` (the lower bound above it) or ``undecided`` (between the bounds:
+    more landings decide)."""
+    if p95 < allowed:
+        return "met"
+    return "not met" if p05 is not None and p05 > allowed else "undecided"
+
+
 def sd_log10(cov: float | None) -> float | None:
     """Standard deviation of log10 of a log-normal estimate of coefficient of variation ``cov`` [decades]:
     sqrt(ln(1 + cov^2)) / ln 10 (a CoV of 1.1e15 is a spread of 3.6 decades); None for None."""
@@ -74,13 +83,14 @@ class SubsetAssessment:
     @property
     def summary(self) -> dict[str, Any]:
         """The ``--json`` line: per quantity ``p_``, ``cov_``, ``sd_log10_`` (the spread in decades), ``p95_``
-        (cov, sd and p None when only bounded), ``landings_total``, ``seed``, the normal-model ``lim_`` beside,
-        ``pass``."""
+        (cov, sd and p None when only bounded), ``p05_`` (the one-sided 95 % lower bound, None when bounded),
+        ``verdict_`` (:func:`verdict`), ``landings_total``, ``seed``, the normal-model ``lim_`` beside, ``pass``."""
         out: dict[str, Any] = {"method": "subset", "seed": self.seed, "failed_landings": self.failed_landings,
                                "first_landings": self.first_landings, "landings_total": self.landings_total}
         for r in self.rows:
             out.update({f"p_{r['quantity']}": r["p"], f"cov_{r['quantity']}": r["cov"],
-                        f"sd_log10_{r['quantity']}": r["sd_log10"], f"p95_{r['quantity']}": r["p95"]})
+                        f"sd_log10_{r['quantity']}": r["sd_log10"], f"p95_{r['quantity']}": r["p95"],
+                        f"p05_{r['quantity']}": r["p05"], f"verdict_{r['quantity']}": r["verdict"]})
         if self.normal is not None:
             out.update({k: v for k, v in self.normal.summary.items() if k.startswith("lim_")})
             out["pass_normal"] = self.normal.passed
@@ -333,12 +343,13 @@ def _subset_row(name: str, q: AssessQuantityConfig, res: Any, record: LandingRec
         for kind, count in failure_counts(q, *record.batch(key)).items():
             kinds[kind] = kinds.get(kind, 0) + count
     failed_flown = kinds["diverged"] + kinds["unfinished"]
-    p95 = float(res.upper95)
+    p95, p05 = float(res.upper95), res.lower95
     return {"quantity": name, "sample": q.sample, "description": q.description, "unit": q.unit, "side": q.side,
             "limit": q.limit, "probability": q.probability, "p": res.probability, "cov": res.cov,
             "sd_log10": sd_log10(res.cov),
-            "cov_independent": res.cov_independent, "p95": p95, "bounded": bool(res.bounded),
-            "met": p95 < q.probability, "landings": int(res.evaluations), "n_per_level": int(res.n_per_level),
+            "cov_independent": res.cov_independent, "p95": p95, "p05": p05, "bounded": bool(res.bounded),
+            "met": p95 < q.probability, "verdict": verdict(p95, p05, q.probability),
+            "landings": int(res.evaluations), "n_per_level": int(res.n_per_level),
             "levels": levels, "lowest": lowest, "failed_flown": failed_flown, "failed_kinds": kinds,
             "seconds": seconds,
             "normal": normal_row["normal"] if normal_row else None, "gpd": normal_row["gpd"] if normal_row else None,

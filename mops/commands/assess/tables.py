@@ -59,26 +59,29 @@ def closest_table(a: Assessment) -> str:
 
 def subset_table(a: SubsetAssessment) -> str:
     """The subset assessment's table (markdown): per quantity P(beyond the limit), CoV, the one-sided 95 %
-    bound that decides, the landings, and the normal-model and GPD limits beside."""
+    bounds (the upper one decides a pass), the landings, the normal-model and GPD limits beside and the
+    verdict (met, not met, undecided: :func:`mops.commands.assess.subset.verdict`)."""
     lines = [f"# Subset simulation of {a.run}: step {a.step}, case {a.case}, chains' seed {a.seed}, target CoV "
              f"{a.target_cov:g}, {a.landings_total} landings"
              + (f" (a level 0 of {a.first_landings} shared)" if a.first_landings else "")
              + f", failed landings counted {a.failed_landings} the limits",
              "",
-             f"Verdict: {'PASS' if a.passed else 'FAIL'} (each quantity's one-sided 95 % bound below its probability).",
-             "", "| quantity | limit | probability | P(beyond) | CoV | sd of log10 P (decades) | 95 % bound (decides) "
-             "| landings | N per level | failed landings flown (diverged, in the air at the end) | normal-model limit "
-             "| GPD limit | met |",
-             "|---" * 13 + "|"]
+             f"Verdict: {'PASS' if a.passed else 'FAIL'} (each quantity's one-sided 95 % bound below its probability; "
+             "'not met' when its 95 % lower bound is above it, 'undecided' between the bounds).",
+             "", "| quantity | limit | probability | P(beyond) | CoV | sd of log10 P (decades) | 95 % lower bound "
+             "| 95 % bound (decides) | landings | N per level "
+             "| failed landings flown (diverged, in the air at the end) | normal-model limit | GPD limit | verdict |",
+             "|---" * 14 + "|"]
     for r in a.rows:
         p = f"below {r['p95']:.3g} at 95 %" if r["bounded"] else f"{r['p']:.3g}"
         sign = ">" if r["side"] == "upper" else "<"
         kinds = r["failed_kinds"]
         lines.append(f"| {r['quantity']} | {sign} {r['limit']:g} {r['unit']} | {r['probability']:g} | {p} | "
-                     f"{num(r['cov'], '.2f')} | {num(r['sd_log10'], '.2f')} | {r['p95']:.3g} | {r['landings']} | "
-                     f"{r['n_per_level']} | "
+                     f"{num(r['cov'], '.2f')} | {num(r['sd_log10'], '.2f')} | {num(r['p05'], '.3g')} | "
+                     f"{r['p95']:.3g} | "
+                     f"{r['landings']} | {r['n_per_level']} | "
                      f"{kinds['diverged']}, {kinds['unfinished']} | {num(r['normal'])} | {num(r['gpd'])} | "
-                     f"{'yes' if r['met'] else 'NO'} |")
+                     f"{r['verdict'] if r['met'] else r['verdict'].upper()} |")
     lines += ["", "## Lowest-margin landings (vectors in assess/subset/, replayed)", ""]
     for r in a.rows:
         lines += [f"### {r['quantity']}", "", f"| level, step, chain | {r['sample']} | failed | replayed alike |",
