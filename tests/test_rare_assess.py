@@ -228,6 +228,10 @@ def test_written_files_and_the_panels_subset_marks(run_dir, assessed):
     fig = figure.exceedance_figure(assessed.normal)
     gids = {line.get_gid() for ax in fig.axes for line in ax.lines}
     assert {"subset", "subset_p95", "normal_model"} <= gids
+    titles = [ax.get_title() for ax in fig.axes if ax.get_visible()]
+    for r in assessed.rows:
+        shown = r["verdict"] if r["met"] else r["verdict"].upper()
+        assert any(f"subset simulation {shown}" in t for t in titles)
 
 
 def test_limit_state_sides_and_failed_landings():

@@ -45,8 +45,9 @@ def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]
     """One exceedance panel (thesis Fig. 6.18): P(X > x) (P(X < x) for a lower limit) against x, log
     scale, the empirical curve, the normal model, the GPD tail estimate with its interval at the
     quantity's probability, the forbidden region, the limit, the probability line; with a ``subset`` row
-    (:func:`mops.commands.assess.subset.assess_subset`) its levels (P(X beyond the level's value) = p0^j) and
-    its estimate at the limit with the 95 % bound. Angles are drawn in degrees; the legend stands right of the axes."""
+    (:func:`mops.commands.assess.subset.assess_subset`) its levels (P(X beyond the level's value) = p0^j),
+    its estimate at the limit with the 95 % bound and its verdict in the title. Angles are drawn in degrees;
+    the legend stands right of the axes."""
     q = block.quantities[row["quantity"]]
     f, unit = _display_unit(q.unit)
     x = np.asarray(result[q.sample], dtype=float)
@@ -93,7 +94,10 @@ def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]
     ax.set_yscale("log")
     ax.set(xlabel=f"{q.description or q.sample} [{unit}]", ylabel=f"P({q.sample} {sign} x) [-]",
            ylim=(bottom, 1.5), xlim=(f * (lo - pad), f * (hi + pad)))
-    ax.set_title(f"{q.description or row['quantity']}: {'met' if row['met'] else 'NOT MET'}", fontsize=FIGURE_FONT_PT)
+    verdict = f"normal model {'met' if row['met'] else 'NOT MET'}"
+    if subset is not None and subset.get("verdict"):
+        verdict += f", subset simulation {subset['verdict'] if subset['met'] else subset['verdict'].upper()}"
+    ax.set_title(f"{q.description or row['quantity']}: {verdict}", fontsize=FIGURE_FONT_PT)
     ax.xaxis.label.set_fontsize(FIGURE_FONT_PT)
     ax.yaxis.label.set_fontsize(FIGURE_FONT_PT)
     ax.tick_params(labelsize=FIGURE_FONT_PT)
