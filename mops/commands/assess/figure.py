@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from mops.commands.assess.normal import Assessment
+from mops.commands.assess.subset import shown_verdict
 from mops.runfile import AssessmentConfig, AssessQuantityConfig
 
 __all__ = ["exceedance_figure", "FIGURE_DPI", "FIGURE_WIDTH_IN", "FIGURE_FONT_PT"]
@@ -96,7 +97,7 @@ def _panel(ax: Any, block: AssessmentConfig, result: Any, row: Mapping[str, Any]
            ylim=(bottom, 1.5), xlim=(f * (lo - pad), f * (hi + pad)))
     verdict = f"normal model {'met' if row['met'] else 'NOT MET'}"
     if subset is not None and subset.get("verdict"):
-        verdict += f", subset simulation {subset['verdict'] if subset['met'] else subset['verdict'].upper()}"
+        verdict += f", subset simulation {shown_verdict(subset['verdict'])}"
     ax.set_title(f"{q.description or row['quantity']}: {verdict}", fontsize=FIGURE_FONT_PT)
     ax.xaxis.label.set_fontsize(FIGURE_FONT_PT)
     ax.yaxis.label.set_fontsize(FIGURE_FONT_PT)

@@ -32,7 +32,7 @@ from mops.runfile import (
     tuning_seeds,
 )
 
-__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict"]
+__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "shown_verdict"]
 
 SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
 SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
@@ -47,6 +47,11 @@ def verdict(p95: float, p05: float | None, allowed: float) -> str:
     if p95 < allowed:
         return "met"
     return "not met" if p05 is not None and p05 > allowed else "undecided"
+
+
+def shown_verdict(verdict_: str) -> str:
+    """A verdict as the tables and figures write it: ``met``, ``NOT MET``, ``UNDECIDED``."""
+    return verdict_ if verdict_ == "met" else verdict_.upper()
 
 
 def sd_log10(cov: float | None) -> float | None:
@@ -344,11 +349,12 @@ def _subset_row(name: str, q: AssessQuantityConfig, res: Any, record: LandingRec
             kinds[kind] = kinds.get(kind, 0) + count
     failed_flown = kinds["diverged"] + kinds["unfinished"]
     p95, p05 = float(res.upper95), res.lower95
+    decided = verdict(p95, p05, q.probability)
     return {"quantity": name, "sample": q.sample, "description": q.description, "unit": q.unit, "side": q.side,
             "limit": q.limit, "probability": q.probability, "p": res.probability, "cov": res.cov,
             "sd_log10": sd_log10(res.cov),
             "cov_independent": res.cov_independent, "p95": p95, "p05": p05, "bounded": bool(res.bounded),
-            "met": p95 < q.probability, "verdict": verdict(p95, p05, q.probability),
+            "met": decided == "met", "verdict": decided,
             "landings": int(res.evaluations), "n_per_level": int(res.n_per_level),
             "levels": levels, "lowest": lowest, "failed_flown": failed_flown, "failed_kinds": kinds,
             "seconds": seconds,

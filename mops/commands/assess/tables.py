@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from mops.commands.assess.normal import Assessment
-from mops.commands.assess.subset import SubsetAssessment
+from mops.commands.assess.subset import SubsetAssessment, shown_verdict
 
 __all__ = ["limits_table", "closest_table", "subset_table"]
 
@@ -81,7 +81,7 @@ def subset_table(a: SubsetAssessment) -> str:
                      f"{r['p95']:.3g} | "
                      f"{r['landings']} | {r['n_per_level']} | "
                      f"{kinds['diverged']}, {kinds['unfinished']} | {num(r['normal'])} | {num(r['gpd'])} | "
-                     f"{r['verdict'] if r['met'] else r['verdict'].upper()} |")
+                     f"{shown_verdict(r['verdict'])} |")
     lines += ["", "## Lowest-margin landings (vectors in assess/subset/, replayed)", ""]
     for r in a.rows:
         lines += [f"### {r['quantity']}", "", f"| level, step, chain | {r['sample']} | failed | replayed alike |",
