@@ -26,6 +26,7 @@ from mops.runfile import ADDED, LoadedRun, load_run
 from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailure
 from mops.engine.evaluation import Evaluation, Evaluator, parallel_note, single_threaded_blas
 from mops.engine.interrupts import Guard, interruptible
+from mops.engine.parallel import Parallelism, dask_client
 from mops.engine.problem import StepProblem, build_step
 from mops.record.recorder import SCHEMA_VERSION, Recorder, content_hash, read_meta, step_definition
 from mops.record.results import Perturbation, RunResult, StepResult, feas_tol
@@ -79,18 +80,14 @@ class SchedulerUnavailable(MopsError):
 
 
 def _check_parallel(backend: str, scheduler: str | None) -> None:
-    """Refuse ``scheduler`` without the dask backend; connect once to a given scheduler (before the
-    run folder is touched, so that a dead address leaves nothing behind)."""
-    if scheduler is not None and backend != "dask":
-        raise MopsError(f"--scheduler {scheduler} needs --backend dask (the backend is {backend})")
-    if backend != "dask" or scheduler is None:
+    """Refuse ``scheduler`` without the dask backend (:class:`~mops.engine.parallel.Parallelism`); connect once
+    to a given scheduler (before the run folder is touched, so that a dead address leaves nothing behind)."""
+    if Parallelism(backend=backend, scheduler=scheduler).scheduler is None:
         return
     try:
-        from distributed import Client
-    except ImportError:
-        raise MopsError("the dask backend needs the dask extra: pip install -e '.[dask]'") from None
-    try:
-        Client(scheduler, timeout=SCHEDULER_TIMEOUT_S).close()
+        dask_client(scheduler, timeout=SCHEDULER_TIMEOUT_S).close()
+    except MopsError:  # no dask extra
+        raise
     except Exception as exc:  # noqa: BLE001 - any failure to connect means the same to the user
         raise SchedulerUnavailable(f"--scheduler {scheduler}: no Dask scheduler to connect to (waited at most "
                                    f"{SCHEDULER_TIMEOUT_S:g} s): {type(exc).__name__}: {exc}") from None

@@ -8,16 +8,21 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
+from mops.errors import MopsError
+
 __all__ = ["Parallelism", "dask_client"]
 
 
-def dask_client(scheduler: str | None) -> Any:
-    """A Dask client of the cluster at ``scheduler``, or of a local cluster of processes if None."""
+def dask_client(scheduler: str | None, timeout: float | None = None) -> Any:
+    """A Dask client of the cluster at ``scheduler`` (waiting at most ``timeout`` [s] for it to answer; None:
+    Dask's default), or of a local cluster of processes if None. Without the dask extra a :class:`MopsError`."""
     try:
         from distributed import Client
-    except ImportError as exc:
-        raise ImportError("the dask backend needs the dask extra: pip install -e '.[dask]'") from exc
-    return Client(scheduler) if scheduler else Client(processes=True, dashboard_address=None)
+    except ImportError:
+        raise MopsError("the dask backend needs the dask extra: pip install -e '.[dask]'") from None
+    if not scheduler:
+        return Client(processes=True, dashboard_address=None)
+    return Client(scheduler) if timeout is None else Client(scheduler, timeout=timeout)
 
 
 @dataclass(frozen=True)
@@ -33,7 +38,7 @@ class Parallelism:
         if self.backend not in ("loky", "dask"):
             raise ValueError(f"backend 'loky' or 'dask', not {self.backend!r}")
         if self.scheduler is not None and self.backend != "dask":
-            raise ValueError("a scheduler needs the dask backend")
+            raise MopsError(f"--scheduler {self.scheduler} needs --backend dask (the backend is {self.backend})")
 
     @property
     def joblib_backend(self) -> str | None:
