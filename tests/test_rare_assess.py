@@ -101,7 +101,7 @@ def test_a_second_estimate_gets_the_n_the_budget_left_affords(run_dir, monkeypat
     """A second estimate the budget left cannot pay for at its N runs at the N it affords, when at least twice
     the first's; else the first stays (a started estimate stopped by the budget ends bounded)."""
     first = SimpleNamespace(probability=9.4e-7, cov=1.19, n_per_level=500, bounded=False, evaluations=3200,
-                            upper95=4.4e-6)
+                            upper95=4.4e-6, lower95=1.8e-7)
     (_, n, cost), = second_estimates({"q": first}, 0.3)
     started = []
 
@@ -130,9 +130,9 @@ def test_what_a_wave_of_second_estimates_leaves_goes_to_those_it_left_out(run_di
     estimate spends half its budget, and the short touchdown, which the first wave could not afford at twice
     its first's N, gets the N the rest affords in a second wave."""
     firsts = {"xtd_high_m": SimpleNamespace(probability=1e-5, cov=0.6, n_per_level=500, bounded=False, evaluations=2300,
-                                            upper95=3e-5),
+                                            upper95=3e-5, lower95=3.9e-6),
               "xtd_low_m": SimpleNamespace(probability=1e-7, cov=0.9, n_per_level=500, bounded=False, evaluations=3200,
-                                           upper95=4e-7)}
+                                           upper95=4e-7, lower95=2.6e-8)}
     plan = {name: (n, cost) for name, n, cost in second_estimates({"xtd_high_m": firsts["xtd_high_m"]}, 0.3)}
     n_high, cost_high = plan["xtd_high_m"]
     spent_high = n_high + (cost_high - n_high) // 2
@@ -160,6 +160,41 @@ def test_what_a_wave_of_second_estimates_leaves_goes_to_those_it_left_out(run_di
     n_afforded = budget._affordable_n(1e-7, left - spent_high)
     assert name == "xtd_low_m" and n_low == n_afforded >= 1000 and budget_low == budget._subset_cost(1e-7, n_low)
     assert out.landings_total == stage1 + spent_high + budget_low <= stage1 + left
+
+
+def test_second_estimates_of_undecided_verdicts_come_first():
+    first = {"cheap": SimpleNamespace(probability=1e-4, cov=0.5, n_per_level=500),
+             "dear": SimpleNamespace(probability=1e-7, cov=0.9, n_per_level=500)}
+    assert [name for name, _, _ in second_estimates(first, 0.3)] == ["cheap", "dear"]
+    assert [name for name, _, _ in second_estimates(first, 0.3, undecided={"dear"})] == ["dear", "cheap"]
+
+
+def test_the_budget_goes_first_to_a_quantity_its_first_estimate_left_undecided(run_dir, monkeypatch):
+    """Two first estimates above the target CoV, a budget left for one second estimate: the long touchdown's
+    (2.5e-7, bounds 3.1e-8 .. 2.0e-6 around its 1e-6: undecided, dearer) gets it, not the short touchdown's
+    (met by its bound 7.5e-8, cheaper: the one the CoV alone would choose)."""
+    firsts = {"xtd_high_m": SimpleNamespace(probability=2.5e-7, cov=1.99, n_per_level=500, bounded=False,
+                                            evaluations=3200, upper95=2.0e-6, lower95=3.1e-8),
+              "xtd_low_m": SimpleNamespace(probability=2e-8, cov=0.95, n_per_level=500, bounded=False,
+                                           evaluations=3650, upper95=7.5e-8, lower95=6e-9)}
+    started = []
+
+    def fake_subset(limit_state, dimension, *, n_per_level, max_evaluations, record, **kw):
+        name = record.folder.name.rsplit("_n", 1)[0]
+        started.append((name, n_per_level))
+        if n_per_level == 500:
+            return firsts[name]
+        return SimpleNamespace(**{**vars(firsts[name]), "n_per_level": n_per_level, "evaluations": max_evaluations})
+
+    rare = SimpleNamespace(dimension=lambda **a: 3, subset=fake_subset)
+    monkeypatch.setattr(subset, "_rare_path", lambda loaded, block: (rare, {}))
+    monkeypatch.setattr(subset, "_subset_row", lambda name, *a: {"quantity": name})
+    monkeypatch.setattr(subset, "SUBSET_PROBE_N", 500)
+    stage1 = (3200 - 500) + (3650 - 500) + 500
+    left = budget._subset_cost(2.5e-7, 2000)  # affords the long touchdown at N = 2000, then nothing more
+    assess_subset(run_dir, seed=7, max_landings=stage1 + left, normal=False, stream=None,
+                  quantities=["xtd_low_m", "xtd_high_m"])
+    assert [name for name, n in started[2:]] == ["xtd_high_m"] and started[2][1] >= 2000
 
 
 def test_every_quantity_answered_within_the_budget_with_its_lowest_landings_replayed(assessed):

@@ -4,7 +4,7 @@ planned at the landings each is given so that the plan does not depend on the or
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from typing import Any
 
 import numpy as np
@@ -54,18 +54,19 @@ def measured_cov2_n_per_level(res: Any, p0: float = SUBSET_P0, first: int | None
     return float(min(max(measured, COV2_N_PER_LEVEL), COV2_N_PER_LEVEL_MAX))
 
 
-def second_estimates(first_estimates: Mapping[str, Any], target_cov: float,
-                     first: int | None = None) -> list[tuple[str, int, int]]:
+def second_estimates(first_estimates: Mapping[str, Any], target_cov: float, first: int | None = None,
+                     undecided: Collection[str] = ()) -> list[tuple[str, int, int]]:
     """(quantity, N, landings) of the second estimates of the first estimates ``first_estimates`` (quantity ->
-    :class:`criteria.rare.SubsetResult`, in the block's order), the cheapest first: N from each first
-    estimate's own CoV (:func:`measured_cov2_n_per_level`), the landings by :func:`_subset_cost` (``first``:
-    the shared level 0, not counted)."""
+    :class:`criteria.rare.SubsetResult`, in the block's order): the quantities whose verdict the first estimates
+    left ``undecided`` first, each group the cheapest first; N from each first estimate's own CoV
+    (:func:`measured_cov2_n_per_level`), the landings by :func:`_subset_cost` (``first``: the shared level 0,
+    not counted)."""
     plan = []
     for k, (name, res) in enumerate(first_estimates.items()):
         c = measured_cov2_n_per_level(res, first=first)
         n = subset_n_per_level(res.probability, target_cov, cov2_n_per_level=c, first=first)
-        plan.append((_subset_cost(res.probability, n, first=first), k, name, n))
-    return [(name, n, cost) for cost, _, name, n in sorted(plan)]
+        plan.append((name not in undecided, _subset_cost(res.probability, n, first=first), k, name, n))
+    return [(name, n, cost) for _, cost, _, name, n in sorted(plan)]
 
 
 def _cost_per_n(probability: float, p0: float = SUBSET_P0, n: int = 0, first: int | None = None) -> float:
@@ -106,16 +107,16 @@ def _spent(estimates: list[tuple[int, int]], first: int | None = None) -> int:
 
 
 def _second_wave(first_estimates: Mapping[str, Any], target_cov: float, left: int,
-                 first: int | None = None) -> tuple[list[tuple[str, int, int]], list[str]]:
+                 first: int | None = None, undecided: Collection[str] = ()) -> tuple[list[tuple[str, int, int]], list[str]]:
     """The second estimates (quantity, N, budget past level 0) of the first estimates ``first_estimates``
-    above the target CoV that ``left`` landings pay for, and what is said of those left out: the cheapest first
-    (:func:`second_estimates`), each planned at the landings it takes (:func:`_subset_cost`; ``first``: the
+    above the target CoV that ``left`` landings pay for, and what is said of those left out: those whose verdict
+    is ``undecided`` first, then the others, the cheapest first in each (:func:`second_estimates`), each planned at the landings it takes (:func:`_subset_cost`; ``first``: the
     shared level 0), not at what it will spend, so that the plan does not depend on the order the estimates
     run in (nor on ``--jobs``); one the budget left cannot pay for at its N gets the N it affords
     (:func:`_affordable_n`), if at least twice its first's (a started estimate stopped by the budget would end
     bounded, wasted)."""
     wave, out = [], []
-    for name, n, cost in second_estimates(first_estimates, target_cov, first):
+    for name, n, cost in second_estimates(first_estimates, target_cov, first, undecided):
         res = first_estimates[name]
         if left < cost:
             asked, n = n, _affordable_n(res.probability, left, first=first)

@@ -241,7 +241,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     max_landings
         Most landings of all quantities together (level 0 of an N counted once): the first estimates at
         most an equal share each, the second ones in waves, each planned from what the ones before it left
-        (:func:`_second_wave`).
+        (:func:`_second_wave`), the quantities whose verdict the first estimates left undecided first.
     seed
         Seeds the chains; default the block's seed (a tuning seed is refused unless ``allow_tuning_seed``).
     landings, normal
@@ -294,16 +294,20 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     flight, done, case, loaded = _flight(folder, loaded, block, seed, failed_landings == "beyond", first_landings)
     t0 = time.perf_counter()
     # first estimates: every quantity at N = SUBSET_PROBE_N, at most an equal share of the budget each;
-    # second estimates: those above the target CoV, in waves planned from what the estimates before left
-    # (:func:`_second_wave`): the numbers do not depend on --jobs; a second estimate that ends bounded leaves the first
+    # second estimates: those above the target CoV (those the first left undecided first), in waves planned from
+    # what the estimates before left (:func:`_second_wave`): the numbers do not depend on --jobs; a second
+    # estimate that ends bounded leaves the first
     share = (max_landings - (first_landings or 0)) // len(names)  # past level 0: its own, or the shared one
     first_wave = [(name, SUBSET_PROBE_N, share - (SUBSET_PROBE_N if first_landings is None else 0)) for name in names]
     done_q = dict(zip(names, _fly(flight, first_wave, seed, parallel, stream)))
     flown = [(SUBSET_PROBE_N, res.evaluations) for res, _ in done_q.values()]
     first = {nm: done_q[nm][0] for nm in names if not done_q[nm][0].bounded and done_q[nm][0].cov > target_cov}
+    undecided = {nm for nm, r in first.items()
+                 if verdict(float(r.upper95), r.lower95, block.quantities[nm].probability) == "undecided"}
     waiting = dict(first)
     while waiting:  # waves of second estimates, each planned from what the waves before it left
-        wave, out = _second_wave(waiting, target_cov, max_landings - _spent(flown, first_landings), first_landings)
+        wave, out = _second_wave(waiting, target_cov, max_landings - _spent(flown, first_landings), first_landings,
+                                 undecided)
         if not wave:
             for line in out:
                 say(stream, line)
