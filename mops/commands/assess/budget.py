@@ -106,15 +106,15 @@ def _spent(estimates: list[tuple[int, int]], first: int | None = None) -> int:
     return sum(e - n for n, e in estimates) + sum({n for n, _ in estimates})
 
 
-def _second_wave(first_estimates: Mapping[str, Any], target_cov: float, left: int,
-                 first: int | None = None, undecided: Collection[str] = ()) -> tuple[list[tuple[str, int, int]], list[str]]:
+def _second_wave(first_estimates: Mapping[str, Any], target_cov: float, left: int, first: int | None = None,
+                 undecided: Collection[str] = ()) -> tuple[list[tuple[str, int, int]], list[str]]:
     """The second estimates (quantity, N, budget past level 0) of the first estimates ``first_estimates``
-    above the target CoV that ``left`` landings pay for, and what is said of those left out: those whose verdict
-    is ``undecided`` first, then the others, the cheapest first in each (:func:`second_estimates`), each planned at the landings it takes (:func:`_subset_cost`; ``first``: the
-    shared level 0), not at what it will spend, so that the plan does not depend on the order the estimates
-    run in (nor on ``--jobs``); one the budget left cannot pay for at its N gets the N it affords
-    (:func:`_affordable_n`), if at least twice its first's (a started estimate stopped by the budget would end
-    bounded, wasted)."""
+    above the target CoV that ``left`` landings pay for, and what is said of those left out: those whose
+    verdict is ``undecided`` first, then the others, the cheapest first in each (:func:`second_estimates`),
+    each planned at the landings it takes (:func:`_subset_cost`; ``first``: the shared level 0), not at what
+    it will spend, so that the plan does not depend on the order the estimates run in (nor on ``--jobs``);
+    one the budget left cannot pay for at its N gets the N it affords (:func:`_affordable_n`), if at least
+    twice its first's (a started estimate stopped by the budget would end bounded, wasted)."""
     wave, out = [], []
     for name, n, cost in second_estimates(first_estimates, target_cov, first, undecided):
         res = first_estimates[name]
