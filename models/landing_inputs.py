@@ -65,14 +65,15 @@ class LandingInputs:
 
 
 def _inverse_cdf(dist: Distribution, u: np.ndarray) -> np.ndarray:
-    """Values of ``dist`` [its unit] at probabilities ``u`` in (0, 1)."""
+    """Values of ``dist`` [its unit] at probabilities ``u`` in [0, 1]; a continuous one clipped to its range
+    (where Phi(z) rounds to 1, z > 8.3, the inverse CDF at 1 may round past its upper bound by an ulp)."""
     if isinstance(dist, Uniform):
-        return dist.low + (dist.high - dist.low) * u
+        return np.clip(dist.low + (dist.high - dist.low) * u, dist.low, dist.high)
     if isinstance(dist, Normal):
         if dist.sd == 0:
             return np.full_like(u, np.clip(dist.mean, dist.low, dist.high))
         a, b = norm.cdf([(dist.low - dist.mean) / dist.sd, (dist.high - dist.mean) / dist.sd])
-        return dist.mean + dist.sd * norm.ppf(a + (b - a) * u)
+        return np.clip(dist.mean + dist.sd * norm.ppf(a + (b - a) * u), dist.low, dist.high)
     if isinstance(dist, IntegerUniform):
         return np.minimum(dist.low + np.floor((dist.high - dist.low + 1) * u), dist.high)
     raise TypeError(f"no inverse CDF for {dist!r}")

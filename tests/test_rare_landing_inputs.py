@@ -30,6 +30,18 @@ def test_inverse_cdfs():
     assert d.min() >= -1.0 and d.max() <= 3.0
 
 
+def test_a_parameter_stays_in_its_range_where_phi_rounds_to_one():
+    """The autoland's crosswind, Normal(0, 3.6011111111111114) truncated to +-7.716666666666667 m/s: at z = 9
+    Phi(z) is 1.0, and its inverse CDF at 1 rounds to 7.71666666666667, past the bound (a shifted rare-event
+    draw met it); a Uniform clipped alike."""
+    half = 7.716666666666667
+    dists = {"wind": Normal(0.0, 3.6011111111111114, -half, half), "u": Uniform(-half, half)}
+    a, b = norm.cdf([-half / 3.6011111111111114, half / 3.6011111111111114])
+    assert 3.6011111111111114 * norm.ppf(a + (b - a) * 1.0) > half  # the rounding this guards against
+    low, high = parameter_values(dists, np.array([[-9.0, -9.0], [9.0, 9.0]]))
+    assert low == {"wind": -half, "u": -half} and high == {"wind": half, "u": half}
+
+
 def test_layout_of_a_90_s_autoland_landing():
     model = landing_model()
     inputs = LandingInputs.of(model, {f"p{i}": Uniform(0, 1) for i in range(16)}, 90.0)
