@@ -90,6 +90,21 @@ def test_second_estimates_sized_by_their_own_cov_the_cheapest_first():
     assert costs == sorted(costs)
 
 
+def test_the_landings_an_estimate_at_the_target_would_take():
+    """As its second estimate would be planned; a lower figure where the measured CoV^2 N / levels passes the
+    cap of the planner; nothing asked of an estimate at the target or only bounded."""
+    sink = SimpleNamespace(probability=2.4e-5, cov=0.52, n_per_level=2220, bounded=False)  # 5 levels: 120
+    (_, n, cost), = second_estimates({"q": sink}, 0.3)
+    assert budget.landings_for_target(sink, 0.3) == (cost, False)
+    assert n == subset_n_per_level(2.4e-5, 0.3, cov2_n_per_level=0.52**2 * 2220 / 5)
+    bank = SimpleNamespace(probability=8.9e-14, cov=1e15, n_per_level=500, bounded=False)
+    assert budget.landings_for_target(bank, 0.3)[1] is True
+    assert budget.landings_for_target(SimpleNamespace(probability=1e-4, cov=0.25, n_per_level=500, bounded=False),
+                                      0.3) is None
+    assert budget.landings_for_target(SimpleNamespace(probability=1e-10, cov=None, n_per_level=500, bounded=True),
+                                      0.3) is None
+
+
 def test_a_second_estimate_is_budgeted_one_level_more_than_its_first():
     """P = 1.4e-3 takes 3 levels: the budget holds level 0 and three more (N (1 + 3 x 0.9)), past a fifth
     more of three levels, which stopped such an estimate one level short."""
@@ -204,7 +219,8 @@ def test_every_quantity_answered_within_the_budget_with_its_lowest_landings_repl
         assert len(r["lowest"]) == 5 and all(low["reproduced"] for low in r["lowest"])
     summary = assessed.summary
     for q in (r["quantity"] for r in assessed.rows):
-        keys = {f"p_{q}", f"cov_{q}", f"sd_log10_{q}", f"p95_{q}", f"p05_{q}", f"verdict_{q}", f"lim_{q}"}
+        keys = {f"p_{q}", f"cov_{q}", f"sd_log10_{q}", f"p95_{q}", f"p05_{q}", f"verdict_{q}", f"lim_{q}",
+                f"landings_for_target_{q}"}
         assert keys <= set(summary)
     for r in assessed.rows:
         assert (r["p05"] is None) == r["bounded"] and (r["bounded"] or r["p05"] < r["p"] < r["p95"])

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["SUBSET_P0", "COV2_N_PER_LEVEL", "COV2_N_PER_LEVEL_MAX", "subset_n_per_level", "measured_cov2_n_per_level",
-           "second_estimates"]
+           "second_estimates", "landings_for_target"]
 
 SUBSET_P0 = 0.1  # conditional probability of each subset level
 COV2_N_PER_LEVEL = 35.0
@@ -50,8 +50,12 @@ def measured_cov2_n_per_level(res: Any, p0: float = SUBSET_P0, first: int | None
     shared level 0, :func:`_levels`), at least the benchmark's :data:`COV2_N_PER_LEVEL`, at most
     :data:`COV2_N_PER_LEVEL_MAX`: what its quantity's second estimate is sized with (the landing's chains mix
     worse than the benchmark's)."""
-    measured = res.cov**2 * res.n_per_level / _levels(res.probability, p0, res.n_per_level, first)
-    return float(min(max(measured, COV2_N_PER_LEVEL), COV2_N_PER_LEVEL_MAX))
+    return float(min(max(_cov2_n_per_level(res, p0, first), COV2_N_PER_LEVEL), COV2_N_PER_LEVEL_MAX))
+
+
+def _cov2_n_per_level(res: Any, p0: float = SUBSET_P0, first: int | None = None) -> float:
+    """CoV^2 N / levels of a subset estimate ``res``, as measured (:func:`measured_cov2_n_per_level` bounds it)."""
+    return float(res.cov**2 * res.n_per_level / _levels(res.probability, p0, res.n_per_level, first))
 
 
 def second_estimates(first_estimates: Mapping[str, Any], target_cov: float, first: int | None = None,
@@ -67,6 +71,17 @@ def second_estimates(first_estimates: Mapping[str, Any], target_cov: float, firs
         n = subset_n_per_level(res.probability, target_cov, cov2_n_per_level=c, first=first)
         plan.append((name not in undecided, _subset_cost(res.probability, n, first=first), k, name, n))
     return [(name, n, cost) for _, cost, _, name, n in sorted(plan)]
+
+
+def landings_for_target(res: Any, target_cov: float, first: int | None = None) -> tuple[int, bool] | None:
+    """The landings an estimate of ``res``'s quantity at CoV ``target_cov`` would take, planned as a second
+    estimate from ``res`` (:func:`second_estimates`; level 0 counted, a shared one not), and whether that is
+    only a lower figure (``res``'s CoV^2 N / levels above :data:`COV2_N_PER_LEVEL_MAX`, so capped); None where
+    ``res`` is bounded or at the target already."""
+    if res.bounded or res.cov is None or res.cov <= target_cov:
+        return None
+    (_, n, cost), = second_estimates({"q": res}, target_cov, first)
+    return cost, _cov2_n_per_level(res, first=first) > COV2_N_PER_LEVEL_MAX
 
 
 def _cost_per_n(probability: float, p0: float = SUBSET_P0, n: int = 0, first: int | None = None) -> float:

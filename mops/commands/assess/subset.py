@@ -17,7 +17,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.commands.assess.budget import SUBSET_P0, _second_wave, _spent
+from mops.commands.assess.budget import SUBSET_P0, _second_wave, _spent, landings_for_target
 from mops.commands.assess.folder import AssessError, assessed, say
 from mops.commands.assess.landings import LandingRecord, failure_counts, limit_state_of
 from mops.commands.assess.normal import Assessment, assess
@@ -89,13 +89,16 @@ class SubsetAssessment:
     def summary(self) -> dict[str, Any]:
         """The ``--json`` line: per quantity ``p_``, ``cov_``, ``sd_log10_`` (the spread in decades), ``p95_``
         (cov, sd and p None when only bounded), ``p05_`` (the one-sided 95 % lower bound, None when bounded),
-        ``verdict_`` (:func:`verdict`), ``landings_total``, ``seed``, the normal-model ``lim_`` beside, ``pass``."""
+        ``verdict_`` (:func:`verdict`), ``landings_for_target_`` (what an estimate at the target CoV would take,
+        :func:`~mops.commands.assess.budget.landings_for_target`; None at the target or bounded),
+        ``landings_total``, ``seed``, the normal-model ``lim_`` beside, ``pass``."""
         out: dict[str, Any] = {"method": "subset", "seed": self.seed, "failed_landings": self.failed_landings,
                                "first_landings": self.first_landings, "landings_total": self.landings_total}
         for r in self.rows:
             out.update({f"p_{r['quantity']}": r["p"], f"cov_{r['quantity']}": r["cov"],
                         f"sd_log10_{r['quantity']}": r["sd_log10"], f"p95_{r['quantity']}": r["p95"],
-                        f"p05_{r['quantity']}": r["p05"], f"verdict_{r['quantity']}": r["verdict"]})
+                        f"p05_{r['quantity']}": r["p05"], f"verdict_{r['quantity']}": r["verdict"],
+                        f"landings_for_target_{r['quantity']}": r["landings_for_target"]})
         if self.normal is not None:
             out.update({k: v for k, v in self.normal.summary.items() if k.startswith("lim_")})
             out["pass_normal"] = self.normal.passed
@@ -321,6 +324,8 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     rows = [_subset_row(name, block.quantities[name], done_q[name][0], flight.record(name, done_q[name][0].n_per_level),
                         flight, normal_rows.get(name), done_q[name][1]) for name in names]
     for row in rows:
+        row["landings_for_target"], row["for_target_capped"] = landings_for_target(
+            done_q[row["quantity"]][0], target_cov, first_landings) or (None, False)
         if (r1 := first.get(row["quantity"])) is not None and r1 is not done_q[row["quantity"]][0]:
             row["first_estimate"] = {"p": r1.probability, "cov": r1.cov, "p95": float(r1.upper95),
                                      "landings": int(r1.evaluations), "n_per_level": int(r1.n_per_level)}

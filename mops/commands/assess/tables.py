@@ -60,7 +60,8 @@ def closest_table(a: Assessment) -> str:
 def subset_table(a: SubsetAssessment) -> str:
     """The subset assessment's table (markdown): per quantity P(beyond the limit), CoV, the one-sided 95 %
     bounds (the upper one decides a pass), the landings, the normal-model and GPD limits beside and the
-    verdict (met, not met, undecided: :func:`mops.commands.assess.subset.verdict`)."""
+    verdict (met, not met, undecided: :func:`mops.commands.assess.subset.verdict`); below it the landings an
+    estimate at the target CoV would take for each quantity above it."""
     lines = [f"# Subset simulation of {a.run}: step {a.step}, case {a.case}, chains' seed {a.seed}, target CoV "
              f"{a.target_cov:g}, {a.landings_total} landings"
              + (f" (a level 0 of {a.first_landings} shared)" if a.first_landings else "")
@@ -82,6 +83,13 @@ def subset_table(a: SubsetAssessment) -> str:
                      f"{r['landings']} | {r['n_per_level']} | "
                      f"{kinds['diverged']}, {kinds['unfinished']} | {num(r['normal'])} | {num(r['gpd'])} | "
                      f"{shown_verdict(r['verdict'])} |")
+    wanted = [(r["quantity"], r["landings_for_target"], r["for_target_capped"]) for r in a.rows
+              if r.get("landings_for_target") is not None]
+    if wanted:
+        lines += ["", f"An estimate at the target CoV {a.target_cov:g} would take (planned from each estimate's own "
+                  "CoV^2 N / levels, as its second estimate is): "
+                  + "; ".join(f"{name} {'at least ' if capped else ''}{n} landings" for name, n, capped in wanted)
+                  + f"; together {'at least ' if any(c for _, _, c in wanted) else ''}{sum(n for _, n, _ in wanted)}."]
     lines += ["", "## Lowest-margin landings (vectors in assess/subset/, replayed)", ""]
     for r in a.rows:
         lines += [f"### {r['quantity']}", "", f"| level, step, chain | {r['sample']} | failed | replayed alike |",
