@@ -122,7 +122,7 @@ def test_a_second_estimate_gets_the_n_the_budget_left_affords(run_dir, monkeypat
 
     def fake_subset(limit_state, dimension, *, n_per_level, max_evaluations, **kw):
         started.append((n_per_level, max_evaluations))
-        return first
+        return first if n_per_level == 500 else SimpleNamespace(**{**vars(first), "n_per_level": n_per_level, "cov": 0.3})
 
     rare = SimpleNamespace(dimension=lambda **a: 3, subset=fake_subset)
     monkeypatch.setattr(subset, "_rare_path", lambda loaded, block: (rare, {}))
@@ -210,6 +210,33 @@ def test_the_budget_goes_first_to_a_quantity_its_first_estimate_left_undecided(r
     assess_subset(run_dir, seed=7, max_landings=stage1 + left, normal=False, stream=None,
                   quantities=["xtd_low_m", "xtd_high_m"])
     assert [name for name, n in started[2:]] == ["xtd_high_m"] and started[2][1] >= 2000
+
+
+def test_an_estimate_still_above_the_target_is_planned_again_from_itself(run_dir, monkeypatch):
+    """The sink rate's second estimate ends at CoV 0.5: a third, sized by the second's own CoV^2 N / levels,
+    follows while the budget lasts; it ends at the target, and no fourth is flown."""
+    first = SimpleNamespace(probability=2.4e-5, cov=0.63, n_per_level=500, bounded=False, evaluations=2300,
+                            upper95=6e-5, lower95=9e-6)
+    (_, n2, _), = second_estimates({"vztd_ms": first}, 0.3)
+    second = SimpleNamespace(**{**vars(first), "cov": 0.5, "n_per_level": n2, "evaluations": 4 * n2})
+    (_, n3, _), = second_estimates({"vztd_ms": second}, 0.3)
+    started = []
+
+    def fake_subset(limit_state, dimension, *, n_per_level, max_evaluations, **kw):
+        started.append(n_per_level)
+        if n_per_level == 500:
+            return first
+        if n_per_level == n2:
+            return second
+        return SimpleNamespace(**{**vars(second), "cov": 0.3, "n_per_level": n_per_level, "evaluations": 4 * n_per_level})
+
+    rare = SimpleNamespace(dimension=lambda **a: 3, subset=fake_subset)
+    monkeypatch.setattr(subset, "_rare_path", lambda loaded, block: (rare, {}))
+    monkeypatch.setattr(subset, "_subset_row", lambda name, *a: {"quantity": name})
+    monkeypatch.setattr(subset, "SUBSET_PROBE_N", 500)
+    out = assess_subset(run_dir, seed=7, max_landings=10**7, normal=False, stream=None, quantities=["vztd_ms"])
+    assert started == [500, n2, n3] and n3 > n2 > 500
+    assert out.landings_total == 2300 + 4 * n2 + 4 * n3  # three estimates, each with its own level 0
 
 
 def test_every_quantity_answered_within_the_budget_with_its_lowest_landings_replayed(assessed):

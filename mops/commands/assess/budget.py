@@ -1,6 +1,7 @@
-"""The subset assessment's budget (docs/assess.md, "Two stages"): the levels an estimate takes, the N a target
-CoV asks for, the landings an estimate costs and the N a budget affords, and the waves of second estimates,
-planned at the landings each is given so that the plan does not depend on the order the estimates run in."""
+"""The subset assessment's budget (docs/assess.md, "First estimates, then further ones"): the levels an
+estimate takes, the N a target CoV asks for, the landings an estimate costs and the N a budget affords, and the
+waves of further estimates, planned at the landings each is given so that the plan does not depend on the order
+the estimates run in."""
 
 from __future__ import annotations
 
@@ -133,10 +134,13 @@ def _second_wave(first_estimates: Mapping[str, Any], target_cov: float, left: in
     wave, out = [], []
     for name, n, cost in second_estimates(first_estimates, target_cov, first, undecided):
         res = first_estimates[name]
+        if n <= res.n_per_level:  # the cap of CoV^2 N / levels: no larger N is asked
+            out.append(f"{name}: no further estimate (N = {n} asked, {res.n_per_level} flown)")
+            continue
         if left < cost:
             asked, n = n, _affordable_n(res.probability, left, first=first)
             if n < 2 * res.n_per_level:
-                out.append(f"{name}: no second estimate (N = {asked} asked, {n} affordable): {left} landings left")
+                out.append(f"{name}: no further estimate (N = {asked} asked, {n} affordable): {left} landings left")
                 continue
             cost = _subset_cost(res.probability, n, first=first)
         wave.append((name, n, cost - (n if first is None else 0)))

@@ -243,8 +243,9 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
         Coefficient of variation aimed at: sets the samples per level (:func:`subset_n_per_level`).
     max_landings
         Most landings of all quantities together (level 0 of an N counted once): the first estimates at
-        most an equal share each, the second ones in waves, each planned from what the ones before it left
-        (:func:`_second_wave`), the quantities whose verdict the first estimates left undecided first.
+        most an equal share each, then further ones in waves, each planned from what the ones before it left
+        (:func:`_second_wave`) and from its quantity's latest estimate (at a larger N), the quantities
+        whose verdict is undecided first, until every quantity is at the target or the budget affords no more.
     seed
         Seeds the chains; default the block's seed (a tuning seed is refused unless ``allow_tuning_seed``).
     landings, normal
@@ -297,9 +298,9 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     flight, done, case, loaded = _flight(folder, loaded, block, seed, failed_landings == "beyond", first_landings)
     t0 = time.perf_counter()
     # first estimates: every quantity at N = SUBSET_PROBE_N, at most an equal share of the budget each;
-    # second estimates: those above the target CoV (those the first left undecided first), in waves planned from
-    # what the estimates before left (:func:`_second_wave`): the numbers do not depend on --jobs; a second
-    # estimate that ends bounded leaves the first
+    # further estimates: those above the target CoV (those left undecided first), in waves planned from what the
+    # estimates before left (:func:`_second_wave`), each from its quantity's latest estimate at a larger N:
+    # the numbers do not depend on --jobs; one that ends bounded leaves the estimate before
     share = (max_landings - (first_landings or 0)) // len(names)  # past level 0: its own, or the shared one
     first_wave = [(name, SUBSET_PROBE_N, share - (SUBSET_PROBE_N if first_landings is None else 0)) for name in names]
     done_q = dict(zip(names, _fly(flight, first_wave, seed, parallel, stream)))
@@ -308,7 +309,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     undecided = {nm for nm, r in first.items()
                  if verdict(float(r.upper95), r.lower95, block.quantities[nm].probability) == "undecided"}
     waiting = dict(first)
-    while waiting:  # waves of second estimates, each planned from what the waves before it left
+    while waiting:  # waves of further estimates, each planned from what the waves before it left
         wave, out = _second_wave(waiting, target_cov, max_landings - _spent(flown, first_landings), first_landings,
                                  undecided)
         if not wave:
@@ -320,6 +321,11 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
             del waiting[name]
             if not res.bounded or done_q[name][0].bounded:
                 done_q[name] = (res, sec + done_q[name][1])
+            if not res.bounded and res.cov > target_cov:  # planned again from itself, while the budget lasts
+                waiting[name] = res
+                undecided.discard(name)
+                if verdict(float(res.upper95), res.lower95, block.quantities[name].probability) == "undecided":
+                    undecided.add(name)
     normal_rows = {r["quantity"]: r for r in beside.rows} if beside else {}
     rows = [_subset_row(name, block.quantities[name], done_q[name][0], flight.record(name, done_q[name][0].n_per_level),
                         flight, normal_rows.get(name), done_q[name][1]) for name in names]
