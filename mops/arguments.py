@@ -95,6 +95,9 @@ def parser() -> argparse.ArgumentParser:
     ass.add_argument("--first-landings", type=int,
                      help="--method subset: a level 0 of this many crude landings (a multiple of 500) shared by every "
                           "estimate, which seeds its chains with its lowest (default: each estimate's own N)")
+    ass.add_argument("--quantities", nargs="+", metavar="QUANTITY",
+                     help="--method subset: estimate only these of the block's quantities (default all; the verdict "
+                          "and pass then speak of these)")
     ass.add_argument("--jobs", type=jobs, default=1,
                      help="--method subset: quantities estimated at once on this many workers (-1: all cores); "
                           "the numbers do not depend on it")

@@ -202,8 +202,7 @@ def _cmd_assess(a: argparse.Namespace) -> int:
             outcome = assess_subset(a.run_dir, target_cov=a.target_cov, max_landings=a.max_landings, seed=a.seed,
                                     allow_tuning_seed=a.allow_tuning_seed, landings=a.landings,
                                     failed_landings=a.failed_landings, first_landings=a.first_landings,
-                                    jobs=a.jobs, backend=a.backend,
-                                    scheduler=a.scheduler)
+                                    quantities=a.quantities, jobs=a.jobs, backend=a.backend, scheduler=a.scheduler)
             files = write_subset(outcome, a.run_dir)
         else:
             outcome = assess(a.run_dir, landings=a.landings, seed=a.seed, allow_tuning_seed=a.allow_tuning_seed)
@@ -281,8 +280,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_run(a)
         if a.command == "assess":
             if a.method != "subset" and (a.jobs != 1 or a.backend != "loky" or a.scheduler is not None
-                                         or a.first_landings is not None):
-                command_line.error("--jobs, --backend, --scheduler and --first-landings apply to --method subset "
+                                         or a.first_landings is not None or a.quantities is not None):
+                command_line.error("--jobs, --backend, --scheduler, --first-landings and --quantities apply to "
+                                   "--method subset "
                                    "(the normal model's landings fly in one batch on the simulator's threads)")
             return _cmd_assess(a)
         if a.command == "report":

@@ -300,6 +300,15 @@ def test_an_error_in_an_included_assessment_names_the_included_file_and_line(tmp
     assert f"toy.yaml:{line}: assessment.statistics.stdev" in str(err.value)
 
 
+def test_quantities_of_a_subset_assessment_must_be_the_blocks(tmp_path, capsys):
+    folder = _folder(tmp_path / "run", _toy_run(), {"m": 0.0, "s": 1.0})
+    assert main(["assess", str(folder), "--method", "subset", "--quantities", "nope"]) == 2
+    assert "no quantities ['nope'] in the assessment block" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:
+        main(["assess", str(folder), "--quantities", "nope"])
+    assert stop.value.code == 2 and "--quantities apply to --method subset" in capsys.readouterr().err
+
+
 def test_workers_are_refused_for_the_normal_model_and_a_scheduler_without_dask(tmp_path, capsys):
     folder = _folder(tmp_path / "run", _toy_run(), {"m": 0.0, "s": 1.0})
     for extra in (["--jobs", "2"], ["--backend", "dask"], ["--method", "subset", "--scheduler", "tcp://x:8786"]):
