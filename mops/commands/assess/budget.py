@@ -61,9 +61,9 @@ def _cov2_n_per_level(res: Any, p0: float = SUBSET_P0, first: int | None = None)
 
 def second_estimates(first_estimates: Mapping[str, Any], target_cov: float, first: int | None = None,
                      undecided: Collection[str] = ()) -> list[tuple[str, int, int]]:
-    """(quantity, N, landings) of the second estimates of the first estimates ``first_estimates`` (quantity ->
-    :class:`criteria.rare.SubsetResult`, in the block's order): the quantities whose verdict the first estimates
-    left ``undecided`` first, each group the cheapest first; N from each first estimate's own CoV
+    """(quantity, N, landings) of the next estimates of the estimates ``first_estimates`` (quantity ->
+    :class:`criteria.rare.SubsetResult`, in the block's order; the first or the latest of each): the quantities
+    whose verdict is ``undecided`` first, each group the cheapest first; N from each estimate's own CoV
     (:func:`measured_cov2_n_per_level`), the landings by :func:`_subset_cost` (``first``: the shared level 0,
     not counted)."""
     plan = []
@@ -124,13 +124,13 @@ def _spent(estimates: list[tuple[int, int]], first: int | None = None) -> int:
 
 def _second_wave(first_estimates: Mapping[str, Any], target_cov: float, left: int, first: int | None = None,
                  undecided: Collection[str] = ()) -> tuple[list[tuple[str, int, int]], list[str]]:
-    """The second estimates (quantity, N, budget past level 0) of the first estimates ``first_estimates``
-    above the target CoV that ``left`` landings pay for, and what is said of those left out: those whose
+    """The next estimates (quantity, N, budget past level 0) of the estimates ``first_estimates`` (the latest of
+    each quantity) that ``left`` landings pay for, and what is said of those left out: those whose
     verdict is ``undecided`` first, then the others, the cheapest first in each (:func:`second_estimates`),
     each planned at the landings it takes (:func:`_subset_cost`; ``first``: the shared level 0), not at what
     it will spend, so that the plan does not depend on the order the estimates run in (nor on ``--jobs``);
     one the budget left cannot pay for at its N gets the N it affords (:func:`_affordable_n`), if at least
-    twice its first's (a started estimate stopped by the budget would end bounded, wasted)."""
+    twice its estimate's (a started estimate stopped by the budget would end bounded, wasted)."""
     wave, out = [], []
     for name, n, cost in second_estimates(first_estimates, target_cov, first, undecided):
         res = first_estimates[name]

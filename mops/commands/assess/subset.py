@@ -32,7 +32,7 @@ from mops.runfile import (
     tuning_seeds,
 )
 
-__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "shown_verdict"]
+__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "estimate_verdict", "shown_verdict"]
 
 SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
 SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
@@ -47,6 +47,11 @@ def verdict(p95: float, p05: float | None, allowed: float) -> str:
     if p95 < allowed:
         return "met"
     return "not met" if p05 is not None and p05 > allowed else "undecided"
+
+
+def estimate_verdict(res: Any, allowed: float) -> str:
+    """The :func:`verdict` of a subset estimate ``res`` (a :class:`criteria.rare.SubsetResult`) by its bounds."""
+    return verdict(float(res.upper95), res.lower95, allowed)
 
 
 def shown_verdict(verdict_: str) -> str:
@@ -306,10 +311,10 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     done_q = dict(zip(names, _fly(flight, first_wave, seed, parallel, stream)))
     flown = [(SUBSET_PROBE_N, res.evaluations) for res, _ in done_q.values()]
     first = {nm: done_q[nm][0] for nm in names if not done_q[nm][0].bounded and done_q[nm][0].cov > target_cov}
-    undecided = {nm for nm, r in first.items()
-                 if verdict(float(r.upper95), r.lower95, block.quantities[nm].probability) == "undecided"}
     waiting = dict(first)
     while waiting:  # waves of further estimates, each planned from what the waves before it left
+        undecided = {nm for nm, r in waiting.items()
+                     if estimate_verdict(r, block.quantities[nm].probability) == "undecided"}
         wave, out = _second_wave(waiting, target_cov, max_landings - _spent(flown, first_landings), first_landings,
                                  undecided)
         if not wave:
@@ -323,9 +328,6 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
                 done_q[name] = (res, sec + done_q[name][1])
             if not res.bounded and res.cov > target_cov:  # planned again from itself, while the budget lasts
                 waiting[name] = res
-                undecided.discard(name)
-                if verdict(float(res.upper95), res.lower95, block.quantities[name].probability) == "undecided":
-                    undecided.add(name)
     normal_rows = {r["quantity"]: r for r in beside.rows} if beside else {}
     rows = [_subset_row(name, block.quantities[name], done_q[name][0], flight.record(name, done_q[name][0].n_per_level),
                         flight, normal_rows.get(name), done_q[name][1]) for name in names]
@@ -364,7 +366,7 @@ def _subset_row(name: str, q: AssessQuantityConfig, res: Any, record: LandingRec
             kinds[kind] = kinds.get(kind, 0) + count
     failed_flown = kinds["diverged"] + kinds["unfinished"]
     p95, p05 = float(res.upper95), res.lower95
-    decided = verdict(p95, p05, q.probability)
+    decided = estimate_verdict(res, q.probability)
     return {"quantity": name, "sample": q.sample, "description": q.description, "unit": q.unit, "side": q.side,
             "limit": q.limit, "probability": q.probability, "p": res.probability, "cov": res.cov,
             "sd_log10": sd_log10(res.cov),
