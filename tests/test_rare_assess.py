@@ -18,7 +18,7 @@ from mops.commands.assess import budget, figure, landings, subset
 from mops.commands.assess.budget import (
     COV2_N_PER_LEVEL,
     COV2_N_PER_LEVEL_MAX,
-    second_estimates,
+    next_estimates,
     subset_n_per_level,
 )
 from mops.commands.assess.files import write_subset
@@ -79,7 +79,7 @@ def test_second_estimates_sized_by_their_own_cov_the_cheapest_first():
              "b": SimpleNamespace(probability=1e-5, cov=0.6, n_per_level=1000),  # 5 levels: 72
              "c": SimpleNamespace(probability=1e-4, cov=0.2, n_per_level=500),  # 2: below the benchmark's 35
              "d": SimpleNamespace(probability=1e-9, cov=1e20, n_per_level=500)}  # degenerate: capped
-    plan = second_estimates(first, 0.3)
+    plan = next_estimates(first, 0.3)
     assert [name for name, _, _ in plan] == ["c", "b", "a", "d"]
     sizes = {name: n for name, n, _ in plan}
     assert sizes["b"] == subset_n_per_level(1e-5, 0.3, cov2_n_per_level=72.0) == 4000
@@ -94,7 +94,7 @@ def test_the_landings_an_estimate_at_the_target_would_take():
     """As its second estimate would be planned; a lower figure where the measured CoV^2 N / levels passes the
     cap of the planner; nothing asked of an estimate at the target or only bounded."""
     sink = SimpleNamespace(probability=2.4e-5, cov=0.52, n_per_level=2220, bounded=False)  # 5 levels: 120
-    (_, n, cost), = second_estimates({"q": sink}, 0.3)
+    (_, n, cost), = next_estimates({"q": sink}, 0.3)
     assert budget.landings_for_target(sink, 0.3) == (cost, False)
     assert n == subset_n_per_level(2.4e-5, 0.3, cov2_n_per_level=0.52**2 * 2220 / 5)
     bank = SimpleNamespace(probability=8.9e-14, cov=1e15, n_per_level=500, bounded=False)
@@ -117,7 +117,7 @@ def test_a_second_estimate_gets_the_n_the_budget_left_affords(run_dir, monkeypat
     the first's; else the first stays (a started estimate stopped by the budget ends bounded)."""
     first = SimpleNamespace(probability=9.4e-7, cov=1.19, n_per_level=500, bounded=False, evaluations=3200,
                             upper95=4.4e-6, lower95=1.8e-7)
-    (_, n, cost), = second_estimates({"q": first}, 0.3)
+    (_, n, cost), = next_estimates({"q": first}, 0.3)
     started = []
 
     def fake_subset(limit_state, dimension, *, n_per_level, max_evaluations, **kw):
@@ -148,7 +148,7 @@ def test_what_a_wave_of_second_estimates_leaves_goes_to_those_it_left_out(run_di
                                             upper95=3e-5, lower95=3.9e-6),
               "xtd_low_m": SimpleNamespace(probability=1e-7, cov=0.9, n_per_level=500, bounded=False, evaluations=3200,
                                            upper95=4e-7, lower95=2.6e-8)}
-    plan = {name: (n, cost) for name, n, cost in second_estimates({"xtd_high_m": firsts["xtd_high_m"]}, 0.3)}
+    plan = {name: (n, cost) for name, n, cost in next_estimates({"xtd_high_m": firsts["xtd_high_m"]}, 0.3)}
     n_high, cost_high = plan["xtd_high_m"]
     spent_high = n_high + (cost_high - n_high) // 2
     left = cost_high + budget._subset_cost(1e-7, 900)  # the first wave affords the short touchdown N = 900 only
@@ -180,8 +180,8 @@ def test_what_a_wave_of_second_estimates_leaves_goes_to_those_it_left_out(run_di
 def test_second_estimates_of_undecided_verdicts_come_first():
     first = {"cheap": SimpleNamespace(probability=1e-4, cov=0.5, n_per_level=500),
              "dear": SimpleNamespace(probability=1e-7, cov=0.9, n_per_level=500)}
-    assert [name for name, _, _ in second_estimates(first, 0.3)] == ["cheap", "dear"]
-    assert [name for name, _, _ in second_estimates(first, 0.3, undecided={"dear"})] == ["dear", "cheap"]
+    assert [name for name, _, _ in next_estimates(first, 0.3)] == ["cheap", "dear"]
+    assert [name for name, _, _ in next_estimates(first, 0.3, undecided={"dear"})] == ["dear", "cheap"]
 
 
 def test_the_budget_goes_first_to_a_quantity_its_first_estimate_left_undecided(run_dir, monkeypatch):
@@ -217,9 +217,9 @@ def test_an_estimate_still_above_the_target_is_planned_again_from_itself(run_dir
     follows while the budget lasts; it ends at the target, and no fourth is flown."""
     first = SimpleNamespace(probability=2.4e-5, cov=0.63, n_per_level=500, bounded=False, evaluations=2300,
                             upper95=6e-5, lower95=9e-6)
-    (_, n2, _), = second_estimates({"vztd_ms": first}, 0.3)
+    (_, n2, _), = next_estimates({"vztd_ms": first}, 0.3)
     second = SimpleNamespace(**{**vars(first), "cov": 0.5, "n_per_level": n2, "evaluations": 4 * n2})
-    (_, n3, _), = second_estimates({"vztd_ms": second}, 0.3)
+    (_, n3, _), = next_estimates({"vztd_ms": second}, 0.3)
     started = []
 
     def fake_subset(limit_state, dimension, *, n_per_level, max_evaluations, **kw):

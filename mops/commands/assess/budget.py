@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["SUBSET_P0", "COV2_N_PER_LEVEL", "COV2_N_PER_LEVEL_MAX", "subset_n_per_level", "measured_cov2_n_per_level",
-           "second_estimates", "landings_for_target"]
+           "next_estimates", "landings_for_target"]
 
 SUBSET_P0 = 0.1  # conditional probability of each subset level
 COV2_N_PER_LEVEL = 35.0
@@ -59,15 +59,15 @@ def _cov2_n_per_level(res: Any, p0: float = SUBSET_P0, first: int | None = None)
     return float(res.cov**2 * res.n_per_level / _levels(res.probability, p0, res.n_per_level, first))
 
 
-def second_estimates(first_estimates: Mapping[str, Any], target_cov: float, first: int | None = None,
-                     undecided: Collection[str] = ()) -> list[tuple[str, int, int]]:
-    """(quantity, N, landings) of the next estimates of the estimates ``first_estimates`` (quantity ->
-    :class:`criteria.rare.SubsetResult`, in the block's order; the first or the latest of each): the quantities
+def next_estimates(latest: Mapping[str, Any], target_cov: float, first: int | None = None,
+                   undecided: Collection[str] = ()) -> list[tuple[str, int, int]]:
+    """(quantity, N, landings) of the next estimates of the quantities' latest estimates ``latest`` (quantity
+    -> :class:`criteria.rare.SubsetResult`, in the block's order): the quantities
     whose verdict is ``undecided`` first, each group the cheapest first; N from each estimate's own CoV
     (:func:`measured_cov2_n_per_level`), the landings by :func:`_subset_cost` (``first``: the shared level 0,
     not counted)."""
     plan = []
-    for k, (name, res) in enumerate(first_estimates.items()):
+    for k, (name, res) in enumerate(latest.items()):
         c = measured_cov2_n_per_level(res, first=first)
         n = subset_n_per_level(res.probability, target_cov, cov2_n_per_level=c, first=first)
         plan.append((name not in undecided, _subset_cost(res.probability, n, first=first), k, name, n))
@@ -76,12 +76,12 @@ def second_estimates(first_estimates: Mapping[str, Any], target_cov: float, firs
 
 def landings_for_target(res: Any, target_cov: float, first: int | None = None) -> tuple[int, bool] | None:
     """The landings an estimate of ``res``'s quantity at CoV ``target_cov`` would take, planned as a second
-    estimate from ``res`` (:func:`second_estimates`; level 0 counted, a shared one not), and whether that is
+    estimate from ``res`` (:func:`next_estimates`; level 0 counted, a shared one not), and whether that is
     only a lower figure (``res``'s CoV^2 N / levels above :data:`COV2_N_PER_LEVEL_MAX`, so capped); None where
     ``res`` is bounded or at the target already."""
     if res.bounded or res.cov is None or res.cov <= target_cov:
         return None
-    (_, n, cost), = second_estimates({"q": res}, target_cov, first)
+    (_, n, cost), = next_estimates({"q": res}, target_cov, first)
     return cost, _cov2_n_per_level(res, first=first) > COV2_N_PER_LEVEL_MAX
 
 
@@ -122,18 +122,18 @@ def _spent(estimates: list[tuple[int, int]], first: int | None = None) -> int:
     return sum(e - n for n, e in estimates) + sum({n for n, _ in estimates})
 
 
-def _second_wave(first_estimates: Mapping[str, Any], target_cov: float, left: int, first: int | None = None,
-                 undecided: Collection[str] = ()) -> tuple[list[tuple[str, int, int]], list[str]]:
-    """The next estimates (quantity, N, budget past level 0) of the estimates ``first_estimates`` (the latest of
-    each quantity) that ``left`` landings pay for, and what is said of those left out: those whose
-    verdict is ``undecided`` first, then the others, the cheapest first in each (:func:`second_estimates`),
+def _next_wave(latest: Mapping[str, Any], target_cov: float, left: int, first: int | None = None,
+               undecided: Collection[str] = ()) -> tuple[list[tuple[str, int, int]], list[str]]:
+    """The next estimates (quantity, N, budget past level 0) of the quantities' latest estimates ``latest``
+    that ``left`` landings pay for, and what is said of those left out: those whose
+    verdict is ``undecided`` first, then the others, the cheapest first in each (:func:`next_estimates`),
     each planned at the landings it takes (:func:`_subset_cost`; ``first``: the shared level 0), not at what
     it will spend, so that the plan does not depend on the order the estimates run in (nor on ``--jobs``);
     one the budget left cannot pay for at its N gets the N it affords (:func:`_affordable_n`), if at least
     twice its estimate's (a started estimate stopped by the budget would end bounded, wasted)."""
     wave, out = [], []
-    for name, n, cost in second_estimates(first_estimates, target_cov, first, undecided):
-        res = first_estimates[name]
+    for name, n, cost in next_estimates(latest, target_cov, first, undecided):
+        res = latest[name]
         if n <= res.n_per_level:  # the cap of CoV^2 N / levels: no larger N is asked
             out.append(f"{name}: no further estimate (N = {n} asked, {res.n_per_level} flown)")
             continue

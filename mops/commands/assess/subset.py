@@ -17,7 +17,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.commands.assess.budget import SUBSET_P0, _second_wave, _spent, landings_for_target
+from mops.commands.assess.budget import SUBSET_P0, _next_wave, _spent, landings_for_target
 from mops.commands.assess.folder import AssessError, assessed, say
 from mops.commands.assess.landings import LandingRecord, failure_counts, limit_state_of
 from mops.commands.assess.normal import Assessment, assess
@@ -249,7 +249,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     max_landings
         Most landings of all quantities together (level 0 of an N counted once): the first estimates at
         most an equal share each, then further ones in waves, each planned from what the ones before it left
-        (:func:`_second_wave`) and from its quantity's latest estimate (at a larger N), the quantities
+        (:func:`_next_wave`) and from its quantity's latest estimate (at a larger N), the quantities
         whose verdict is undecided first, until every quantity is at the target or the budget affords no more.
     seed
         Seeds the chains; default the block's seed (a tuning seed is refused unless ``allow_tuning_seed``).
@@ -304,7 +304,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     t0 = time.perf_counter()
     # first estimates: every quantity at N = SUBSET_PROBE_N, at most an equal share of the budget each;
     # further estimates: those above the target CoV (those left undecided first), in waves planned from what the
-    # estimates before left (:func:`_second_wave`), each from its quantity's latest estimate at a larger N:
+    # estimates before left (:func:`_next_wave`), each from its quantity's latest estimate at a larger N:
     # the numbers do not depend on --jobs; one that ends bounded leaves the estimate before
     share = (max_landings - (first_landings or 0)) // len(names)  # past level 0: its own, or the shared one
     first_wave = [(name, SUBSET_PROBE_N, share - (SUBSET_PROBE_N if first_landings is None else 0)) for name in names]
@@ -315,7 +315,7 @@ def assess_subset(run_dir: str | Path, *, target_cov: float = 0.3, max_landings:
     while waiting:  # waves of further estimates, each planned from what the waves before it left
         undecided = {nm for nm, r in waiting.items()
                      if estimate_verdict(r, block.quantities[nm].probability) == "undecided"}
-        wave, out = _second_wave(waiting, target_cov, max_landings - _spent(flown, first_landings), first_landings,
+        wave, out = _next_wave(waiting, target_cov, max_landings - _spent(flown, first_landings), first_landings,
                                  undecided)
         if not wave:
             for line in out:
