@@ -373,6 +373,35 @@ def test_estimates_on_workers_give_the_numbers_they_give_in_turn(run_dir, tmp_pa
         assert all(low["reproduced"] for low in two["lowest"])
 
 
+def test_no_more_estimates_at_once_than_the_memory_holds():
+    """The largest estimates of a wave together within the memory available, at most ``jobs``, at least one;
+    an estimate's memory grows with its chains (p0 N) and the landing's normals."""
+    gb = 1e9
+    assert subset.at_once([3 * gb, 2 * gb, 1 * gb], 2, 10 * gb) == 2
+    assert subset.at_once([3 * gb, 2 * gb, 1 * gb], 3, 5.5 * gb) == 2
+    assert subset.at_once([9 * gb, 1 * gb], 2, 8 * gb) == 1
+    assert subset.at_once([1 * gb], 4, 10 * gb) == 1
+    big, small = subset.estimate_bytes(44_500, 66_021), subset.estimate_bytes(4450, 66_021)
+    assert 9.8 * gb <= big < 12 * gb  # a worker measured 9.8 GB at N = 44 450 on 120 s landings
+    assert big - subset.ESTIMATE_PROCESS_BYTES == pytest.approx(10 * (small - subset.ESTIMATE_PROCESS_BYTES), rel=1e-3)
+
+
+def test_a_wave_too_large_for_the_memory_runs_its_estimates_in_turn(run_dir, tmp_path, monkeypatch, capsys):
+    """``jobs=2`` with memory for one estimate: the estimates run in this process, one after the other (said
+    on the stream), with the numbers of two workers."""
+    import sys
+
+    monkeypatch.setattr(subset, "SUBSET_PROBE_N", 100)
+    monkeypatch.setattr(subset, "available_bytes", lambda: 1.5 * subset.ESTIMATE_PROCESS_BYTES)
+    folder = tmp_path / "tight"
+    shutil.copytree(run_dir, folder, ignore=shutil.ignore_patterns("assess"))
+    tight = assess_subset(folder, target_cov=0.9, max_landings=400, normal=False, stream=sys.stderr,
+                          quantities=["xtd_high_m", "vztd_ms"], jobs=2)
+    err = capsys.readouterr().err
+    assert "1 estimate(s) at once, not 2" in err and "loky workers" not in err
+    assert all(row["landings"] > 0 for row in tight.rows)
+
+
 def test_a_shared_level_0_is_flown_once_for_every_quantity(run_dir, tmp_path):
     """``first_landings``: one crude level 0 of 400 landings for every estimate (records in
     ``level0_f400_b100``), each estimate's chains seeded from its lowest p0 N (P(level 1) = 10 / 400 at
