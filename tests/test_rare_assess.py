@@ -382,7 +382,7 @@ def test_no_more_estimates_at_once_than_the_memory_holds():
     assert subset.at_once([9 * gb, 1 * gb], 2, 8 * gb) == 1
     assert subset.at_once([1 * gb], 4, 10 * gb) == 1
     big, small = subset.estimate_bytes(44_500, 66_021), subset.estimate_bytes(4450, 66_021)
-    assert 9.8 * gb <= big < 12 * gb  # a worker measured 9.8 GB at N = 44 450 on 120 s landings
+    assert 18.6 * gb <= big < 22 * gb  # 21.3 GB measured at N = 44 450 on 120 s landings, 2.7 of them before
     assert big - subset.ESTIMATE_PROCESS_BYTES == pytest.approx(10 * (small - subset.ESTIMATE_PROCESS_BYTES), rel=1e-3)
 
 

@@ -38,10 +38,11 @@ __all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "estimate
 
 SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
 SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
-ESTIMATE_VECTORS_PER_CHAIN = 4.5
-"""Vectors of normals an estimate holds per chain: the chains' states, their candidates, the level's lowest
-and the batch flown; the upper end of what was measured on 120 s landings (d = 66 021) with
-:data:`ESTIMATE_PROCESS_BYTES`: 3.8 (a worker of 9.8 GB at N = 44 450) to 4.5 (3.8 GB at N = 12 190)."""
+ESTIMATE_VECTORS_PER_CHAIN = 8.0
+"""Vectors of normals an estimate holds per chain at its peak: the chains' states, their candidates and the
+level's lowest, and while a batch flies its simulator inputs and the simulator's own; measured on 120 s
+landings (d = 66 021, 0.53 MB a vector) at N = 44 450: the process at 21.3 GB while a batch flew, 15.6 GB
+between batches, 2.7 GB before its estimates."""
 ESTIMATE_PROCESS_BYTES = 1e9  # a worker's memory besides its estimate's vectors (the loaded run and simulator)
 SUBSET_PROBE_N = 500
 """Samples per level of the first estimate of every quantity: enough to bound a quantity below
