@@ -46,6 +46,9 @@ __all__ = ["SubsetResult", "Level", "subset_simulation", "regenerate", "NpyRecor
 PROPOSAL_WIDTH = 2.0
 """Width of the uniform component steps of the chains (Au & Beck 2001 use a unit spread; OpenTURNS'
 ``SubsetSampling`` default proposal range is 2)."""
+CANDIDATE_BLOCK = 1 << 22
+"""Numbers per block of a chain step's keep decisions (:func:`_candidates`): 32 MB of temporaries, where a
+step of a landing's chains (p0 N vectors of 66 021 normals) is gigabytes."""
 MAX_LEVELS = 30
 """Most levels of one run (p0^30 = 1e-30 at p0 = 0.1): a limit state that never reaches 0 stops there, bounded."""
 Z95 = float(norm.ppf(0.95))
@@ -156,17 +159,21 @@ def _candidates(u: np.ndarray, rng: np.random.Generator, width: float = PROPOSAL
 
     The steps are ``rng.uniform(-width / 2, width / 2)``'s numbers, made as it makes them (a standard uniform
     times the range plus the low end, bit for bit), in place: a landing's chains move 10^7 components a step,
-    and fresh temporaries of that size cost as much as the random numbers."""
+    and fresh temporaries of that size cost as much as the random numbers (and the memory of the chains' states
+    again: the keep decisions go by blocks of :data:`CANDIDATE_BLOCK` numbers, drawn in the order one call draws
+    them)."""
     cand = rng.random(u.shape)
     cand *= width
     cand += -0.5 * width
     cand += u
-    ratio = np.multiply(u, u)
-    ratio -= np.square(cand)
-    ratio *= 0.5
-    np.exp(ratio, out=ratio)  # phi(new) / phi(old)
-    reject = rng.random(u.shape) >= ratio
-    np.copyto(cand, u, where=reject)
+    rows = max(1, CANDIDATE_BLOCK // max(1, u.shape[1]))
+    for r in range(0, len(u), rows):  # the keep decisions block by block: the same numbers, no full-size temporaries
+        old, new = u[r:r + rows], cand[r:r + rows]
+        ratio = np.multiply(old, old)
+        ratio -= np.square(new)
+        ratio *= 0.5
+        np.exp(ratio, out=ratio)  # phi(new) / phi(old)
+        np.copyto(new, old, where=rng.random(old.shape) >= ratio)
     return cand
 
 
@@ -294,6 +301,7 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
         all_g[:, step] = g
         at = np.column_stack([np.zeros(batch, int), np.full(batch, step), rows])
         lowest.offer(u, g, step * batch + rows, _meta(0, step, batch, np.zeros(batch, int), at))
+        del u  # a level-0 batch is as large as the chains' states: not held past its step
     seeds_u, seeds_g, meta = lowest.sorted()
     seeds_a, seeds_e = meta[:, :3], meta[:, 4:]  # each seed's address, and where it was evaluated: (level, step, row)
     seeds_r = chains  # the root of each seed: the level-1 chain its lineage starts (:func:`_lineage_var`)
@@ -345,7 +353,9 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
             cand = _candidates(state_u, np.random.default_rng([seed, level, step]), width)
             g = evaluate(f"{level}:{step}", cand)
             ok = g <= b
-            state_u[ok], state_g[ok] = cand[ok], g[ok]
+            np.copyto(state_u, cand, where=ok[:, None])
+            state_g[ok] = g[ok]
+            del cand  # not held while the next candidates are drawn
             state_e[ok] = np.column_stack([np.full(nc, level), np.full(nc, step), chains])[ok]
             if stop_at == (level, step):
                 return state_u

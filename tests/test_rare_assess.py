@@ -382,7 +382,7 @@ def test_no_more_estimates_at_once_than_the_memory_holds():
     assert subset.at_once([9 * gb, 1 * gb], 2, 8 * gb) == 1
     assert subset.at_once([1 * gb], 4, 10 * gb) == 1
     big, small = subset.estimate_bytes(44_500, 66_021), subset.estimate_bytes(4450, 66_021)
-    assert 18.6 * gb <= big < 22 * gb  # 21.3 GB measured at N = 44 450 on 120 s landings, 2.7 of them before
+    assert 7.8 * gb <= big < 9 * gb  # 10.5 GB measured at N = 44 450 on 120 s landings, 2.7 of them before
     assert big - subset.ESTIMATE_PROCESS_BYTES == pytest.approx(10 * (small - subset.ESTIMATE_PROCESS_BYTES), rel=1e-3)
 
 

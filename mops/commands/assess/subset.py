@@ -38,12 +38,12 @@ __all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "estimate
 
 SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
 SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
-ESTIMATE_VECTORS_PER_CHAIN = 8.0
+ESTIMATE_VECTORS_PER_CHAIN = 3.0
 """Vectors of normals an estimate holds per chain at its peak: the chains' states, their candidates and the
-level's lowest, and while a batch flies its simulator inputs and the simulator's own; measured on 120 s
-landings (d = 66 021, 0.53 MB a vector) at N = 44 450: the process at 21.3 GB while a batch flew, 15.6 GB
-between batches, 2.7 GB before its estimates."""
-ESTIMATE_PROCESS_BYTES = 1e9  # a worker's memory besides its estimate's vectors (the loaded run and simulator)
+level's lowest (:func:`criteria.rare.subset_simulation`); measured on 120 s landings (d = 66 021, 0.53 MB a
+vector) at N = 44 450: the process at 10.5 GB at its peak, 2.7 GB of it before its estimate (3 x 2.35 GB
+and 0.8 GB of the landings in flight)."""
+ESTIMATE_PROCESS_BYTES = 1e9  # a worker's memory besides the chains' vectors (run, simulator, landings in flight)
 SUBSET_PROBE_N = 500
 """Samples per level of the first estimate of every quantity: enough to bound a quantity below
 :data:`SUBSET_FLOOR` (ten levels, CoV about 0.8 at 1e-10: bound 3e-10) or to locate its probability,
