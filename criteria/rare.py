@@ -55,6 +55,8 @@ Z95 = float(norm.ppf(0.95))
 """One-sided 95 % standard-normal quantile (1.645)."""
 
 LimitState = Callable[[np.ndarray], np.ndarray]
+Progress = Callable[["Level", float, int], None]
+"""Called after each level with the level, P(g <= its threshold) so far and the evaluations spent."""
 """g(U (n, d)) -> (n,): failure where g <= 0; NaN counts as failure (module doc of :func:`subset_simulation`)."""
 
 
@@ -283,7 +285,7 @@ def _first_level(n_per_level: int, nc: int, first: tuple[int | None, int | None]
 
 def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: float, max_evaluations: int | None,
          floor: float | None, keep: int, width: float, stop_at: tuple[int, int] | None = None,
-         first: tuple[int | None, int | None] = (None, None)):
+         first: tuple[int | None, int | None] = (None, None), progress: Progress | None = None):
     nc = int(round(p0 * n_per_level))
     ns = n_per_level // nc
     if nc < 1 or ns * nc != n_per_level:
@@ -325,6 +327,8 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
                 terms += _lineage_terms(indicator, chain_r, p, nc)
         levels.append(Level(b, p, gamma, acceptance, n_first if level == 0 else n_per_level - nc))
         spent = sum(lv.evaluations for lv in levels)
+        if progress is not None:
+            progress(levels[-1], float(np.exp(log_p)), spent)
         lowest = [(float(g), tuple(int(x) for x in a)) for g, a in zip(seeds_g[:keep], seeds_a[:keep])]
         batches = [(f"{e[0]}:{e[1]}", int(e[2])) for e in seeds_e[:keep]]
         var_log = _lineage_var(terms, levels[0].p, n_first)
@@ -371,7 +375,7 @@ def subset_simulation(limit_state: LimitState, dimension: int, *, seed: int, n_p
                       p0: float = 0.1, max_evaluations: int | None = None, floor: float | None = None,
                       keep: int = 5, record: MutableMapping[str, np.ndarray] | None = None,
                       width: float = PROPOSAL_WIDTH, n_first: int | None = None,
-                      first_batch: int | None = None) -> SubsetResult:
+                      first_batch: int | None = None, progress: Progress | None = None) -> SubsetResult:
     """P(g(U) <= 0) for U standard normal in ``dimension`` dimensions by subset simulation (module doc).
 
     Parameters
@@ -406,13 +410,15 @@ def subset_simulation(limit_state: LimitState, dimension: int, *, seed: int, n_p
         p0 N / ``n_first`` at the variance of its p0 N seeds (1 / (p0 N)) whatever ``n_first``, so a larger
         level 0 does the first levels without chains, and estimates with the same ``seed`` and
         ``first_batch`` read the same level 0 from one record (:func:`regenerate` needs the same).
+    progress
+        Called after each level (:data:`Progress`): a long estimate's progress, e.g. on stderr.
 
     Returns
     -------
     SubsetResult
     """
     return _run(_Evaluator(limit_state, record), int(dimension), int(seed), int(n_per_level), float(p0),
-                max_evaluations, floor, int(keep), _width(width), first=(n_first, first_batch))
+                max_evaluations, floor, int(keep), _width(width), first=(n_first, first_batch), progress=progress)
 
 
 def regenerate(record: MutableMapping[str, np.ndarray], dimension: int, *, seed: int, address: tuple[int, int, int],

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.stats import chi2, norm
 
+from criteria import rare
 from criteria.bench_rare import _passes, problems, summarise
 from criteria.rare import NpyRecord, _candidates, _Lowest, lower_bound, regenerate, subset_simulation, upper_bound
 
@@ -50,6 +51,17 @@ def test_floor_gives_a_bound_below_it():
     assert r.bounded and r.probability is None and r.cov is None
     assert r.upper95 < 1e-6
     assert r.upper95 > norm.sf(8.0)  # a true bound
+
+
+def test_progress_after_every_level():
+    """``progress`` gets each level, P beyond its threshold so far (p0^j, then the estimate) and the
+    evaluations spent, as the result has them."""
+    seen = []
+    r = subset_simulation(linear(4.0), D, seed=3, n_per_level=500, progress=lambda lv, p, n: seen.append((lv, p, n)))
+    assert [lv for lv, _, _ in seen] == r.levels
+    assert [p for _, p, _ in seen[:-1]] == pytest.approx([0.1 ** (j + 1) for j in range(len(seen) - 1)])
+    assert seen[-1][1] == r.probability and seen[-1][2] == r.evaluations
+    assert [n for _, _, n in seen] == sorted(n for _, _, n in seen)
 
 
 def test_budget_stops_before_passing_it():
@@ -161,9 +173,12 @@ def test_the_lowest_kept_are_those_a_stable_sort_of_every_offered_sample_gives()
     assert np.array_equal(kept_u, u.reshape(-1, d)[order]) and np.array_equal(kept_meta, meta.reshape(-1, 7)[order])
 
 
-def test_candidates_are_modified_metropolis_steps_of_numpys_uniform_draws():
+@pytest.mark.parametrize("block", [rare.CANDIDATE_BLOCK, 900])
+def test_candidates_are_modified_metropolis_steps_of_numpys_uniform_draws(block, monkeypatch):
     """``_candidates`` against Au & Beck's rule written out: uniform steps of the width (numpy's ``uniform``),
-    each kept when a second uniform is below phi(new) / phi(old), else the component stays."""
+    each kept when a second uniform is below phi(new) / phi(old), else the component stays; the keep
+    decisions made in one block or in blocks of 3 chains (the last one of 2) alike."""
+    monkeypatch.setattr(rare, "CANDIDATE_BLOCK", block)
     u = np.random.default_rng(1).standard_normal((20, 300))
     for width in (2.0, 0.7):
         rng = np.random.default_rng([3, 1, 4])

@@ -388,7 +388,7 @@ def test_no_more_estimates_at_once_than_the_memory_holds():
 
 def test_a_wave_too_large_for_the_memory_runs_its_estimates_in_turn(run_dir, tmp_path, monkeypatch, capsys):
     """``jobs=2`` with memory for one estimate: the estimates run in this process, one after the other (said
-    on the stream), with the numbers of two workers."""
+    on the stream, with each level's progress), with the numbers of two workers."""
     import sys
 
     monkeypatch.setattr(subset, "SUBSET_PROBE_N", 100)
@@ -399,6 +399,7 @@ def test_a_wave_too_large_for_the_memory_runs_its_estimates_in_turn(run_dir, tmp
                           quantities=["xtd_high_m", "vztd_ms"], jobs=2)
     err = capsys.readouterr().err
     assert "1 estimate(s) at once, not 2" in err and "loky workers" not in err
+    assert "xtd_high_m: level 0 at " in err and " m: P = 0.1 beyond it, " in err  # each level's progress
     assert all(row["landings"] > 0 for row in tight.rows)
 
 

@@ -201,9 +201,17 @@ def _estimate(flight: _Flight, name: str, n: int, budget: int, seed: int,
                 f"d = {flight.dimension} ...")
     t1 = time.perf_counter()
     shared = {} if flight.first is None else {"n_first": flight.first, "first_batch": SUBSET_PROBE_N}
+    sign = -1.0 if q.side == "upper" else 1.0
+    passed: list[int] = []
+
+    def progress(level: Any, reached: float, spent: int) -> None:
+        say(stream, f"{name}: level {len(passed)} at {q.limit + sign * level.b:.4g} {q.unit}: P = {reached:.3g} "
+                    f"beyond it, {spent} landings, {time.perf_counter() - t1:.0f} s")
+        passed.append(spent)
+
     res = flight.rare.subset(limit_state, flight.dimension, seed=seed, n_per_level=n, p0=SUBSET_P0,
                              max_evaluations=budget + flight.level0(n), floor=SUBSET_FLOOR, keep=SUBSET_KEEP,
-                             record=record, **shared)
+                             record=record, progress=progress, **shared)
     say(stream, f"{name}: " + (f"P = {res.probability:.3g}, CoV {res.cov:.2f}" if not res.bounded else "bounded")
          + f", 95 % bound {res.upper95:.3g}, {res.evaluations} landings, {time.perf_counter() - t1:.0f} s")
     return res, time.perf_counter() - t1
