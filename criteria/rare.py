@@ -55,9 +55,9 @@ Z95 = float(norm.ppf(0.95))
 """One-sided 95 % standard-normal quantile (1.645)."""
 
 LimitState = Callable[[np.ndarray], np.ndarray]
+"""g(U (n, d)) -> (n,): failure where g <= 0; NaN counts as failure (module doc of :func:`subset_simulation`)."""
 Progress = Callable[["Level", float, int], None]
 """Called after each level with the level, P(g <= its threshold) so far and the evaluations spent."""
-"""g(U (n, d)) -> (n,): failure where g <= 0; NaN counts as failure (module doc of :func:`subset_simulation`)."""
 
 
 @dataclass(frozen=True)
