@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from mops.commands.assess import budget, figure, landings, subset
+from mops.commands.assess import budget, figure, landings, memory, subset
 from mops.commands.assess.budget import (
     COV2_N_PER_LEVEL,
     COV2_N_PER_LEVEL_MAX,
@@ -377,13 +377,13 @@ def test_no_more_estimates_at_once_than_the_memory_holds():
     """The largest estimates of a wave together within the memory available, at most ``jobs``, at least one;
     an estimate's memory grows with its chains (p0 N) and the landing's normals."""
     gb = 1e9
-    assert subset.at_once([3 * gb, 2 * gb, 1 * gb], 2, 10 * gb) == 2
-    assert subset.at_once([3 * gb, 2 * gb, 1 * gb], 3, 5.5 * gb) == 2
-    assert subset.at_once([9 * gb, 1 * gb], 2, 8 * gb) == 1
-    assert subset.at_once([1 * gb], 4, 10 * gb) == 1
-    big, small = subset.estimate_bytes(44_500, 66_021), subset.estimate_bytes(4450, 66_021)
+    assert memory.at_once([3 * gb, 2 * gb, 1 * gb], 2, 10 * gb) == 2
+    assert memory.at_once([3 * gb, 2 * gb, 1 * gb], 3, 5.5 * gb) == 2
+    assert memory.at_once([9 * gb, 1 * gb], 2, 8 * gb) == 1
+    assert memory.at_once([1 * gb], 4, 10 * gb) == 1
+    big, small = memory.estimate_bytes(44_500, 66_021), memory.estimate_bytes(4450, 66_021)
     assert 7.8 * gb <= big < 9 * gb  # 10.5 GB measured at N = 44 450 on 120 s landings, 2.7 of them before
-    assert big - subset.ESTIMATE_PROCESS_BYTES == pytest.approx(10 * (small - subset.ESTIMATE_PROCESS_BYTES), rel=1e-3)
+    assert big - memory.ESTIMATE_PROCESS_BYTES == pytest.approx(10 * (small - memory.ESTIMATE_PROCESS_BYTES), rel=1e-3)
 
 
 def test_a_wave_too_large_for_the_memory_runs_its_estimates_in_turn(run_dir, tmp_path, monkeypatch, capsys):
@@ -392,7 +392,7 @@ def test_a_wave_too_large_for_the_memory_runs_its_estimates_in_turn(run_dir, tmp
     import sys
 
     monkeypatch.setattr(subset, "SUBSET_PROBE_N", 100)
-    monkeypatch.setattr(subset, "available_bytes", lambda: 1.5 * subset.ESTIMATE_PROCESS_BYTES)
+    monkeypatch.setattr(memory, "available_bytes", lambda: 1.5 * memory.ESTIMATE_PROCESS_BYTES)
     folder = tmp_path / "tight"
     shutil.copytree(run_dir, folder, ignore=shutil.ignore_patterns("assess"))
     tight = assess_subset(folder, target_cov=0.9, max_landings=400, normal=False, stream=sys.stderr,

@@ -8,7 +8,6 @@ beside.
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from collections.abc import Mapping
@@ -19,6 +18,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from mops.commands.assess.budget import SUBSET_P0, _next_wave, _spent, landings_for_target
+from mops.commands.assess import memory
 from mops.commands.assess.folder import AssessError, assessed, say
 from mops.commands.assess.landings import LandingRecord, failure_counts, limit_state_of
 from mops.commands.assess.normal import Assessment, assess
@@ -33,17 +33,10 @@ from mops.runfile import (
     tuning_seeds,
 )
 
-__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "estimate_verdict", "shown_verdict",
-           "estimate_bytes", "at_once"]
+__all__ = ["SubsetAssessment", "assess_subset", "sd_log10", "verdict", "estimate_verdict", "shown_verdict"]
 
 SUBSET_FLOOR = 1e-9  # below this 95 % bound a quantity is answered "P below the bound"
 SUBSET_KEEP = 5  # lowest-margin landings kept per quantity, their vectors stored for replay
-ESTIMATE_VECTORS_PER_CHAIN = 3.0
-"""Vectors of normals an estimate holds per chain at its peak: the chains' states, their candidates and the
-level's lowest (:func:`criteria.rare.subset_simulation`); measured on 120 s landings (d = 66 021, 0.53 MB a
-vector) at N = 44 450: the process at 10.5 GB at its peak, 2.7 GB of it before its estimate (3 x 2.35 GB
-and 0.8 GB of the landings in flight)."""
-ESTIMATE_PROCESS_BYTES = 1e9  # a worker's memory besides the chains' vectors (run, simulator, landings in flight)
 SUBSET_PROBE_N = 500
 """Samples per level of the first estimate of every quantity: enough to bound a quantity below
 :data:`SUBSET_FLOOR` (ten levels, CoV about 0.8 at 1e-10: bound 3e-10) or to locate its probability,
@@ -226,46 +219,21 @@ def _estimate_job(run_dir: str, seed: int, beyond: bool, first: int | None, name
     return _estimate(_flight(folder, loaded, block, seed, beyond, first)[0], name, n, budget, seed, sys.stderr)
 
 
-def estimate_bytes(n: int, dimension: int, p0: float = SUBSET_P0) -> float:
-    """Memory [bytes] a worker holds for an estimate at N = ``n`` of landings of ``dimension`` normals:
-    ESTIMATE_VECTORS_PER_CHAIN vectors per chain and ESTIMATE_PROCESS_BYTES for the process."""
-    return ESTIMATE_VECTORS_PER_CHAIN * p0 * n * dimension * 8 + ESTIMATE_PROCESS_BYTES
-
-
-def available_bytes() -> float:
-    """The memory [bytes] available to new processes now (Linux's MemAvailable; elsewhere the free pages)."""
-    try:
-        with open("/proc/meminfo") as f:
-            return next(float(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:"))
-    except (OSError, StopIteration):
-        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-
-
-def at_once(sizes: list[float], jobs: int, available: float) -> int:
-    """How many estimates of the memory ``sizes`` [bytes] run at once on ``jobs`` local workers: at most
-    ``jobs``, and fewer where the largest of them would together pass ``available`` [bytes]; at least one."""
-    largest = sorted(sizes, reverse=True)
-    k = min(jobs, len(sizes))
-    while k > 1 and sum(largest[:k]) > available:
-        k -= 1
-    return k
-
-
 def _fly(flight: _Flight, wave: list[tuple[str, int, int]], seed: int, parallel: Parallelism,
          stream: TextIO | None) -> list[tuple[Any, float]]:
     """The estimates (quantity, N, budget past level 0) of ``wave``: in turn, or on ``parallel.jobs``
     workers (each N's level 0 flown first, once, in this process, so that the workers read it; on local
-    workers no more at once than the memory available holds, :func:`at_once`); the same numbers either way."""
+    workers no more at once than the memory available holds, :func:`memory.at_once`); the same numbers either way."""
     jobs = parallel.jobs
     if parallel.backend == "loky" and len(wave) > 1:
         from joblib import effective_n_jobs
 
-        sizes = [estimate_bytes(n, flight.dimension) for _, n, _ in wave]
+        sizes = [memory.estimate_bytes(n, flight.dimension) for _, n, _ in wave]
         wanted = min(effective_n_jobs(jobs), len(wave))
-        jobs = at_once(sizes, wanted, available_bytes())
+        jobs = memory.at_once(sizes, wanted, memory.available_bytes())
         if jobs < wanted:
             say(stream, f"{jobs} estimate(s) at once, not {wanted}: the largest of this wave hold about "
-                        f"{max(sizes) / 1e9:.1f} GB each, {available_bytes() / 1e9:.1f} GB available")
+                        f"{max(sizes) / 1e9:.1f} GB each, {memory.available_bytes() / 1e9:.1f} GB available")
     if jobs == 1 or len(wave) <= 1:
         return [_estimate(flight, name, n, budget, seed, stream) for name, n, budget in wave]
     from joblib import Parallel, delayed
