@@ -12,7 +12,7 @@ import numpy as np
 
 from mops.runfile import AssessQuantityConfig
 
-__all__ = ["LandingRecord", "limit_state_of", "failure_counts", "LANDED", "DIVERGED", "UNFINISHED"]
+__all__ = ["LandingRecord", "limit_state_of", "level_value", "failure_counts", "LANDED", "DIVERGED", "UNFINISHED"]
 
 LANDED, DIVERGED, UNFINISHED = 0, 1, 2
 """Kinds of landing in the ``failed`` array of a standard-normal path (docs/assess.md): landed; failed beyond
@@ -37,6 +37,12 @@ def limit_state_of(q: AssessQuantityConfig, values: Mapping[str, np.ndarray], fa
     unfinished = kind == UNFINISHED
     return np.where(unfinished, np.where(np.isnan(x), np.inf, m),
                     np.where((kind != LANDED) | ~np.isfinite(x), np.nan, m))
+
+
+def level_value(q: AssessQuantityConfig, b: float) -> float:
+    """The value of quantity ``q`` [its unit] at a subset level of threshold ``b`` on its limit state (limit - x
+    for an upper limit, x - limit for a lower one: :func:`limit_state_of`)."""
+    return q.limit - b if q.side == "upper" else q.limit + b
 
 
 def failure_counts(q: AssessQuantityConfig, values: Mapping[str, np.ndarray], failed: np.ndarray) -> dict[str, int]:

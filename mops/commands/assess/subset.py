@@ -8,6 +8,7 @@ beside.
 
 from __future__ import annotations
 
+import itertools
 import sys
 import time
 from collections.abc import Mapping
@@ -17,10 +18,10 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from mops.commands.assess.budget import SUBSET_P0, _next_wave, _spent, landings_for_target
 from mops.commands.assess import memory
+from mops.commands.assess.budget import SUBSET_P0, _next_wave, _spent, landings_for_target
 from mops.commands.assess.folder import AssessError, assessed, say
-from mops.commands.assess.landings import LandingRecord, failure_counts, limit_state_of
+from mops.commands.assess.landings import LandingRecord, failure_counts, level_value, limit_state_of
 from mops.commands.assess.normal import Assessment, assess
 from mops.core.batching import worker_threads
 from mops.core.functions import resolve_function
@@ -194,13 +195,11 @@ def _estimate(flight: _Flight, name: str, n: int, budget: int, seed: int,
                 f"d = {flight.dimension} ...")
     t1 = time.perf_counter()
     shared = {} if flight.first is None else {"n_first": flight.first, "first_batch": SUBSET_PROBE_N}
-    sign = -1.0 if q.side == "upper" else 1.0
-    passed: list[int] = []
+    index = itertools.count()
 
     def progress(level: Any, reached: float, spent: int) -> None:
-        say(stream, f"{name}: level {len(passed)} at {q.limit + sign * level.b:.4g} {q.unit}: P = {reached:.3g} "
+        say(stream, f"{name}: level {next(index)} at {level_value(q, level.b):.4g} {q.unit}: P = {reached:.3g} "
                     f"beyond it, {spent} landings, {time.perf_counter() - t1:.0f} s")
-        passed.append(spent)
 
     res = flight.rare.subset(limit_state, flight.dimension, seed=seed, n_per_level=n, p0=SUBSET_P0,
                              max_evaluations=budget + flight.level0(n), floor=SUBSET_FLOOR, keep=SUBSET_KEEP,
@@ -230,10 +229,11 @@ def _fly(flight: _Flight, wave: list[tuple[str, int, int]], seed: int, parallel:
 
         sizes = [memory.estimate_bytes(n, flight.dimension) for _, n, _ in wave]
         wanted = min(effective_n_jobs(jobs), len(wave))
-        jobs = memory.at_once(sizes, wanted, memory.available_bytes())
+        available = memory.available_bytes()
+        jobs = memory.at_once(sizes, wanted, available)
         if jobs < wanted:
             say(stream, f"{jobs} estimate(s) at once, not {wanted}: the largest of this wave hold about "
-                        f"{max(sizes) / 1e9:.1f} GB each, {memory.available_bytes() / 1e9:.1f} GB available")
+                        f"{max(sizes) / 1e9:.1f} GB each, {available / 1e9:.1f} GB available")
     if jobs == 1 or len(wave) <= 1:
         return [_estimate(flight, name, n, budget, seed, stream) for name, n, budget in wave]
     from joblib import Parallel, delayed
@@ -366,8 +366,7 @@ def _subset_row(name: str, q: AssessQuantityConfig, res: Any, record: LandingRec
                 normal_row: Mapping[str, Any] | None, seconds: float) -> dict[str, Any]:
     """One quantity's row: the estimate, its levels as values of the quantity, and the lowest-margin
     landings, their vectors stored (``lowest.npy`` in the quantity's record folder) and flown again."""
-    sign = -1.0 if q.side == "upper" else 1.0
-    levels = [{"value": q.limit + sign * lv.b, "p_conditional": lv.p, "gamma": lv.gamma,
+    levels = [{"value": level_value(q, lv.b), "p_conditional": lv.p, "gamma": lv.gamma,
                "acceptance": lv.acceptance, "landings": lv.evaluations} for lv in res.levels]
     recorded = [record.batch(key) for key, _ in res.lowest_batch]
     lowest = [{"address": list(a), "batch": key, "row": row, "margin": g,
