@@ -81,3 +81,31 @@ def test_subset_estimates_on_the_cluster_give_the_numbers_in_turn(tmp_path, clus
                [two[k] for k in ("p", "cov", "p95", "landings", "levels")]
     assert sorted(p.name for p in (tmp_path / "dask" / "assess" / "subset" / "seed2").iterdir()) == \
            ["level0_n100", "vztd_ms_n100", "xtd_high_m_n100"]
+
+
+def test_a_subset_estimate_larger_than_a_dask_worker_is_refused(tmp_path, cluster, monkeypatch):
+    """``--backend dask``: an estimate that would pass a worker's memory limit (the nanny would restart the
+    worker, and the cluster retry it, hours in) is refused with the limit before anything is flown."""
+    import shutil
+
+    import yaml
+
+    from mops.commands.assess import memory, subset
+    from mops.runfile import load_run
+
+    root = Path(__file__).resolve().parents[1]
+    run_file = yaml.safe_load(load_run(root / "setups/autoland.yaml").resolved)
+    run_file["assessment"]["args"] = {"duration": 20.0, "x_start": -700.0}
+    (tmp_path / "run.yaml").write_text(yaml.safe_dump(run_file, sort_keys=False))
+    shutil.copy(root / "setups/results/autoland.result.json", tmp_path / "result.json")
+    with distributed.Client(cluster) as client:
+        limit = memory.dask_worker_bytes(client)
+    assert limit is not None  # a local cluster's workers share the machine's memory
+    monkeypatch.setattr(subset, "SUBSET_PROBE_N", 100)
+    monkeypatch.setattr(memory, "estimate_bytes", lambda n, dimension: 2.0 * limit)
+    monkeypatch.setattr(memory, "available_bytes", lambda: 4.0 * limit)  # this machine's would hold it
+    with pytest.raises(subset.AssessError, match=f"limit of a Dask worker \\({limit / 1e9:.1f} GB\\): xtd_high_m"):
+        subset.assess_subset(tmp_path, target_cov=0.9, max_landings=400, normal=False, stream=None,
+                             quantities=["xtd_high_m", "vztd_ms"], backend="dask",
+                             scheduler=cluster.scheduler_address, jobs=2)
+    assert not list(tmp_path.rglob("*.np[yz]"))

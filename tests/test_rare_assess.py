@@ -403,6 +403,44 @@ def test_a_wave_too_large_for_the_memory_runs_its_estimates_in_turn(run_dir, tmp
     assert all(row["landings"] > 0 for row in tight.rows)
 
 
+def test_an_estimate_the_memory_cannot_hold_is_refused_before_anything_is_flown(run_dir, tmp_path, monkeypatch):
+    """In one process (``jobs=1``) as on workers: an estimate larger than the memory available stops the
+    assessment with its quantity, N and size before it flies a landing (the OOM killer would stop it later)."""
+    monkeypatch.setattr(subset, "SUBSET_PROBE_N", 100)
+    monkeypatch.setattr(memory, "available_bytes", lambda: 0.5 * memory.ESTIMATE_PROCESS_BYTES)
+    folder = tmp_path / "small"
+    shutil.copytree(run_dir, folder, ignore=shutil.ignore_patterns("assess"))
+    for jobs in (1, 2):
+        with pytest.raises(subset.AssessError, match=r"do not fit in the memory available on this machine "
+                                                     r"\(0\.5 GB\): xtd_high_m at N = 100 about 1\.0 GB"):
+            assess_subset(folder, target_cov=0.9, max_landings=400, normal=False, stream=None,
+                          quantities=["xtd_high_m", "vztd_ms"], jobs=jobs)
+    assert not list((folder / "assess").rglob("*.np[yz]"))
+
+
+def test_the_smallest_dask_worker_limit_bounds_an_estimate():
+    """The Dask workers' memory: the smallest limit of those that have one (an estimate may go to any)."""
+    def client(*limits):
+        workers = {f"w{k}": {"memory_limit": lim} for k, lim in enumerate(limits)}
+        return SimpleNamespace(scheduler_info=lambda: {"workers": workers})
+
+    assert memory.dask_worker_bytes(client(8e9, 0, 4e9)) == 4e9
+    assert memory.dask_worker_bytes(client(0, None)) is None
+    assert memory.dask_worker_bytes(client()) is None
+
+
+def test_a_quantity_past_the_cap_says_why_it_is_not_estimated_further():
+    """The bank angle of the committed design measured to 454 279 landings (CoV 0.44 at N = 62 230: CoV^2 N /
+    levels about 1500): sized at the cap of 400, its next N is below the flown one, and the plan says so."""
+    bank = SimpleNamespace(probability=1.6e-8, cov=0.44, n_per_level=62_230, bounded=False)
+    wave, out = budget._next_wave({"phitd_rad": bank}, 0.3, 10_000_000)
+    assert wave == []
+    (said,) = out
+    levels = budget._levels(1.6e-8, budget.SUBSET_P0, 62_230)
+    assert f"CoV^2 N / levels {0.44**2 * 62_230 / levels:.0f} passes the cap of 400" in said
+    assert said.startswith("phitd_rad: no further estimate (N = ")
+
+
 def test_a_shared_level_0_is_flown_once_for_every_quantity(run_dir, tmp_path):
     """``first_landings``: one crude level 0 of 400 landings for every estimate (records in
     ``level0_f400_b100``), each estimate's chains seeded from its lowest p0 N (P(level 1) = 10 / 400 at

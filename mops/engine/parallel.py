@@ -46,16 +46,17 @@ class Parallelism:
         return None if self.backend == "dask" else self.backend
 
     @contextlib.contextmanager
-    def context(self) -> Iterator[None]:
-        """Where ``joblib.Parallel(backend=self.joblib_backend)`` runs: a Dask client held for the block."""
+    def context(self) -> Iterator[Any]:
+        """Where ``joblib.Parallel(backend=self.joblib_backend)`` runs: a Dask client held for the block (and
+        given to it; None on loky)."""
         if self.backend != "dask":
-            yield
+            yield None
             return
         from joblib import parallel_config
 
         client = dask_client(self.scheduler)
         try:
             with parallel_config(backend="dask"):
-                yield
+                yield client
         finally:
             client.close()

@@ -135,7 +135,9 @@ def _next_wave(latest: Mapping[str, Any], target_cov: float, left: int, first: i
     for name, n, cost in next_estimates(latest, target_cov, first, undecided):
         res = latest[name]
         if n <= res.n_per_level:  # the cap of CoV^2 N / levels: no larger N is asked
-            out.append(f"{name}: no further estimate (N = {n} asked, {res.n_per_level} flown)")
+            out.append(f"{name}: no further estimate (N = {n} asked, {res.n_per_level} flown): its CoV^2 N / levels "
+                       f"{_cov2_n_per_level(res, first=first):.0f} passes the cap of {COV2_N_PER_LEVEL_MAX:.0f}, "
+                       "at which a larger N is not asked")
             continue
         if left < cost:
             asked, n = n, _affordable_n(res.probability, left, first=first)

@@ -220,34 +220,28 @@ def _estimate_job(run_dir: str, seed: int, beyond: bool, first: int | None, name
 
 def _fly(flight: _Flight, wave: list[tuple[str, int, int]], seed: int, parallel: Parallelism,
          stream: TextIO | None) -> list[tuple[Any, float]]:
-    """The estimates (quantity, N, budget past level 0) of ``wave``: in turn, or on ``parallel.jobs``
-    workers (each N's level 0 flown first, once, in this process, so that the workers read it; on local
-    workers no more at once than the memory available holds, :func:`memory.at_once`); the same numbers either way."""
-    jobs = parallel.jobs
-    if parallel.backend == "loky" and len(wave) > 1:
-        from joblib import effective_n_jobs
-
-        sizes = [memory.estimate_bytes(n, flight.dimension) for _, n, _ in wave]
-        wanted = min(effective_n_jobs(jobs), len(wave))
-        available = memory.available_bytes()
-        jobs = memory.at_once(sizes, wanted, available)
-        if jobs < wanted:
-            say(stream, f"{jobs} estimate(s) at once, not {wanted}: the largest of this wave hold about "
-                        f"{max(sizes) / 1e9:.1f} GB each, {available / 1e9:.1f} GB available")
-    if jobs == 1 or len(wave) <= 1:
+    """The estimates (quantity, N, budget past level 0) of ``wave``: in turn, or on the workers
+    :func:`memory.jobs_for` gives (each N's level 0 flown first, once, in this process, so that the workers
+    read it); the same numbers either way. Refused before anything is flown where an estimate would not fit
+    in the memory it runs in (this machine's, or the Dask workers' limit: :func:`memory.refuse_beyond`)."""
+    jobs = memory.jobs_for(wave, flight.dimension, parallel, stream)
+    if jobs == 1:
         return [_estimate(flight, name, n, budget, seed, stream) for name, n, budget in wave]
     from joblib import Parallel, delayed
 
-    first_at: dict[Path, tuple[str, int]] = {}
-    for name, n, _ in wave:
-        first_at.setdefault(flight.level0_folder(n), (name, n))
-    for name, n in first_at.values():
-        say(stream, f"level 0 of N = {n}: {flight.level0(n)} landings, read by every estimate that shares it ...")
-        _estimate(flight, name, n, 0, seed, None)  # level 0 only (the budget past it 0), or read from the record
-    say(stream, f"{len(wave)} estimates on {jobs} {parallel.backend} workers ...")
-    calls = [delayed(_estimate_job)(flight.run_dir, seed, flight.beyond, flight.first, name, n, budget)
-             for name, n, budget in wave]
-    with parallel.context():
+    with parallel.context() as client:
+        if client is not None:
+            memory.refuse_on_dask(wave, flight.dimension, client)
+        first_at: dict[Path, tuple[str, int]] = {}
+        for name, n, _ in wave:
+            first_at.setdefault(flight.level0_folder(n), (name, n))
+        for name, n in first_at.values():
+            say(stream, f"level 0 of N = {n}: {flight.level0(n)} landings, read by every estimate that shares "
+                        "it ...")
+            _estimate(flight, name, n, 0, seed, None)  # level 0 only (the budget past it 0), or read from the record
+        say(stream, f"{len(wave)} estimates on {jobs} {parallel.backend} workers ...")
+        calls = [delayed(_estimate_job)(flight.run_dir, seed, flight.beyond, flight.first, name, n, budget)
+                 for name, n, budget in wave]
         return list(Parallel(n_jobs=jobs, backend=parallel.joblib_backend)(calls))
 
 
