@@ -47,6 +47,8 @@ the command line reports those in one line with exit code 2, as it does the engi
 
 from __future__ import annotations
 
+import functools
+import sys
 from collections.abc import Callable
 from importlib import metadata
 from typing import Any, TypeVar
@@ -199,7 +201,7 @@ def error_types() -> tuple[type[BaseException], ...]:
     """The engine's :class:`MopsError` and every error type plug-ins declared (registered or as
     entry points of group ``mops.errors``; an entry point that does not load is left out)."""
     found: list[type[BaseException]] = [MopsError, *_errors]
-    for ep in metadata.entry_points(group="mops.errors"):
+    for ep in _declared("mops.errors"):
         try:
             obj = ep.load()
         except Exception:  # noqa: BLE001 - a broken plug-in must not hide the error being reported
@@ -214,10 +216,22 @@ def register_solver(name: str, obj: Any = None) -> Any:
     return _decorator_or_call("solvers", name, obj)
 
 
+def _declared(group: str) -> tuple[metadata.EntryPoint, ...]:
+    """The entry points of ``group`` of the distributions on the current ``sys.path``."""
+    return _declared_on(group, tuple(sys.path))
+
+
+@functools.lru_cache(maxsize=64)
+def _declared_on(group: str, path: tuple[str, ...]) -> tuple[metadata.EntryPoint, ...]:
+    """:func:`_declared` once per ``sys.path``: reading every installed distribution's metadata took 10 ms a
+    call, 60 % of a toy run's time, which asks for the entry points some 20 times."""
+    return tuple(metadata.entry_points(group=group))
+
+
 def _entry_points(kind: str) -> dict[str, metadata.EntryPoint]:
     if kind in _DECORATED:
         return {}
-    return {ep.name: ep for ep in metadata.entry_points(group=f"mops.{kind}")}
+    return {ep.name: ep for ep in _declared(f"mops.{kind}")}
 
 
 def names(kind: str) -> list[str]:
@@ -277,7 +291,7 @@ def import_declared_modules() -> dict[str, str]:
         Module -> error text, for each declared module that did not import (the others registered).
     """
     failed: dict[str, str] = {}
-    for ep in metadata.entry_points(group="mops.modules"):
+    for ep in _declared("mops.modules"):
         try:
             ep.load()
         except Exception as exc:  # noqa: BLE001 - one broken module must not hide the others

@@ -24,7 +24,8 @@ import numpy as np
 from mops.core.memory import keep_large_blocks
 from mops.runfile import ADDED, LoadedRun, load_run
 from mops.errors import Interrupted, MopsError, RunFolderError, StartPointFailure
-from mops.engine.evaluation import Evaluation, Evaluator, parallel_note, single_threaded_blas
+from mops.core.blas import single_threaded_blas
+from mops.engine.evaluation import Evaluation, Evaluator, parallel_note
 from mops.engine.interrupts import Guard, interruptible
 from mops.engine.parallel import Parallelism, dask_client
 from mops.engine.problem import StepProblem, build_step

@@ -26,9 +26,9 @@ from dataclasses import dataclass, replace
 from typing import Any, TextIO
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from mops.core.batching import worker_threads
+from mops.core.blas import single_threaded_blas
 from mops.core.cases import Case
 from mops.core.functions import resolve_function
 from mops.engine.interrupts import BatchAbandoned, abandon_on_signal, ignore_in_worker, signals_held
@@ -36,8 +36,7 @@ from mops.engine.parallel import dask_client
 from mops.engine.problem import AnalysisSpec, StepProblem
 from mops.core.scaling import ScalingVector
 
-__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "parallel_note",
-           "single_threaded_blas"]
+__all__ = ["Evaluation", "Evaluator", "AnalysisFailure", "tunables_key", "parallel_note"]
 
 
 class AnalysisFailure:
@@ -78,18 +77,6 @@ class Evaluation:
     minmax: float
     maxcv: float
     seconds: float = 0.0
-
-
-def single_threaded_blas() -> contextlib.AbstractContextManager[Any]:
-    """One thread for every BLAS library loaded in this process, while the context lasts.
-
-    A multithreaded OpenBLAS splits its work by its thread count, so the last bits of a result depend
-    on the cores of the host and on ``OPENBLAS_NUM_THREADS`` (``setups/example.yaml``'s optimum moved by
-    3e-9 between one and two threads: analyses and SLSQP alike); the engine's parallel level is its own
-    (jobs, workers, batches). A library is limited when the context starts: the evaluator enters it
-    per batch (libraries an analysis loads late included), ``mops.commands.runner.run`` for the whole run.
-    """
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _failure(exc: BaseException) -> AnalysisFailure:
