@@ -25,8 +25,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from mops.runfile import ConfigError, load_run
-from mops.runfile.yamltext import (Lines as _Lines, located as _located, pydantic_path as _pydantic_path,
-                                   UniqueKeyLoader as _UniqueKeyLoader)
+from mops.runfile.yamltext import located as _located, parse_yaml as _parse_yaml, pydantic_path as _pydantic_path
 from mops.record.reader import Criterion, evaluate_design, result_tunables
 
 __all__ = ["Tolerance", "Design", "SuiteEntry", "Suite", "Check", "Outcome", "load_suite", "regress", "write_junit",
@@ -147,8 +146,7 @@ def load_suite(path: str | Path) -> Suite:
     """
     path = Path(path)
     try:
-        text = path.read_text()
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+        data, lines = _parse_yaml(path.read_text())
     except OSError as exc:
         raise ConfigError([f"{path}: cannot read the suite: {exc}"]) from None
     except yaml.YAMLError as exc:
@@ -159,7 +157,7 @@ def load_suite(path: str | Path) -> Suite:
     except ValidationError as exc:
         found = [(_pydantic_path(e["loc"]), "unknown key" if e["type"] == "extra_forbidden" else e["msg"])
                  for e in exc.errors()]
-        raise ConfigError(_located(path, _Lines(text), found)) from None
+        raise ConfigError(_located(path, lines, found)) from None
     problems = []
     for name, entry in suite.entries.items():
         for dname, d in entry.designs.items():
@@ -169,7 +167,7 @@ def load_suite(path: str | Path) -> Suite:
                 problems.append((["entries", name, "designs", dname, "result"],
                                  f"{d.result} lies under runs/, which is not committed; copy it next to the suite"))
     if problems:
-        raise ConfigError(_located(path, _Lines(text), problems))
+        raise ConfigError(_located(path, lines, problems))
     return suite
 
 

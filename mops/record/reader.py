@@ -22,13 +22,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from mops.core.held import NOTHING_HELD, Held
 from mops.record.recorder import read_history, read_meta, read_steps
 from mops.record.replay import Reevaluation, evaluate_design, step_index
 from mops.record.results import Criterion, Perturbation, RunResult, StepResult
 from mops.runfile import ADDED, LoadedRun, RunConfig, load_run
+from mops.runfile.yamltext import parse_yaml
 
 __all__ = ["Criterion", "TunableValue", "Step", "RecordedEvaluation", "Reevaluation", "RunFolder",
            "evaluate_design", "result_tunables"]
@@ -184,7 +184,7 @@ class RunFolder:
     @cached_property
     def config(self) -> RunConfig:
         """The recorded run file (``run.yaml``), validated by the schema; its modules are not imported."""
-        return RunConfig.model_validate(yaml.safe_load((self.path / "run.yaml").read_text()))
+        return RunConfig.model_validate(parse_yaml((self.path / "run.yaml").read_text())[0])
 
     @cached_property
     def steps(self) -> list[Step]:
