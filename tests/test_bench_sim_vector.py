@@ -1,9 +1,10 @@
-"""``mops bench sim``'s vector-path figures: the comparison rule on constructed results, and a tiny run's keys."""
+"""``mops bench sim``'s vector-path figures: the comparison rule on constructed results (a tiny run's keys:
+tests/test_sim_bench.py)."""
 
 import numpy as np
 import pytest
 
-from models.bench_sim import MAX_DEV, _per_landing, deviation, main
+from models.bench_sim import MAX_DEV, _per_landing, deviation
 from models.simulation import SimulationResult
 
 
@@ -37,18 +38,3 @@ def test_nan_on_one_side_only_is_an_infinite_deviation():
     h = np.ones((1, 5))
     got = _per_landing(_result(h, h), _result(h, h), {"x_td": np.array([np.nan])}, {"x_td": np.array([3.0])}, ())
     assert deviation([got], ())["max_dev"] == np.inf
-
-
-@pytest.mark.slow
-@pytest.mark.filterwarnings("ignore:All-NaN slice")  # 1 s ends before touchdown
-def test_tiny_benchmark_reports_the_vector_figures(tmp_path):
-    r = main(["--n", "3", "--duration", "1", "--n-ref", "1", "--repeats", "2", "--cache-dir", str(tmp_path),
-              "--laws", "standin"])
-    assert r["vector_s"] == r["batch_s"] == np.median(r["batch_runs_s"]) and r["scalar_s"] == np.median(r["scalar_runs_s"])
-    assert r["speedup"] == pytest.approx(r["scalar_s"] / r["vector_s"], rel=1e-12)
-    assert r["scalar_flags"] == ["-O2"] and "-ffp-contract=off" in r["vector_flags"]
-    assert r["lanes"] in (2, 4, 8) and r["frame_instructions"] > 1000
-    assert r["max_dev"] <= r["max_dev_all"] < 1e-9 and r["flips"] == len(r["flipped_landings"]) == 0
-    ops = r["frame_instructions"] * 50 * 3 / (r["vector_s"] * r["threads"] * r["clock_hz"])
-    assert r["ops_per_cycle_core"] == pytest.approx(ops, rel=1e-12)
-    assert r["vector_pass"] == (r["speedup"] >= 2.5 and r["max_dev"] <= 1e-9)
