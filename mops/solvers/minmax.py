@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.stats import qmc
 
 from mops.solvers import Status, options_of, solver
 from mops.solvers.points import Batch, PointEvaluator, Vector, VectorFunction, rank, safe_call
@@ -111,6 +110,8 @@ def start_points(x0: Vector, lower: Vector, upper: Vector, starts: int, seed: in
     order = np.arange(n) if order is None else np.asarray(order, dtype=int)
     if starts <= 1:
         return [x0]
+    from scipy.stats import qmc  # here, not at the top: scipy.stats takes 0.4 s to import, a one-start run none
+
     with warnings.catch_warnings():  # a count that is no power of two only loses balance properties
         warnings.simplefilter("ignore", UserWarning)
         u = qmc.Sobol(n, scramble=True, seed=np.random.default_rng(seed)).random(starts - 1)
