@@ -73,7 +73,7 @@ class UniqueKeyLoader(_UniqueKeys, yaml.SafeLoader):
 
 
 # libyaml's parser where PyYAML was built with it (the wheels are): the set-up files parse in a tenth of the
-# time (0.04 s instead of 0.41 s for all of setups/), to the same nodes, marks and data (tests/test_config.py)
+# time (0.04 s instead of 0.41 s for all of setups/), to the same nodes, marks and data (tests/test_yaml_parsing.py)
 _FastUniqueKeyLoader = (type("_FastUniqueKeyLoader", (_UniqueKeys, yaml.CSafeLoader), {})
                         if getattr(yaml, "__with_libyaml__", False) else None)
 
