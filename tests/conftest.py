@@ -1,4 +1,4 @@
-"""Shared test fixtures: the toy run file of the engine tests."""
+"""Shared test fixtures: the toy run file of the engine tests; the site's reference-page generator."""
 
 from __future__ import annotations
 
@@ -51,6 +51,17 @@ def reproducible(result: dict) -> list[dict]:
     """The steps of a ``result.json`` content without their ``timings`` (wall times: measured, never
     reproducible), for comparing runs."""
     return [{k: v for k, v in s.items() if k != "timings"} for s in result["steps"]]
+
+
+def gen_reference():
+    """``docs/gen_reference.py``, the MkDocs hook that makes the site's reference pages, loaded as a module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("gen_reference", Path(__file__).resolve().parents[1] / "docs"
+                                                  / "gen_reference.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import gen_reference
 from mops.runfile import json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,8 +28,7 @@ def _generated() -> set[str]:
     """File names a run writes, as docs/run-folder.md documents them, and the site's generated pages
 (not files of the repository)."""
     text = (DOCS / "run-folder.md").read_text()
-    site = {"commands.md", "criteria.md", "solver-options.md"}   # pages docs/gen_reference.py makes at every site build
-    return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text)) | site
+    return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text)) | set(gen_reference().PAGES)
 
 
 def _run_folders() -> set[str]:

@@ -2,12 +2,12 @@
 docs/gen_reference.py) cover every command, option, benchmark, model and criterion, and the run-file
 reference documents every key of the schema in the section of the mapping that has it."""
 
-import importlib.util
 import re
 from pathlib import Path
 
 import pytest
 
+from conftest import gen_reference
 from mops.runfile import json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,13 +39,6 @@ SECTIONS = {
 }
 
 
-def _generator():
-    spec = importlib.util.spec_from_file_location("gen_reference", DOCS / "gen_reference.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def section(page: str, heading: str) -> str:
     """The text under ``heading`` of a Markdown page, up to the next heading of any level ('' if none)."""
     m = re.search(rf"^#+ {re.escape(heading)}\n(.*?)(?=^#|\Z)", page, re.M | re.S)
@@ -65,7 +58,7 @@ def undocumented(page: str, schema: dict) -> list[str]:
 def test_command_reference_covers_every_command_option_benchmark_and_model():
     from mops import arguments, cli, registry
 
-    gen = _generator()
+    gen = gen_reference()
     page = gen.commands_page()
     for name, sub in gen._subparsers(arguments.parser()).items():
         assert f"\n## mops {name}\n" in page, f"no section for mops {name}"
@@ -96,7 +89,7 @@ def test_the_check_finds_a_key_missing_from_its_section():
 def test_glossary_lists_every_criterion_of_the_run_files():
     import yaml
 
-    page = _generator().criteria_page()
+    page = gen_reference().criteria_page()
     for path in sorted((ROOT / "setups").glob("*.yaml")):
         for setup, body in (yaml.safe_load(path.read_text()).get("setups") or {}).items():
             for code, c in (body.get("criteria") or {}).items():
@@ -121,7 +114,7 @@ def test_run_file_examples_of_the_docs_are_valid_run_files():
 def test_solver_options_page_lists_every_option_with_its_default():
     from mops.solvers import COMMON_OPTIONS, solvers
 
-    page = _generator().solver_options_page()
+    page = gen_reference().solver_options_page()
     for name, solver in solvers().items():
         assert f"\n## `{name}`\n" in page
         for key, option in {**COMMON_OPTIONS, **solver.options}.items():
