@@ -62,10 +62,12 @@ Progress = Callable[["Level", float, int], None]
 
 @dataclass(frozen=True)
 class Level:
-    """One level: its threshold ``b`` (the next level's samples have g <= b; 0 on the last),
-    conditional probability ``p`` of g <= b among this level's samples, ``gamma`` (chain correlation
-    factor), ``acceptance`` (mean acceptance of its chain steps, None on level 0) and ``evaluations``."""
+    """One level: its ``index`` (0: crude Monte Carlo), its threshold ``b`` (the next level's samples have
+    g <= b; 0 on the last), conditional probability ``p`` of g <= b among this level's samples, ``gamma``
+    (chain correlation factor), ``acceptance`` (mean acceptance of its chain steps, None on level 0) and
+    ``evaluations``."""
 
+    index: int
     b: float
     p: float
     gamma: float
@@ -325,7 +327,7 @@ def _run(evaluate: _Evaluator, dimension: int, seed: int, n_per_level: int, p0: 
             log_p += np.log(p)
             if level > 0:
                 terms += _lineage_terms(indicator, chain_r, p, nc)
-        levels.append(Level(b, p, gamma, acceptance, n_first if level == 0 else n_per_level - nc))
+        levels.append(Level(level, b, p, gamma, acceptance, n_first if level == 0 else n_per_level - nc))
         spent = sum(lv.evaluations for lv in levels)
         if progress is not None:
             progress(levels[-1], float(np.exp(log_p)), spent)

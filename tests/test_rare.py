@@ -54,11 +54,12 @@ def test_floor_gives_a_bound_below_it():
 
 
 def test_progress_after_every_level():
-    """``progress`` gets each level, P beyond its threshold so far (p0^j, then the estimate) and the
-    evaluations spent, as the result has them."""
+    """``progress`` gets each level (numbered from 0, crude Monte Carlo), P beyond its threshold so far (p0^j,
+    then the estimate) and the evaluations spent, as the result has them."""
     seen = []
     r = subset_simulation(linear(4.0), D, seed=3, n_per_level=500, progress=lambda lv, p, n: seen.append((lv, p, n)))
-    assert [lv for lv, _, _ in seen] == r.levels
+    assert [lv for lv, _, _ in seen] == r.levels and len(r.levels) > 2
+    assert [lv.index for lv in r.levels] == list(range(len(r.levels)))
     assert [p for _, p, _ in seen[:-1]] == pytest.approx([0.1 ** (j + 1) for j in range(len(seen) - 1)])
     assert seen[-1][1] == r.probability and seen[-1][2] == r.evaluations
     assert [n for _, _, n in seen] == sorted(n for _, _, n in seen)

@@ -8,7 +8,6 @@ beside.
 
 from __future__ import annotations
 
-import itertools
 import sys
 import time
 from collections.abc import Mapping
@@ -195,10 +194,9 @@ def _estimate(flight: _Flight, name: str, n: int, budget: int, seed: int,
                 f"d = {flight.dimension} ...")
     t1 = time.perf_counter()
     shared = {} if flight.first is None else {"n_first": flight.first, "first_batch": SUBSET_PROBE_N}
-    index = itertools.count()
 
     def progress(level: Any, reached: float, spent: int) -> None:
-        say(stream, f"{name}: level {next(index)} at {level_value(q, level.b):.4g} {q.unit}: P = {reached:.3g} "
+        say(stream, f"{name}: level {level.index} at {level_value(q, level.b):.4g} {q.unit}: P = {reached:.3g} "
                     f"beyond it, {spent} landings, {time.perf_counter() - t1:.0f} s")
 
     res = flight.rare.subset(limit_state, flight.dimension, seed=seed, n_per_level=n, p0=SUBSET_P0,
