@@ -8,6 +8,8 @@ from importlib import metadata
 
 __all__ = ["parser", "jobs", "version"]
 
+RUN_DIR_HELP = "a run folder: the --out of mops run (its run.yaml and history.sqlite)"
+
 
 def jobs(text: str) -> int:
     """``--jobs``: at least 1, or -1 for all cores."""
@@ -51,7 +53,7 @@ def parser() -> argparse.ArgumentParser:
                         "its name; VALUE is YAML; repeatable; recorded in run.yaml and result.json)")
     r.add_argument("--json", action="store_true", help="print a one-line JSON summary on stdout")
     rp = sub.add_parser("report", help="(re)write the report of a run folder")
-    rp.add_argument("run_dir")
+    rp.add_argument("run_dir", help=RUN_DIR_HELP)
     rp.add_argument("--json", action="store_true")
     rg = sub.add_parser("regress", help="re-evaluate tuned designs of a suite and compare with its baselines")
     rg.add_argument("suite", help="the suite file (YAML)")
@@ -60,7 +62,7 @@ def parser() -> argparse.ArgumentParser:
     rg.add_argument("--json", action="store_true",
                     help="print one JSON line: suite, checked, changed, new_violations, pass")
     w = sub.add_parser("worst", help="the worst case of a step's tuned design over the uncertain box")
-    w.add_argument("run_dir")
+    w.add_argument("run_dir", help=RUN_DIR_HELP)
     w.add_argument("--step", help="the step (default: the last completed)")
     w.add_argument("--parameters", nargs="+", required=True, metavar="PATTERN",
                    help="uncertain parameters (names or shell patterns of the run file's uncertain box)")
@@ -74,13 +76,13 @@ def parser() -> argparse.ArgumentParser:
                    help="print one JSON line: step, evaluated, worst, worst_scaled, per_criterion")
     rb = sub.add_parser("robust",
                         help="guaranteed and found worst values of a step's criteria over the uncertain box (mu)")
-    rb.add_argument("run_dir")
+    rb.add_argument("run_dir", help=RUN_DIR_HELP)
     rb.add_argument("--step", help="the step (default: the last completed)")
     rb.add_argument("--parameters", nargs="+", metavar="PATTERN", help="uncertain parameters (default: the whole box)")
     rb.add_argument("--json", action="store_true", help="print one JSON line: step, criteria (name, found, "
                     "guaranteed, frequency), seconds")
     ass = sub.add_parser("assess", help="the certification assessment of a run's final design (its assessment: block)")
-    ass.add_argument("run_dir")
+    ass.add_argument("run_dir", help=RUN_DIR_HELP)
     ass.add_argument("--landings", type=int, help="Monte Carlo landings (default the block's, 2000)")
     ass.add_argument("--seed", type=int, help="Monte Carlo seed (default the block's; a tuning seed is refused)")
     ass.add_argument("--allow-tuning-seed", action="store_true", help="accept a seed the run tuned with")
@@ -105,7 +107,9 @@ def parser() -> argparse.ArgumentParser:
     ass.add_argument("--scheduler", help="--method subset: dask scheduler address, with --backend dask (default: a "
                                          "local cluster); its workers must see the run folder")
     ass.add_argument("--json", action="store_true",
-                     help="print one JSON line: landings, seed, failed, lim_<quantity>..., p_<probability>..., pass")
+                     help="print one JSON line: landings, seed, failed, lim_<quantity>..., p_<probability>..., pass; "
+                          "with --method subset landings_total and per quantity p_, cov_, p95_, verdict_... "
+                          "(docs/assess.md)")
     sub.add_parser("trim", help="trim a registered model (mops trim MODEL --help)", add_help=False)
     sub.add_parser("linearize", help="linearise a registered model (mops linearize MODEL --help)", add_help=False)
     sub.add_parser("bench", help="run a benchmark (mops bench NAME [--json])", add_help=False)
