@@ -148,56 +148,71 @@ def mu_upper_ab13md(M: np.ndarray, sizes: Sequence[int]) -> float:
     return float(bound)
 
 
-def _dg_problem(M: np.ndarray, sizes: Sequence[int], full: Sequence[bool]):
-    import cvxpy as cp  # noqa: PLC0415 - optional dependency, loaded on use
+class _DGLmi:
+    """The D-G scaling LMI of ``M`` for real scalar blocks of ``sizes`` (``full``: which blocks keep their
+    repetition with full scalings), built once with beta^2 as a cvxpy parameter: each :meth:`certifies`
+    solves it again at another beta from the same canonical form (cvxpy's DPP cache: about 4 ms a solve
+    against 70 to 90 ms for a problem built anew, the same problem data either way)."""
 
-    n = M.shape[0]
-    beta2 = cp.Parameter(nonneg=True)
-    D = cp.Variable((n, n), hermitian=True)
-    G = cp.Variable((n, n), hermitian=True)
-    cons = []
-    start = 0
-    mask = np.zeros((n, n), dtype=bool)
-    for size, f in zip(sizes, full, strict=True):
-        sl = slice(start, start + size)
-        if f:
-            mask[sl, sl] = True
-        else:
-            mask[np.arange(start, start + size), np.arange(start, start + size)] = True
-        start += size
-    off = np.argwhere(~mask)
-    if len(off):
-        cons += [D[off[:, 0], off[:, 1]] == 0, G[off[:, 0], off[:, 1]] == 0]
-    Mc = cp.Constant(M)
-    lhs = Mc.H @ D @ Mc + 1j * (G @ Mc - Mc.H @ G) - beta2 * D
-    eps = 1e-7
-    cons += [D >> np.eye(n), 0.5 * (lhs + lhs.H) << -eps * np.eye(n), cp.abs(D) <= 1e7]
-    return cp.Problem(cp.Minimize(0), cons), beta2
+    def __init__(self, M: np.ndarray, sizes: Sequence[int], full: Sequence[bool]):
+        import cvxpy as cp  # noqa: PLC0415 - optional dependency, loaded on use
+
+        n = M.shape[0]
+        self._beta2 = cp.Parameter(nonneg=True)
+        D = cp.Variable((n, n), hermitian=True)
+        G = cp.Variable((n, n), hermitian=True)
+        cons = []
+        start = 0
+        mask = np.zeros((n, n), dtype=bool)
+        for size, f in zip(sizes, full, strict=True):
+            sl = slice(start, start + size)
+            if f:
+                mask[sl, sl] = True
+            else:
+                mask[np.arange(start, start + size), np.arange(start, start + size)] = True
+            start += size
+        off = np.argwhere(~mask)
+        if len(off):
+            cons += [D[off[:, 0], off[:, 1]] == 0, G[off[:, 0], off[:, 1]] == 0]
+        Mc = cp.Constant(M)
+        lhs = Mc.H @ D @ Mc + 1j * (G @ Mc - Mc.H @ G) - self._beta2 * D
+        eps = 1e-7
+        cons += [D >> np.eye(n), 0.5 * (lhs + lhs.H) << -eps * np.eye(n), cp.abs(D) <= 1e7]
+        self._problem = cp.Problem(cp.Minimize(0), cons)
+
+    def certifies(self, beta: float) -> bool:
+        """True if the LMI is feasible at ``beta``: mu(M) < beta proven (CLARABEL)."""
+        import cvxpy as cp  # noqa: PLC0415
+
+        self._beta2.value = beta * beta
+        try:
+            self._problem.solve(solver=cp.CLARABEL)
+        except cp.SolverError:
+            return False
+        return self._problem.status == cp.OPTIMAL
+
+
+def _dg_lmi(M: np.ndarray, sizes: Sequence[int], full: Sequence[bool] | None) -> _DGLmi:
+    return _DGLmi(np.asarray(M, dtype=complex), list(sizes), list(full or [True] * len(sizes)))
 
 
 def dg_certifies(M: np.ndarray, sizes: Sequence[int], beta: float = 1.0, full: Sequence[bool] | None = None) -> bool:
     """True if the D-G scaling LMI proves mu(M) < ``beta`` for real scalar blocks of ``sizes`` (``full``:
     which blocks keep their repetition with full scalings; default all; cvxpy + CLARABEL)."""
-    import cvxpy as cp  # noqa: PLC0415
-
-    prob, beta2 = _dg_problem(np.asarray(M, dtype=complex), list(sizes), list(full or [True] * len(sizes)))
-    beta2.value = beta * beta
-    try:
-        prob.solve(solver=cp.CLARABEL)
-    except cp.SolverError:
-        return False
-    return prob.status == cp.OPTIMAL
+    return _dg_lmi(M, sizes, full).certifies(beta)
 
 
 def mu_upper_dg(M: np.ndarray, sizes: Sequence[int], full: Sequence[bool] | None = None, rtol: float = 1e-4) -> float:
-    """Upper bound of mu [-] by the D-G scaling LMI (:func:`dg_certifies`), bisected on beta to ``rtol``."""
+    """Upper bound of mu [-] by the D-G scaling LMI (:func:`dg_certifies`), bisected on beta to ``rtol``
+    (one LMI, solved again at each beta)."""
+    lmi = _dg_lmi(M, sizes, full)
     hi = float(np.linalg.norm(M, 2)) * (1 + rtol) + 1e-12
     lo = 0.0
-    if not dg_certifies(M, sizes, hi, full):
+    if not lmi.certifies(hi):
         return hi
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
-        if dg_certifies(M, sizes, mid, full):
+        if lmi.certifies(mid):
             hi = mid
         else:
             lo = mid

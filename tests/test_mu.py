@@ -27,6 +27,8 @@ def test_ab13md_and_the_dg_lmi_agree_on_scalar_real_blocks():
         a, b = mu_upper_ab13md(M, [1, 1, 1, 1]), mu_upper_dg(M, [1, 1, 1, 1], rtol=1e-4)
         assert b == pytest.approx(a, rel=2e-3)
         assert a <= np.linalg.norm(M, 2) * (1 + 1e-9)
+        # the bisection (one LMI solved again at each beta) ends where an LMI built anew certifies, 2 rtol below not
+        assert dg_certifies(M, [1, 1, 1, 1], b) and not dg_certifies(M, [1, 1, 1, 1], b * (1 - 2e-4))
 
 
 # interval polynomial s^4 + a3 s^3 + a2 s^2 + a1 s + a0, nominal (s + 1)^4, radii per coefficient
