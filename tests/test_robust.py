@@ -139,3 +139,17 @@ def test_without_a_box_or_bound_it_says_so(folder: Path):
             robust(folder)
     finally:
         registry._registered["robust"].update(monkeypatch_free)
+
+
+def test_a_folder_without_a_box_is_refused_in_one_line_naming_its_run_file(folder: Path, tmp_path: Path,
+                                                                           capsys: pytest.CaptureFixture[str]):
+    (tmp_path / "nobox.yaml").write_text(RUN.replace("uncertain: {k: [35.0, 65.0], f: [0.6, 1.4]}\n", ""))
+    run(tmp_path / "nobox.yaml", out=tmp_path / "nobox", report=False)
+    capsys.readouterr()
+    assert main(["robust", str(tmp_path / "nobox")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"mops: {tmp_path / 'nobox' / 'run.yaml'} declares no uncertain box (uncertain: or uncertain_from:; "
+                   "docs/robustness.md)"]
+    assert main(["robust", str(folder), "--step", "nope"]) == 2  # a step the folder has not completed: one line too
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("mops: ") and "nope" in line and "Error" not in line

@@ -32,10 +32,15 @@ import numpy as np
 from mops import registry
 from mops.core.cases import Case
 from mops.core.functions import resolve_function
+from mops.errors import MopsError
 from mops.record.reader import RunFolder
 from mops.commands.worst import select, uncertain_box
 
-__all__ = ["RobustCriterion", "RobustOutcome", "robust", "draw", "table"]
+__all__ = ["RobustError", "RobustCriterion", "RobustOutcome", "robust", "draw", "table"]
+
+
+class RobustError(MopsError, ValueError):
+    """``mops robust`` cannot run: no such step, no uncertain box, or no criterion with a registered bound."""
 
 
 @dataclass
@@ -104,20 +109,22 @@ def robust(run_dir: str | Path, step: str | None = None, parameters: Sequence[st
 
     Raises
     ------
-    ValueError
-        Without an uncertain box, or when no criterion of the step has a registered bound.
+    RobustError
+        For a step the folder has not completed, without an uncertain box, or when no criterion of the step
+        has a registered bound.
     """
     start = time.perf_counter()
     folder = RunFolder(run_dir)
     try:
         done = folder.step(step)
     except KeyError as exc:
-        raise ValueError(exc.args[0]) from None
+        raise RobustError(exc.args[0]) from None
     loaded = folder.load()  # as the run ran: the held values its steps recorded
     cfg = loaded.config
     box = uncertain_box(cfg)
     if not box:
-        raise ValueError("the run file declares no uncertain box (uncertain: or uncertain_from:)")
+        raise RobustError(f"{folder.path / 'run.yaml'} declares no uncertain box (uncertain: or uncertain_from:; "
+                          "docs/robustness.md)")
     box = select(box, parameters) if parameters else box
     step_cfg = cfg.steps[done.index]
     case_name = loaded.case_names(step_cfg.cases)[0]
@@ -146,7 +153,7 @@ def robust(run_dir: str | Path, step: str | None = None, parameters: Sequence[st
                                        [float(x) for x in res["t"]], [float(x) for x in res["mu"]],
                                        time.perf_counter() - t0))
     if not out:
-        raise ValueError(f"no criterion of step {done.name!r} has a registered robustness bound "
+        raise RobustError(f"no criterion of step {done.name!r} has a registered robustness bound "
                          f"(robust plug-ins cover: {', '.join(plugins) or 'none'})")
     return RobustOutcome(done.name, case_name, box, out, time.perf_counter() - start)
 
