@@ -150,10 +150,7 @@ def _cmd_worst(a: argparse.Namespace) -> int:
     from mops.commands.worst import case_entry, find_worst, select, uncertain_box
 
     folder = RunFolder(a.run_dir)
-    try:
-        done = folder.step(a.step)
-    except KeyError as exc:
-        raise ValueError(exc.args[0]) from None
+    done = folder.step(a.step)
     loaded = load_run(folder.path / "run.yaml")
     box = select(uncertain_box(loaded.config), a.parameters)
     base = loaded.cases[loaded.case_names(loaded.config.steps[done.index].cases)[0]].params

@@ -20,6 +20,7 @@ __all__ = [
     "MopsError",
     "RunFolderError",
     "RunFolderLocked",
+    "NoSuchStep",
     "StartPointFailure",
     "Interrupted",
     "EXIT_OK",
@@ -42,6 +43,13 @@ class RunFolderError(MopsError):
 
 class RunFolderLocked(RunFolderError):
     """Another live process holds the run folder's lock."""
+
+
+class NoSuchStep(MopsError, KeyError):
+    """A step the run folder has not completed was asked for (a ``KeyError`` too: a lookup by name)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
 
 
 class StartPointFailure(MopsError):

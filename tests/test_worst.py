@@ -156,7 +156,11 @@ def test_without_the_loop_the_worst_model_violates_and_mops_worst_finds_it(tmp_p
     text = capsys.readouterr().out
     assert "violates its demand" in text and "tune_worst: {params: {k: 3.0, m: 0.5}}" in text
     assert main(["worst", str(tmp_path / "plain"), "--step", "nope", "--parameters", "k"]) == 2
-    assert "no completed step 'nope'" in capsys.readouterr().err
+    # refusals in one line, the message alone (no exception name, no traceback hint)
+    assert capsys.readouterr().err.strip().splitlines() == [
+        f"mops: {tmp_path / 'plain'}: no completed step 'nope' (completed: tune, again)"]
+    assert main(["worst", str(tmp_path / "plain"), "--parameters", "zz"]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == ["mops: no uncertain parameter matches 'zz' (uncertain: k, m)"]
 
 
 def test_loop_with_search(tmp_path):

@@ -40,7 +40,7 @@ __all__ = ["RobustError", "RobustCriterion", "RobustOutcome", "robust", "draw", 
 
 
 class RobustError(MopsError, ValueError):
-    """``mops robust`` cannot run: no such step, no uncertain box, or no criterion with a registered bound."""
+    """``mops robust`` cannot run: no uncertain box, or no criterion with a registered bound."""
 
 
 @dataclass
@@ -109,16 +109,14 @@ def robust(run_dir: str | Path, step: str | None = None, parameters: Sequence[st
 
     Raises
     ------
+    NoSuchStep
+        For a step the folder has not completed.
     RobustError
-        For a step the folder has not completed, without an uncertain box, or when no criterion of the step
-        has a registered bound.
+        Without an uncertain box, or when no criterion of the step has a registered bound.
     """
     start = time.perf_counter()
     folder = RunFolder(run_dir)
-    try:
-        done = folder.step(step)
-    except KeyError as exc:
-        raise RobustError(exc.args[0]) from None
+    done = folder.step(step)
     loaded = folder.load()  # as the run ran: the held values its steps recorded
     cfg = loaded.config
     box = uncertain_box(cfg)

@@ -30,6 +30,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from mops import registry
+from mops.errors import MopsError
 from mops.runfile import LoadedRun, RunConfig
 from mops.engine.evaluation import Evaluation
 from mops.solvers.minmax import solve_minmax
@@ -37,13 +38,18 @@ from mops.engine.problem import StepProblem
 from mops.record.reader import Criterion, Reevaluation, evaluate_design
 from mops.record.results import feas_tol
 
-__all__ = ["ALL_CORNERS_UP_TO", "uncertain_box", "select", "corners", "box_samples", "violation", "WorstCase",
-           "find_worst", "case_entry", "worst_case_loop", "rounds_table"]
+__all__ = ["WorstCaseError", "ALL_CORNERS_UP_TO", "uncertain_box", "select", "corners", "box_samples", "violation",
+           "WorstCase", "find_worst", "case_entry", "worst_case_loop", "rounds_table"]
 
 ALL_CORNERS_UP_TO = 10  # parameters; above, a seeded random subset of the 2^n corners
 CHECK_SEED = 1  # the final check draws its points with another seed than the loop (seed 0)
 Box = dict[str, tuple[float, float]]
 Evaluate = Callable[[Mapping[str, Mapping[str, float]]], Reevaluation]
+
+
+class WorstCaseError(MopsError, ValueError):
+    """The worst-case search cannot run: no uncertain parameter matches, no parameter table, no criterion to
+    judge, an unknown method, or a step without a ``worst_case`` option."""
 
 
 def uncertain_box(config: RunConfig) -> Box:
@@ -57,7 +63,7 @@ def uncertain_box(config: RunConfig) -> Box:
     if config.uncertain_from:
         table = getattr(registry.get("models", config.uncertain_from), "parameters", None)
         if table is None:
-            raise ValueError(f"model {config.uncertain_from!r} has no parameter table (attribute 'parameters')")
+            raise WorstCaseError(f"model {config.uncertain_from!r} has no parameter table (attribute 'parameters')")
         box = {p.name: (float(p.lower), float(p.upper)) for p in table
                if p.kind == "uncertain" and np.isfinite(p.lower) and np.isfinite(p.upper) and p.lower < p.upper}
     return box | {n: (float(lo), float(hi)) for n, (lo, hi) in config.uncertain.items()}
@@ -67,7 +73,7 @@ def select(box: Box, patterns: Sequence[str]) -> Box:
     """The parameters of ``box`` matching any of ``patterns`` (names or shell patterns), in box order."""
     unmatched = [p for p in patterns if not any(fnmatch.fnmatchcase(n, p) for n in box)]
     if unmatched:
-        raise ValueError(f"no uncertain parameter matches {', '.join(map(repr, unmatched))} "
+        raise WorstCaseError(f"no uncertain parameter matches {', '.join(map(repr, unmatched))} "
                          f"(uncertain: {', '.join(box) or 'none'})")
     return {n: r for n, r in box.items() if any(fnmatch.fnmatchcase(n, p) for p in patterns)}
 
@@ -147,7 +153,7 @@ def _worst_of(step: str, cases: Mapping[str, Mapping[str, float]], criteria: Seq
               varied: Sequence[str]) -> WorstCase:
     judged = [c for c in criteria if c.case in cases and np.isfinite(violation(c))]
     if not judged:
-        raise ValueError(f"step {step!r} has no objective or inequality criterion on the evaluated cases")
+        raise WorstCaseError(f"step {step!r} has no objective or inequality criterion on the evaluated cases")
     per: dict[str, dict[str, Any]] = {}
     for c in judged:
         if c.key not in per or c.scaled > per[c.key]["scaled"]:
@@ -190,7 +196,7 @@ def find_worst(evaluate: Evaluate, step: str, base: Mapping[str, float], box: Bo
     if method == "corners":
         return worst
     if method != "search":
-        raise ValueError(f"unknown worst-case method {method!r} (corners or search)")
+        raise WorstCaseError(f"unknown worst-case method {method!r} (corners or search)")
     names = list(box)
     lo, hi = np.array([box[n][0] for n in names]), np.array([box[n][1] for n in names])
 
@@ -251,7 +257,7 @@ def worst_case_loop(loaded: LoadedRun, index: int, start: Mapping[str, float], t
     step = loaded.config.steps[index]
     opt = step.worst_case
     if opt is None:
-        raise ValueError(f"step {step.name!r} has no worst_case option")
+        raise WorstCaseError(f"step {step.name!r} has no worst_case option")
     box = select(uncertain_box(loaded.config), opt.parameters)
     own = loaded.case_names(step.cases)
     base = dict(loaded.cases[own[0]].params)

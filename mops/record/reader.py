@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from mops.core.held import NOTHING_HELD, Held
+from mops.errors import NoSuchStep
 from mops.record.recorder import read_history, read_meta, read_steps
 from mops.record.replay import Reevaluation, evaluate_design, step_index
 from mops.record.results import Criterion, Perturbation, RunResult, StepResult
@@ -200,7 +201,8 @@ class RunFolder:
         for s in self.steps:
             if s.name == step:
                 return s
-        raise KeyError(f"{self.path}: no completed step {step!r} (completed: {', '.join(s.name for s in self.steps)})")
+        completed = ", ".join(s.name for s in self.steps)
+        raise NoSuchStep(f"{self.path}: no completed step {step!r} (completed: {completed})")
 
     @property
     def evaluations(self) -> list[RecordedEvaluation]:
