@@ -21,6 +21,7 @@ __all__ = [
     "RunFolderError",
     "RunFolderLocked",
     "NoSuchStep",
+    "NotARunFolder",
     "StartPointFailure",
     "Interrupted",
     "EXIT_OK",
@@ -50,6 +51,11 @@ class NoSuchStep(MopsError, KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0]) if self.args else ""
+
+
+class NotARunFolder(MopsError, FileNotFoundError):
+    """A folder that does not exist, or holds neither ``result.json`` nor ``history.sqlite`` (a
+    ``FileNotFoundError`` too)."""
 
 
 class StartPointFailure(MopsError):

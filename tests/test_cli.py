@@ -60,6 +60,16 @@ def test_config_error_exit_code_and_message(toy_run, capsys):
     assert f"{path}:4: tunables.a.lowr: unknown key" in err
 
 
+@pytest.mark.parametrize("command", ["report", "assess", "robust"])
+def test_a_folder_that_is_no_run_folder_is_refused_in_one_line(tmp_path, capsys, command):
+    """Neither a missing folder nor one without result.json or history.sqlite: exit 2, the message alone."""
+    assert main([command, str(tmp_path / "missing")]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [f"mops: {tmp_path / 'missing'}: no such run folder"]
+    assert main([command, str(tmp_path)]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        f"mops: {tmp_path} holds neither result.json nor history.sqlite: not a run folder"]
+
+
 def test_schema_and_plugins(capsys):
     assert main(["schema"]) == 0
     assert json.loads(capsys.readouterr().out)["title"] == "RunConfig"

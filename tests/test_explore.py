@@ -116,7 +116,7 @@ def test_live_report_refreshes_at_most_every_interval(toy_folder):
     assert LiveReport(toy_folder.path, None).summary(10.0).startswith("live report: 0 refreshes")
     broken = LiveReport(toy_folder.path / "missing", every_s=0.0)
     broken()  # a failing refresh never stops the run: it is kept and reported, and no more are tried
-    assert broken.error.startswith("FileNotFoundError") and "stopped after a failure" in broken.summary(1.0)
+    assert broken.error.startswith("NotARunFolder") and "stopped after a failure" in broken.summary(1.0)
 
 
 def test_run_reports_live_refreshes_on_its_stream(toy_run, tmp_path):

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from mops.core.held import NOTHING_HELD, Held
-from mops.errors import NoSuchStep
+from mops.errors import NoSuchStep, NotARunFolder
 from mops.record.recorder import read_history, read_meta, read_steps
 from mops.record.replay import Reevaluation, evaluate_design, step_index
 from mops.record.results import Criterion, Perturbation, RunResult, StepResult
@@ -131,11 +131,11 @@ class RunFolder:
     def __init__(self, path: str | Path):
         self.path = Path(path)
         if not self.path.is_dir():
-            raise FileNotFoundError(f"{self.path}: no such run folder")
+            raise NotARunFolder(f"{self.path}: no such run folder")
         self._db = self.path / "history.sqlite"
         result = self.path / "result.json"
         if not result.exists() and not self._db.exists():
-            raise FileNotFoundError(f"{self.path} holds neither result.json nor history.sqlite: not a run folder")
+            raise NotARunFolder(f"{self.path} holds neither result.json nor history.sqlite: not a run folder")
         self.meta: dict[str, str] = read_meta(self._db) if self._db.exists() else {}
         self.result: dict[str, Any] = self._read_result()
         self._evaluations: list[RecordedEvaluation] | None = None
