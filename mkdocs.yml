@@ -38,7 +38,7 @@ plugins:
             filters: ["!^_"]
             heading_level: 2
 hooks:
-  - docs/gen_reference.py   # the command reference, the criteria glossary and the solver options, made at build time
+  - docs/gen_reference.py   # refuses a build whose committed generated pages (commands, criteria, solver options) are stale
 exclude_docs: |
   *.py
 nav:

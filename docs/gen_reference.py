@@ -1,10 +1,12 @@
-"""The generated reference pages of the documentation site: a MkDocs hook (``hooks:`` in ``mkdocs.yml``).
+"""The generated reference pages of the documentation site, and the MkDocs hook that keeps them true
+(``hooks:`` in ``mkdocs.yml``).
 
 ``commands.md`` comes from the ``mops`` command line's own parsers (and the registered benchmarks and
 models), ``criteria.md`` from the criteria of the run files ``setups/*.yaml``, ``solver-options.md``
-from the option schemas of the registered min-max back-ends. They are made at every
-``mkdocs build`` and never committed, so they cannot drift from the code; ``tests/test_docs_reference.py``
-checks what they hold.
+from the option schemas of the registered min-max back-ends. They are committed in ``docs/`` (readable
+without building the site); ``python docs/gen_reference.py`` writes them again after a change of the code
+they come from. The hook stops ``mkdocs build`` when a committed page differs from what the code makes now,
+and ``tests/test_docs_reference.py`` checks the same and what the pages hold, so they cannot drift.
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ from pathlib import Path
 
 import yaml
 from mkdocs.config.defaults import MkDocsConfig
-from mkdocs.structure.files import File, Files
+from mkdocs.exceptions import PluginError
 
 ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
 WIDTH = "100"   # help text wrapped at a fixed width, so that the page is the same on any terminal
 
 
@@ -61,7 +64,7 @@ def commands_page() -> str:
 
     parser = arguments.parser()
     lines = ["# Command reference", "",
-             "Generated from the command line's parsers at every build of this site. Exit codes: 0 success; 1 a step unmet (`mops run`), a regression found (`mops regress`)",
+             "Generated from the command line's parsers (`python docs/gen_reference.py`). Exit codes: 0 success; 1 a step unmet (`mops run`), a regression found (`mops regress`)",
              "or an assessment not passed (`mops assess`); 2 bad input or a refused run; 130 / 143 stopped by",
              "SIGINT / SIGTERM. `--json` prints exactly one JSON line on stdout; progress goes to stderr.", ""]
     lines += _block("mops", parser.format_help())
@@ -102,8 +105,8 @@ def criteria_page() -> str:
                 row = rows.setdefault((code, setup), {"c": c, "files": []})
                 row["files"].append(path.name)
     lines = ["# Criteria glossary", "",
-             "Every criterion code of the run files in `setups/`, generated from them at every build of this",
-             "site. Scaling as in [Concepts](concepts.md#scaling): a criterion meets its demand when its",
+             "Every criterion code of the run files in `setups/`, generated from them (`python",
+             "docs/gen_reference.py`). Scaling as in [Concepts](concepts.md#scaling): a criterion meets its demand when its",
              "scaled value c^ is at most 1; the role shown is the set-up's default, which steps may change.",
              "Units are those the run file declares (`-`: dimensionless).", "",
              "| code | set-up | unit | scaling | role | what | analysis: function | run files |",
@@ -127,7 +130,7 @@ def solver_options_page() -> str:
     from mops.solvers import COMMON_OPTIONS, solvers
 
     lines = ["# Solver options", "",
-             "Generated from the option schemas of the registered back-ends at every build of this site",
+             "Generated from the option schemas of the registered back-ends (`python docs/gen_reference.py`)",
              "([solvers](solvers.md) says how they are used). A run file sets them under",
              "`steps[i].solver.options` (and `max_evals` beside `method`); `mops.solve_minmax` takes them as",
              "`options=`. An unknown option, or one of another back-end, is an error.", "",
@@ -144,8 +147,25 @@ def solver_options_page() -> str:
 PAGES = {"commands.md": commands_page, "criteria.md": criteria_page, "solver-options.md": solver_options_page}
 
 
-def on_files(files: Files, config: MkDocsConfig) -> Files:
-    """MkDocs hook: add the generated pages to the site's files."""
+def stale_pages() -> list[str]:
+    """The generated pages whose file in ``docs/`` differs from what the code makes now (or is missing)."""
+    return [name for name, make in PAGES.items()
+            if not (DOCS / name).exists() or (DOCS / name).read_text() != make()]
+
+
+def write_pages() -> None:
+    """Write every generated page into ``docs/``."""
     for name, make in PAGES.items():
-        files.append(File.generated(config, name, content=make()))
-    return files
+        (DOCS / name).write_text(make())
+
+
+def on_pre_build(config: MkDocsConfig) -> None:
+    """MkDocs hook: refuse to build the site from generated pages the code no longer makes."""
+    stale = stale_pages()
+    if stale:
+        raise PluginError(f"docs/{', docs/'.join(stale)} differ from what the code makes now: "
+                          "run python docs/gen_reference.py and commit them")
+
+
+if __name__ == "__main__":
+    write_pages()

@@ -54,7 +54,8 @@ def reproducible(result: dict) -> list[dict]:
 
 
 def gen_reference():
-    """``docs/gen_reference.py``, the MkDocs hook that makes the site's reference pages, loaded as a module."""
+    """``docs/gen_reference.py`` (it writes the site's generated reference pages; its MkDocs hook checks them), loaded
+    as a module."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("gen_reference", Path(__file__).resolve().parents[1] / "docs"

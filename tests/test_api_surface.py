@@ -141,12 +141,12 @@ def test_a_planted_engine_import_fails_the_check(tmp_path):
 
 
 def test_notebook_cells_and_markdown_blocks_are_read(tmp_path):
-    (tmp_path / "page.md").write_text("text\n```python\nfrom mops.registry import names\n```\n"
+    (tmp_path / "index.md").write_text("text\n```python\nfrom mops.registry import names\n```\n"
                                       "```bash\nmops plugins\n```\n")
     (tmp_path / "nb.ipynb").write_text('{"cells": [{"cell_type": "code", "source": ["%matplotlib inline\\n",'
                                        '"import mops.record.reader"]}, {"cell_type": "markdown", "source": '
                                        '["from mops.x import y"]}]}')
     assert folder_violations(tmp_path) == {"nb.ipynb": ["line 1: mops.record.reader is not the public API "
                                                         "(mops, mops.api)"],
-                                           "page.md:1": ["line 1: mops.registry is not the public API "
+                                           "index.md:1": ["line 1: mops.registry is not the public API "
                                                          "(mops, mops.api)"]}

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from conftest import gen_reference
 from mops.runfile import json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,10 +24,9 @@ def _files() -> list[Path]:
 
 
 def _generated() -> set[str]:
-    """File names a run writes, as docs/run-folder.md documents them, and the site's generated pages
-(not files of the repository)."""
+    """File names a run writes, as docs/run-folder.md documents them (not files of the repository)."""
     text = (DOCS / "run-folder.md").read_text()
-    return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text)) | set(gen_reference().PAGES)
+    return set(re.findall(r"`([\w.-]+\.(?:md|yaml|py|ipynb))`", text))
 
 
 def _run_folders() -> set[str]:

@@ -1,6 +1,7 @@
-"""The reference pages cannot drift: the generated pages (made at every site build by the hook
-docs/gen_reference.py) cover every command, option, benchmark, model and criterion, and the run-file
-reference documents every key of the schema in the section of the mapping that has it."""
+"""The reference pages cannot drift: the generated pages (committed in docs/, written by
+docs/gen_reference.py) are what the code makes now and cover every command, option, benchmark, model and
+criterion, and the run-file reference documents every key of the schema in the section of the mapping that
+has it."""
 
 import re
 from pathlib import Path
@@ -53,6 +54,12 @@ def undocumented(page: str, schema: dict) -> list[str]:
         text = section(page, heading)
         missing += [f"{heading}: {k}" for k in props if f"`{k}`" not in text]
     return missing
+
+
+def test_the_committed_generated_pages_are_what_the_code_makes_now():
+    gen = gen_reference()
+    assert gen.stale_pages() == [], "run python docs/gen_reference.py and commit the pages"
+    assert sorted(p.name for p in gen.DOCS.glob("*.md") if p.name in gen.PAGES) == sorted(gen.PAGES)
 
 
 def test_command_reference_covers_every_command_option_benchmark_and_model():
