@@ -152,7 +152,7 @@ def robust(run_dir: str | Path, step: str | None = None, parameters: Sequence[st
                                        time.perf_counter() - t0))
     if not out:
         raise RobustError(f"no criterion of step {done.name!r} has a registered robustness bound "
-                         f"(robust plug-ins cover: {', '.join(plugins) or 'none'})")
+                          f"(robust plug-ins cover: {', '.join(plugins) or 'none'})")
     return RobustOutcome(done.name, case_name, box, out, time.perf_counter() - start)
 
 

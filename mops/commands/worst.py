@@ -74,7 +74,7 @@ def select(box: Box, patterns: Sequence[str]) -> Box:
     unmatched = [p for p in patterns if not any(fnmatch.fnmatchcase(n, p) for n in box)]
     if unmatched:
         raise WorstCaseError(f"no uncertain parameter matches {', '.join(map(repr, unmatched))} "
-                         f"(uncertain: {', '.join(box) or 'none'})")
+                             f"(uncertain: {', '.join(box) or 'none'})")
     return {n: r for n, r in box.items() if any(fnmatch.fnmatchcase(n, p) for p in patterns)}
 
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from mops.runfile.yamltext import ConfigError, UniqueKeyLoader, key_path
+from mops.runfile.yamltext import ConfigError, key_path, parse_yaml
 
 __all__ = ["apply_overrides", "parse_override"]
 
@@ -26,7 +26,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
         raise ConfigError([f"--set {text}: expected KEY=VALUE with a dotted KEY, e.g. "
                            f"steps.flare_100.solver.options.starts=4"])
     try:
-        parsed = yaml.load(value, Loader=UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+        parsed, _ = parse_yaml(value)
     except yaml.YAMLError as exc:
         raise ConfigError([f"--set {text}: the value is not YAML: {exc}"]) from None
     return [p.strip() for p in parts], parsed
