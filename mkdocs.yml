@@ -75,6 +75,10 @@ nav:
       - Flutter section: models/flutter.md
       - Boeing 737 (JSBSim): models/737.md
       - Boeing 787-8 (JSBSim): models/787-8.md
+      - Airbus A320 (JSBSim): models/A320.md
+      - McDonnell Douglas MD-11 (JSBSim): models/MD11.md
+      - Boeing 747 (JSBSim): models/B747.md
+      - Bombardier Global 5000 (JSBSim): models/global5000.md
   - Reference:
       - Run file: run-file.md
       - Run folder: run-folder.md

@@ -117,12 +117,13 @@ def test_an_unknown_section_is_refused(tmp_path):
         load("737", root)
 
 
-@pytest.mark.parametrize("name", ["737", "787-8"])
-def test_mass_cg_and_inertia_are_jsbsims(name):
+@pytest.mark.parametrize("name", ["737", "787-8", "A320", "MD11", "B747", "global5000"])
+def test_mass_cg_and_inertia_are_jsbsims(name, tmp_path):
     import jsbsim
 
     fdm = jsbsim.FGFDMExec(None)
     fdm.set_debug_level(0)
+    fdm.set_output_path(str(tmp_path))  # the Global 5000's <output> writes global5000.csv: not into the checkout
     fdm.load_model(name)
     fdm.run_ic()
     d = load(name)
@@ -131,6 +132,8 @@ def test_mass_cg_and_inertia_are_jsbsims(name):
         assert d.cg[i] == pytest.approx(fdm[f"inertia/cg-{a}-in"] * FT / 12, abs=1e-5)
     for (i, j), k in {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 2): "ixz"}.items():
         assert d.inertia[i, j] == pytest.approx(fdm[f"inertia/{k}-slugs_ft2"] * SLUG * FT**2, rel=1e-6)
+    # a unitless <wing_incidence> is in rad, as JSBSim reads it (the Global 5000's "2.00": 2 rad)
+    assert d.wing_incidence == pytest.approx(fdm["metrics/iw-rad"], abs=1e-12)
 
 
 def test_the_model_offers_the_signals_the_laws_read():
@@ -155,7 +158,7 @@ def test_mops_trim_jsbsim_prints_one_json_line(capsys):
     assert values["elevator"] < 0.0 < values["alpha"]  # nose-up elevator (JSBSim's sign) at positive alpha
 
 
-@pytest.mark.parametrize("name", ["737", "787-8"])
+@pytest.mark.parametrize("name", ["737", "787-8", "A320", "MD11", "B747", "global5000"])
 def test_the_data_sheet_lists_every_parameter(name):
     from pathlib import Path
 
@@ -172,6 +175,58 @@ def test_a_trim_beyond_the_surface_and_throttle_limits_is_refused():
     assert model.input_limits()["elevator"] == (-0.35, 0.35)  # the file's elevator aerosurface_scale range
     with pytest.raises(TrimError, match=r"throttle1 = .* outside \[0, 1\].*elevator = .* outside \[-0.35, 0.35\]"):
         trim_flight(model, 30.0, 0.0, 300.0)
+
+
+def test_the_main_gear_point_is_between_the_braked_main_wheels():
+    """The A320 declares its engine pods and wing tips as BOGEY contacts off the centreline too (no brakes):
+    the main-gear point is the mid point of its LEFT and RIGHT braked wheels, 3.6 m below the CG's level."""
+    from models.environment.units import FT
+
+    model = JSBSimModel(load("A320"))
+    assert [(c.name, c.brake_group) for c in model.main_gear] == [("LEFT_MLG", "LEFT"), ("RIGHT_MLG", "RIGHT")]
+    p = model.PARAMETERS.vector({})
+    _, y = model.aircraft_function()(np.zeros(len(model.STATE_NAMES)), np.zeros(len(model.INPUT_NAMES)), np.zeros(3), p, 0.0)
+    outputs = dict(zip(model.OUTPUT_NAMES, np.asarray(y).ravel()))
+    cg_z = p[model.PARAMETERS.names.index("cg_z")]
+    # level attitude, CG at h = 0: the gear point's height is its structural z (142 in below the frame's
+    # origin, z up) less the CG's
+    assert outputs["h_gear"] == pytest.approx(-142.0 * FT / 12 - cg_z, abs=1e-9)
+
+
+def test_a_surface_limit_is_the_scale_s_range_times_its_gain():
+    """The A320's elevator scale maps the command onto -25 to 35 and multiplies by 0.018 (FGGain's order):
+    -0.45 to 0.63 rad. An approach at 75 m/s would need -0.59 rad: refused (JSBSim's own trim fails there,
+    tests/test_jsbsim_validation.py)."""
+    from models.jsbsim.operating_point import trim_flight
+    from models.trim import TrimError
+
+    model = JSBSimModel(load("A320"))
+    assert model.input_limits()["elevator"] == pytest.approx((-25 * 0.018, 35 * 0.018), abs=1e-15)
+    assert model.input_limits()["rudder"] == pytest.approx((-25 * 0.01745, 25 * 0.01745), abs=1e-15)
+    with pytest.raises(TrimError, match=r"elevator = -0\.59.* outside \[-0\.45, 0\.63\]"):
+        trim_flight(model, 75.0, np.radians(-3.0), 300.0, params={"flaps": 1.0, "gear": 1.0})
+
+
+def test_a_gain_given_as_a_property_is_refused_with_file_and_line(tmp_path):
+    """A gain may name a property (the Global 5000's yaw damper: fcs/yaw-damper-enable), which the importer
+    does not follow: on a chain it reads (here the 737's elevator scale) it stops, naming the element."""
+    path, line, root = _copy(tmp_path, "737", "<input>fcs/pitch-trim-sum</input>\n                <range>",
+                             "<input>fcs/pitch-trim-sum</input>\n<gain>fcs/yaw-damper-enable</gain>\n                <range>")
+    with pytest.raises(UnsupportedElement, match=f"{path}:{line + 1}: <gain> a gain given as a property or function"):
+        JSBSimModel(load("737", root)).input_limits()
+
+
+def test_an_afterburner_is_refused_and_an_injected_engine_imported_uncommanded(tmp_path):
+    """The 747's engines declare water injection, which acts only while its command is set (never, in the
+    import: no input sets it); an afterburner would change the thrust at full throttle: refused."""
+    assert load("B747").engines  # <injected>1</injected>: imported
+    _, _, root = _copy(tmp_path, "B747", "<wingarea", "<wingarea")
+    engine = root / "engine" / "GE-CF6-80C2-B1F.xml"
+    text = engine.read_text()
+    assert text.count("<augmented>         0 </augmented>") == 1
+    engine.write_text(text.replace("<augmented>         0 </augmented>", "<augmented>         1 </augmented>"))
+    with pytest.raises(UnsupportedElement, match=r"GE-CF6-80C2-B1F.xml:\d+: <augmented> an afterburner is not"):
+        load("B747", root)
 
 
 def test_an_aircraft_from_a_users_folder(tmp_path, capsys):

@@ -8,29 +8,41 @@ import pytest
 
 from models.jsbsim.definition import aircraft_file
 from models.jsbsim.reference import (
-    YAW_DAMPER_INPUT,
+    yaw_damper_inputs,
     JSBSimReference,
     reference_root,
 )
 
 
-def test_the_reference_copy_changes_only_the_planet_and_the_yaw_damper(tmp_path):
-    original = aircraft_file("737").read_text()
-    copy = (reference_root("737", tmp_path, yaw_damper=False) / "aircraft" / "737" / "737.xml").read_text()
+@pytest.mark.parametrize("name, dampers", [("737", 1), ("A320", 2)])
+def test_the_reference_copy_changes_only_the_planet_and_the_yaw_damper(tmp_path, name, dampers):
+    """The 737's yaw damper enters its rudder sum as one input (fcs/yaw-damper-final), the A320's as two
+    (fcs/yaw-damper-rate, fcs/yaw-damper-beta): the copy leaves out those and nothing else."""
+    original = aircraft_file(name).read_text()
+    copy = (reference_root(name, tmp_path, yaw_damper=False) / "aircraft" / name / f"{name}.xml").read_text()
     start, end = copy.index("<planet"), copy.index("</planet>") + len("</planet>\n")
     assert '<rotation_rate unit="RAD/SEC">0</rotation_rate>' in copy[start:end]
-    assert copy[:start] + copy[end:] == original.replace(YAW_DAMPER_INPUT, "", 1)
+    dropped = yaw_damper_inputs(name, original)
+    assert len(dropped) == dampers and all("fcs/yaw-damper" in d for d in dropped)
+    kept = original
+    for d in dropped:
+        kept = kept.replace(d, "")
+    assert copy[:start] + copy[end:] == kept
 
 
 @pytest.mark.parametrize("damper", [True, False])
-def test_without_the_yaw_damper_the_rudder_is_the_scaled_command(tmp_path, damper):
-    """The 737's rudder: 0.35 rad per unit command (its FCS file); the yaw damper adds r feedback."""
-    ref = JSBSimReference("737", reference_root("737", tmp_path, yaw_damper=damper))
-    ref.trim(72.0, np.radians(-3.0), 300.0, 1.0, 1.0)
+@pytest.mark.parametrize("name, trim, rad_per_command", [("737", (72.0, -3.0, 300.0), 0.35),
+                                                         ("A320", (85.0, -3.0, 300.0), 25 * 0.01745)])
+def test_without_the_yaw_damper_the_rudder_is_the_scaled_command(tmp_path, damper, name, trim, rad_per_command):
+    """The rudder per unit command of the FCS files (the 737's 0.35 rad; the A320's range of 25 times a
+    gain of 0.01745 rad); the yaw damper adds r (and on the A320 beta) feedback."""
+    ref = JSBSimReference(name, reference_root(name, tmp_path, yaw_damper=damper))
+    V, gamma, h = trim
+    ref.trim(V, np.radians(gamma), h, 1.0, 1.0)
     _, positions = ref.run({"rudder": np.full(480, 0.1)})
     states = ref.states()
     assert abs(states["r"]) > 1e-3  # the aircraft yaws
-    feedback = np.max(np.abs(positions["rudder"] - 0.35 * 0.1))
+    feedback = np.max(np.abs(positions["rudder"] - rad_per_command * 0.1))
     assert (feedback > 1e-3) if damper else (feedback < 1e-12)
 
 
@@ -42,3 +54,4 @@ def test_the_reference_planet_neither_turns_nor_curves(tmp_path):
     states, _ = ref.run({"elevator": np.zeros(2400)}, every=4)
     assert np.max(np.abs(states["theta"] - trimmed.states["theta"])) < 1e-5
     assert np.max(np.abs(states["psi"])) < 1e-5
+

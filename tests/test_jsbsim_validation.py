@@ -1,11 +1,11 @@
-"""The imported 737 and 787-8 against JSBSim itself: trims and 30 s doublet responses.
+"""The imported 737, 787-8, A320, MD-11, 747 and Global 5000 against JSBSim itself: trims and 30 s doublet responses.
 
 JSBSim's model has more than the import; the reference and these tests handle each difference so:
 
 * earth rotation, curvature and WGS84 gravity: not in the import (flat, non-rotating earth); the
   reference (models/jsbsim/reference.py) flies a copied file over a non-rotating sphere of 1e9 m radius with inverse-square
   gravity, and the model's ``planet_radius`` is set to the same radius;
-* the 737's and 787-8's yaw dampers (JSBSim's own flight control feedback): not imported (the
+* the yaw dampers of the six files (JSBSim's own flight control feedback): not imported (the
   model's inputs are surface positions); the response reference is a copy of the file without the
   yaw damper in the rudder sum, and the import is driven by the surface positions JSBSim's flight
   control system produced from the doublet commands;
@@ -34,6 +34,16 @@ CONDITIONS = {
             (150.0, 0.0, 3000.0, 0.0, 0.0), (120.0, 2.0, 1500.0, 0.0, 0.0)],
     "787-8": [(80.0, -3.0, 300.0, 1.0, 1.0), (85.0, 0.0, 600.0, 1.0, 1.0), (80.0, -3.0, 150.0, 1.0, 1.0),
               (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
+    "A320": [(85.0, -3.0, 300.0, 1.0, 1.0), (90.0, 0.0, 600.0, 1.0, 1.0), (85.0, -3.0, 150.0, 1.0, 1.0),
+             (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
+    "MD11": [(75.0, -3.0, 300.0, 1.0, 1.0), (80.0, 0.0, 600.0, 1.0, 1.0), (75.0, -3.0, 150.0, 1.0, 1.0),
+             (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
+    # half flaps on two approaches: with full flaps at 80 m/s and more JSBSim's own trim fails (the file's flap
+    # lift puts alpha below -5 deg there)
+    "B747": [(80.0, -3.0, 300.0, 0.5, 1.0), (90.0, 0.0, 600.0, 0.5, 1.0), (75.0, -3.0, 150.0, 1.0, 1.0),
+             (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
+    "global5000": [(70.0, -3.0, 300.0, 1.0, 1.0), (75.0, 0.0, 600.0, 1.0, 1.0), (70.0, -3.0, 150.0, 1.0, 1.0),
+                   (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
 }
 DT = 1.0 / 120.0  # s, the import's frame; the reference runs 4 JSBSim frames of 1/480 s in each
 SUB = 4
@@ -70,7 +80,22 @@ def test_trim_matches_jsbsim(name, condition, models, symbolic, roots):
     assert abs(np.degrees(v["alpha"] - ref.alpha)) < 0.05
     assert abs(np.degrees(v["elevator"] - ref.elevator)) < 0.1
     assert abs(v["throttle1"] - ref.throttle) < 0.01
-    assert v["throttle1"] == pytest.approx(v["throttle2"], abs=1e-12)
+    engines = range(2, models[name].engine_count + 1)
+    assert all(v[f"throttle{i}"] == pytest.approx(v["throttle1"], abs=1e-12) for i in engines)
+
+
+def test_where_jsbsim_finds_no_trim_for_want_of_elevator_the_import_refuses_too(models, symbolic, roots):
+    """The A320 at 75 m/s on a -3 deg approach would need more nose-up elevator than its scale's range
+    times its gain (-0.45 rad): JSBSim's trim fails, the import names the elevator."""
+    import jsbsim
+
+    from models.trim import TrimError
+
+    with pytest.raises(jsbsim.TrimFailureError):
+        JSBSimReference("A320", roots["A320", True]).trim(75.0, np.radians(-3.0), 300.0, 1.0, 1.0)
+    with pytest.raises(TrimError, match="elevator"):
+        trim_flight(models["A320"], 75.0, np.radians(-3.0), 300.0, params=_params(models["A320"], 1.0, 1.0),
+                    symbolic=symbolic["A320"])
 
 
 def _doublet(n: int, start: float, width: float, amplitude: float) -> np.ndarray:

@@ -58,11 +58,13 @@ def aircraft_file(name: str, root: str | Path | None = None) -> Path:
 
 @dataclass(frozen=True)
 class Contact:
-    """A ground contact point: name, type (BOGEY or STRUCTURE), structural location [m]."""
+    """A ground contact point: name, type (BOGEY or STRUCTURE), structural location [m] and brake group
+    (``LEFT``, ``RIGHT``, ... of JSBSim's braked wheels; ``NONE``)."""
 
     name: str
     kind: str
     location: tuple[float, float, float]
+    brake_group: str = "NONE"
 
 
 @dataclass(frozen=True)
@@ -141,9 +143,11 @@ def _turbine(path: Path) -> Turbine:
     root = parse(path)
     if root.tag != "turbine_engine":
         raise UnsupportedElement(root, "is not a turbine engine (the importer reads <turbine_engine> only)")
-    for flag in ("augmented", "injected"):
-        if root.find(flag) is not None and root.find(flag).number() != 0:
-            raise UnsupportedElement(root.find(flag), "afterburner and water injection are not imported")
+    augmented = root.find("augmented")
+    if augmented is not None and augmented.number() != 0:
+        raise UnsupportedElement(augmented, "an afterburner is not imported")
+    # <injected>: water injection acts only while propulsion/engine[i]/injection_cmd is set (JSBSim's default
+    # 0), which no input of the import sets: an injected engine is imported as JSBSim flies it uncommanded
     functions = {f.attrib.get("name", ""): f for f in root.findall("function")}
     for name in functions:
         if name not in ("IdleThrust", "MilThrust", "N2SpoolUp", "N2SpoolDown", "N1SpoolUp", "N1SpoolDown"):
@@ -215,7 +219,8 @@ def load(name_or_path: str | Path, root: str | Path | None = None, fuel: float =
     for tank_mass, where in tanks:
         masses.append((fuel * tank_mass, where))
     mass, cg, inertia = _with_inertia(mb, masses)
-    contacts = tuple(Contact(c.attrib.get("name", ""), c.attrib.get("type", "BOGEY"), c.require("location").location())
+    contacts = tuple(Contact(c.attrib.get("name", ""), c.attrib.get("type", "BOGEY"), c.require("location").location(),
+                             c.find("brake_group").text.upper() if c.find("brake_group") is not None else "NONE")
                      for c in doc.require("ground_reactions").findall("contact"))
     fcs = doc.find("flight_control")
     components = tuple(comp for ch in (fcs.findall("channel") if fcs is not None else []) for comp in ch.children)
@@ -238,7 +243,7 @@ def load(name_or_path: str | Path, root: str | Path | None = None, fuel: float =
     return Definition(
         name=doc.attrib.get("name", path.stem), file=path,
         wing_area=metrics.child_si("wingarea", "FT2"), span=metrics.child_si("wingspan", "FT"),
-        chord=metrics.child_si("chord", "FT"), wing_incidence=metrics.child_si("wing_incidence", "DEG", 0.0),
+        chord=metrics.child_si("chord", "FT"), wing_incidence=metrics.child_si("wing_incidence", "RAD", 0.0),
         aero_rp=aero_rp, mass=mass, cg=cg, inertia=inertia, contacts=contacts, engines=tuple(engines),
         fcs_components=components, aero_functions=tuple(aero.findall("function")), axes=axes,
         left_out=tuple(dict.fromkeys(left_out)))

@@ -32,7 +32,7 @@ import numpy as np
 from models.aircraft import symbolic_model_of
 from models.environment import atmosphere
 from models.environment.units import FT
-from models.jsbsim.definition import Definition, body_offset
+from models.jsbsim.definition import Contact, Definition, body_offset
 from models.jsbsim.functions import function_body
 from models.jsbsim.turbine import spool_rate, thrust
 from models.jsbsim.xmldoc import LBF, Node, UnsupportedElement
@@ -83,7 +83,7 @@ class JSBSimModel:
         self.INPUT_NAMES = (*SURFACES, *[f"throttle{i + 1}" for i in range(n)])
         self.DISTURBANCE_NAMES = DISTURBANCE_NAMES
         self.OUTPUT_NAMES = (*OUTPUT_DOC, *[f"thrust{i + 1}" for i in range(n)])
-        self.main_gear = [c for c in d.contacts if c.kind == "BOGEY" and c.location[1] != 0.0]
+        self.main_gear = _main_gear(d.contacts)
         self.PARAMETERS = self._parameters()
         self.aero_functions: dict[str, Node] = {}
         for f in (*d.aero_functions, *[f for fs in d.axes.values() for f in fs]):
@@ -146,10 +146,7 @@ class JSBSimModel:
             out = sum((inp(i) for i in inputs), ca.SX(0.0))
             if kind == "summer" and comp.find("bias") is not None:
                 out = out + comp.find("bias").number()
-            gain = comp.find("gain")
-            if gain is not None and gain.children:
-                raise UnsupportedElement(gain, "a gain given as a property or function is not imported")
-            k = gain.number() if gain is not None else 1.0
+            k = _gain(comp)
             if kind == "aerosurface_scale":  # FGGain AEROSURFACE_SCALE
                 dom, rng = comp.find("domain"), comp.require("range")
                 in_min, in_max = (dom.require("min").number(), dom.require("max").number()) if dom else (-1.0, 1.0)
@@ -170,14 +167,16 @@ class JSBSimModel:
 
     def input_limits(self) -> dict[str, tuple[float, float]]:
         """Position limits of the inputs [rad, 1]: a surface's from the ``<range>`` of the file's
-        ``aerosurface_scale`` that outputs its position (none if another component does), the
-        throttles 0 to 1 (above 1 JSBSim's turbine augments, which is not imported)."""
+        ``aerosurface_scale`` that outputs its position, times its ``<gain>`` as FGGain applies it (e.g.
+        the A320's elevator: -25 to 35 times 0.018, -0.45 to 0.63 rad; none if another component outputs
+        the position), the throttles 0 to 1 (above 1 JSBSim's turbine augments, which is not imported)."""
         limits = {f"throttle{i + 1}": (0.0, 1.0) for i in range(self.engine_count)}
         for name, prop in SURFACES.items():
             comp = self.fcs_outputs.get(prop)
             if comp is not None and comp.tag == "aerosurface_scale" and comp.find("range") is not None:
-                rng = comp.find("range")
-                limits[name] = (rng.require("min").number(), rng.require("max").number())
+                rng, k = comp.find("range"), _gain(comp)
+                ends = sorted((k * rng.require("min").number(), k * rng.require("max").number()))
+                limits[name] = (ends[0], ends[1])
         return limits
 
     # -- the model -------------------------------------------------------------------------------
@@ -211,6 +210,7 @@ class JSBSimModel:
         signals: dict[str, ca.SX] = {
             "aero/qbar-psf": q_bar / PSF, "aero/alpha-rad": alpha, "aero/beta-rad": beta,
             "aero/alpha-deg": alpha * (180 / np.pi), "aero/beta-deg": beta * (180 / np.pi),
+            "aero/mag-beta-rad": ca.fabs(beta), "aero/mag-beta-deg": ca.fabs(beta) * (180 / np.pi),
             "aero/alpha-wing-rad": alpha + d.wing_incidence,
             "aero/bi2vel": d.span / (2 * Vt), "aero/ci2vel": d.chord / (2 * Vt),
             "aero/h_b-mac-ft": (h_agl + arp_up) / d.span, "aero/h_b-cg-ft": h_agl / d.span,
@@ -329,3 +329,22 @@ class JSBSimModel:
     def symbolic_model(self) -> SymbolicModel:
         """The model as a :class:`~models.trim.SymbolicModel` (d = wind_x, wind_y, wind_z, h_ground)."""
         return symbolic_model_of(self, self.aircraft_function())
+
+
+def _gain(comp: Node) -> float:
+    """The constant ``<gain>`` of a flight control component (1 without one)."""
+    gain = comp.find("gain")
+    if gain is None:
+        return 1.0
+    try:  # a function, or a property's name (the Global 5000's fcs/yaw-damper-enable), is no number
+        return float("x" if gain.children else gain.text)
+    except ValueError:
+        raise UnsupportedElement(gain, "a gain given as a property or function is not imported") from None
+
+
+def _main_gear(contacts: tuple[Contact, ...]) -> list[Contact]:
+    """The main wheels: the BOGEY contacts of the brake groups LEFT and RIGHT (the A320 also declares its
+    engine pods and wing tips as BOGEY contacts off the centreline, without brakes), else, in a file
+    without brake groups, every BOGEY contact off the centreline."""
+    braked = [c for c in contacts if c.kind == "BOGEY" and c.brake_group in ("LEFT", "RIGHT")]
+    return braked or [c for c in contacts if c.kind == "BOGEY" and c.location[1] != 0.0]

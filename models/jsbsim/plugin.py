@@ -9,7 +9,8 @@ outputs by name, plus ``alpha`` [rad], ``elevator`` [rad, JSBSim's sign, ``fcs/e
 and ``throttle`` [0..1].
 
 One plug-in object per aircraft (:class:`AircraftPlugin`); the project's ``mops.models`` entry points
-name ``jsbsim:737`` and ``jsbsim:787-8``; any other aircraft registers with
+name the imports validated against JSBSim (tests/test_jsbsim_validation.py): ``jsbsim:737``, ``jsbsim:787-8``,
+``jsbsim:A320``, ``jsbsim:MD11``, ``jsbsim:B747`` and ``jsbsim:global5000``; any other aircraft registers with
 ``mops.registry.register_model("jsbsim:NAME", AircraftPlugin("NAME"))``.
 """
 
@@ -25,7 +26,7 @@ from models.jsbsim.operating_point import trim_flight
 from models.linearize import linearize as linearize_model
 from models.rcam.plugin import _names, _param
 
-__all__ = ["AircraftPlugin", "boeing_737", "boeing_787_8"]
+__all__ = ["AircraftPlugin", "boeing_737", "boeing_787_8", "airbus_a320", "md_11", "boeing_747", "global_5000"]
 
 
 class AircraftPlugin:
@@ -84,3 +85,7 @@ class AircraftPlugin:
 
 boeing_737 = AircraftPlugin("737")
 boeing_787_8 = AircraftPlugin("787-8")
+airbus_a320 = AircraftPlugin("A320")
+md_11 = AircraftPlugin("MD11")
+boeing_747 = AircraftPlugin("B747")
+global_5000 = AircraftPlugin("global5000")

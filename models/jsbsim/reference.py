@@ -10,7 +10,9 @@ the aircraft file (written into a folder the caller gives) whose only changes ar
   earth: the import is a flat, non-rotating earth model, so Coriolis and centrifugal terms and the
   curvature are left out on both sides (on the earth's radius, the local vertical turns by 7e-4 rad
   over the 4.5 km of a 30 s flight at 150 m/s, which moves u by about 0.2 m/s);
-* optionally, the file's yaw damper taken out of the rudder sum (``<input>fcs/yaw-damper-final``),
+* optionally, the file's yaw damper taken out of the rudder sum (:func:`yaw_damper_inputs`:
+  ``<input>fcs/yaw-damper-final`` of the 737, 787-8, MD-11 and 747, ``-rate`` and ``-beta`` of the A320,
+  ``-rate`` of the Global 5000),
   so that a response shows the airframe, not JSBSim's flight control feedback;
 * optionally, no ground reactions: every contact's spring and damping coefficients zero (the import
   has contact points but no gear forces; a landing ends at the first contact on both sides).
@@ -36,40 +38,55 @@ from models.environment import atmosphere
 from models.environment.units import FT
 from models.jsbsim.definition import aircraft_file, default_root
 
-__all__ = ["REFERENCE_RADIUS", "YAW_DAMPER_INPUT", "SURFACE_PROPS", "COMMAND_PROPS", "ReferenceTrim",
+__all__ = ["REFERENCE_RADIUS", "yaw_damper_inputs", "SURFACE_PROPS", "COMMAND_PROPS", "ReferenceTrim",
            "JSBSimReference", "reference_root"]
 
 REFERENCE_RADIUS = 1e9  # m, assumption: a planet large enough to be flat over a 30 s flight
 
-YAW_DAMPER_INPUT = "<input>fcs/yaw-damper-final</input>"
+_DAMPER_STAGES = (("<input>fcs/yaw-damper-final</input>",),  # 737, 787-8, MD-11, 747: the damper's last stage
+                  ("<input>fcs/yaw-damper-rate</input>", "<input>fcs/yaw-damper-beta</input>"),  # A320: two gains
+                  ("<input>fcs/yaw-damper-rate</input>",))  # Global 5000: a yaw-rate gain alone
+
+
+def yaw_damper_inputs(name: str, text: str) -> tuple[str, ...]:
+    """The inputs through which the yaw damper of aircraft file ``text`` enters its rudder sum: its last
+    stage where it has one, else its rate and sideslip gains, else its rate gain; each must stand in the
+    file once."""
+    for stage in _DAMPER_STAGES:
+        if all(text.count(i) == 1 for i in stage):
+            return stage
+    raise ValueError(f"{name}: no yaw damper input found to take out of the rudder sum ({_DAMPER_STAGES})")
 _GEAR_COEFFICIENT = re.compile(r"(<(spring_coeff|damping_coeff|damping_coeff_rebound)\b[^>]*>)[^<]*(</\2>)")
 
 
 def reference_root(name: str, folder: str | Path, *, yaw_damper: bool = True, ground_reactions: bool = True,
                    planet_radius: float = REFERENCE_RADIUS, g0: float = atmosphere.G0) -> Path:
-    """Write the reference copy of aircraft ``name`` under ``folder`` (a JSBSim root: ``aircraft/``
-    with the copy, ``engine/`` and ``systems/`` linked to the installed data) and return ``folder``."""
+    """Write the reference copy of aircraft ``name`` under ``folder`` (a JSBSim root: ``aircraft/NAME/``
+    with the copy and the other files of the aircraft's folder linked, e.g. its ``Systems/`` or autopilot;
+    ``engine/`` and ``systems/`` linked to the installed data) and return ``folder``."""
     folder = Path(folder)
-    src_root = default_root()
-    (folder / "aircraft" / name).mkdir(parents=True, exist_ok=True)
-    for sub in ("engine", "systems"):
-        if not (folder / sub).exists():
-            os.symlink(src_root / sub, folder / sub)
-    text = aircraft_file(name).read_text()
+    src_root, source = default_root(), aircraft_file(name)
+    target = folder / "aircraft" / name
+    target.mkdir(parents=True, exist_ok=True)
+    links = [(src_root / sub, folder / sub) for sub in ("engine", "systems")]
+    links += [(entry, target / entry.name) for entry in source.parent.iterdir() if entry != source]
+    for src, link in links:
+        if not link.exists():
+            os.symlink(src, link)
+    text = source.read_text()
     gm = g0 * planet_radius**2 / FT**3
     planet = (f'<planet name="non-rotating sphere"><semimajor_axis unit="M">{planet_radius!r}</semimajor_axis>'
               f'<semiminor_axis unit="M">{planet_radius!r}</semiminor_axis>'
               f'<rotation_rate unit="RAD/SEC">0</rotation_rate><GM unit="FT3/SEC2">{gm!r}</GM><J2>0</J2></planet>\n')
     text = text.replace("<metrics>", planet + "<metrics>", 1)
     if not yaw_damper:
-        if text.count(YAW_DAMPER_INPUT) != 1:
-            raise ValueError(f"{name}: expected one {YAW_DAMPER_INPUT} in the rudder sum")
-        text = text.replace(YAW_DAMPER_INPUT, "")
+        for damper in yaw_damper_inputs(name, text):
+            text = text.replace(damper, "")
     if not ground_reactions:
         text, count = _GEAR_COEFFICIENT.subn(r"\g<1>0\g<3>", text)
         if count == 0:
             raise ValueError(f"{name}: no contact spring or damping coefficients found")
-    (folder / "aircraft" / name / f"{name}.xml").write_text(text)
+    (target / f"{name}.xml").write_text(text)
     return folder
 
 
