@@ -193,6 +193,19 @@ def test_the_main_gear_point_is_between_the_braked_main_wheels():
     assert outputs["h_gear"] == pytest.approx(-142.0 * FT / 12 - cg_z, abs=1e-9)
 
 
+def test_a_setting_no_chain_of_the_file_reads_says_so_and_changes_nothing():
+    """The 737's spoiler command feeds its spoiler chain; the A320 has none: its ``spoiler`` parameter says it has no
+    effect, and a trim with it at 1 is the trim with it at 0."""
+    from models.jsbsim.operating_point import trim_flight
+
+    source = {n: JSBSimModel(load(n)).PARAMETERS["spoiler"].source for n in ("737", "A320")}
+    assert source["737"].endswith("(settled position of its flight control chain)")
+    assert source["A320"].endswith("(no component of the file reads it: no effect on this aircraft)")
+    model = JSBSimModel(load("A320"))
+    alphas = [trim_flight(model, 130.0, 0.0, 1500.0, params={"spoiler": s})[1].values()["alpha"] for s in (0.0, 1.0)]
+    assert alphas[0] == alphas[1]
+
+
 def test_a_surface_limit_is_the_scale_s_range_times_its_gain():
     """The A320's elevator scale maps the command onto -25 to 35 and multiplies by 0.018 (FGGain's order):
     -0.45 to 0.63 rad. An approach at 75 m/s would need -0.59 rad: refused (JSBSim's own trim fails there,

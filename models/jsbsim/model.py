@@ -50,6 +50,8 @@ SURFACES = {"elevator": "fcs/elevator-pos-rad", "aileron": "fcs/left-aileron-pos
 # the settled positions of the file's flap, gear, speed-brake and spoiler chains take these commands
 SETTINGS = {"flaps": "fcs/flap-cmd-norm", "gear": "gear/gear-cmd-norm",
             "speedbrake": "fcs/speedbrake-cmd-norm", "spoiler": "fcs/spoiler-cmd-norm"}
+_SETTING_NOTE = {True: "(settled position of its flight control chain)",
+                 False: "(no component of the file reads it: no effect on this aircraft)"}
 
 OUTPUT_DOC = {
     "Vtas": "true airspeed [m/s]", "Vcas": "calibrated airspeed [m/s]", "mach": "Mach number",
@@ -97,6 +99,7 @@ class JSBSimModel:
     def _parameters(self) -> ParameterSet:
         d, f = self.definition, self.definition.file.name
         J = d.inertia
+        read = {i.text for comp in d.fcs_components for i in comp.findall("input")}  # the commands the chains read
         params = [
             Parameter("mass", d.mass, "kg", "known", f"{f} mass_balance: empty weight, point masses, tank contents",
                       0.5 * d.mass, 1.5 * d.mass),
@@ -114,7 +117,7 @@ class JSBSimModel:
                       "radius of the inverse-square gravity g0 (R / (R + h_msl))^2"),
             Parameter("engine_dt", 1.0 / 120.0, "s", "known", "JSBSim's default frame time (simulation/dt)",
                       1e-4, 0.1, "frame of FGTurbine's Seek: N2 moves at most one frame's spool rate towards its target"),
-            *[Parameter(k, 0.0, "1", "known", f"{f}: {prop} (settled position of its flight control chain)", 0.0, 1.0,
+            *[Parameter(k, 0.0, "1", "known", f"{f}: {prop} {_SETTING_NOTE[prop in read]}", 0.0, 1.0,
                         f"{k} command {prop}") for k, prop in SETTINGS.items()],
             *[Parameter(f"k_{self._short(fn)}", 1.0, "1", "uncertain",
                         f"assumption: multiplicative tolerance on {f} function {fn.attrib.get('name')}", 0.0, 2.0,
