@@ -339,10 +339,12 @@ def _gain(comp: Node) -> float:
     gain = comp.find("gain")
     if gain is None:
         return 1.0
-    try:  # a function, or a property's name (the Global 5000's fcs/yaw-damper-enable), is no number
-        return float("x" if gain.children else gain.text)
-    except ValueError:
-        raise UnsupportedElement(gain, "a gain given as a property or function is not imported") from None
+    try:
+        if not gain.children:
+            return float(gain.text)
+    except ValueError:  # a property's name (the Global 5000's fcs/yaw-damper-enable)
+        pass
+    raise UnsupportedElement(gain, "a gain given as a property or function is not imported")
 
 
 def _main_gear(contacts: tuple[Contact, ...]) -> list[Contact]:
