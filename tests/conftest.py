@@ -89,6 +89,16 @@ def compiled_cache(tmp_path_factory) -> Path:
     return shared
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _session_compiled_cache(compiled_cache: Path):
+    """Every simulator a test builds without naming a folder goes to the session's, through
+    ``$MOPS_CACHE_DIR`` (which the ``mops`` subprocesses inherit): the suite never writes the user's
+    ``~/.cache/mops`` and its time never depends on what that holds."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
+        yield
+
+
 def pytest_configure(config: pytest.Config) -> None:
     """Hypothesis keeps its files (e.g. the cache of source constants it writes while collecting) in a
     temporary folder for the session, not in ``.hypothesis/`` of the repository."""

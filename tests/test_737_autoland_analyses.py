@@ -34,8 +34,7 @@ def test_the_signal_names_are_the_aircraft_s_declarations():
 
 
 @pytest.mark.slow
-def test_the_nominal_landing_flies_the_737(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
+def test_the_nominal_landing_flies_the_737():
     landing = nominal([{}], [LANDING], aircraft="b737", x_start=-1100.0, duration=30.0)[0]
     assert set(landing.signals) == set(nominal_signals("b737"))
     assert landing.meta["failed"] == 0.0 and 200.0 < landing.meta["XTDnom"] < 1000.0
@@ -49,8 +48,7 @@ def test_the_linearised_approach_breaks_at_the_737_s_commands():
 
 
 @pytest.mark.slow
-def test_the_outer_main_gear_is_the_given_half_track_off_the_touchdown_point(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
+def test_the_outer_main_gear_is_the_given_half_track_off_the_touchdown_point():
     case = Case("nominal", {**LANDING.params, "airport_elevation": 0.0, "isa_dT": 0.0})
     got = monte_carlo([{}], [case], n=2, seed=1, aircraft="b737", log=POSITIONS, half_track=2.54)[0]  # the
     # simulator of tests/test_bench_sim_737.py's Monte Carlo test (one compilation)

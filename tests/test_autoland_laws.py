@@ -9,11 +9,6 @@ from models.scenarios.landing import autoland_landing_model
 from models.rcam.airframe import G
 
 
-@pytest.fixture(autouse=True)
-def _compiled_cache(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
-
-
 def _tecs(gamma_e, vcas, limits=(-1.0, 1.0), **over):
     p = {q.name: q.nominal for q in tecs.PARAMETERS} | over
     m = {"Vcas": vcas, "nx": 0.0, "nz": 1.0, "gamma": 0.0}

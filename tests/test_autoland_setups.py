@@ -24,11 +24,6 @@ ROOT = Path(__file__).parents[1]
 SHORT = {"duration": 30.0, "x_start": -1200.0}  # a 1.2 km final: touchdown after about 21 s
 
 
-@pytest.fixture(autouse=True)
-def _compiled_cache(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
-
-
 def small(name: str, tmp_path: Path, n: int = 8, evals: int = 4) -> Path:
     """``setups/<name>.yaml`` with n landings on the short final and ``evals`` evaluations per step (a step's
     own landing count becomes n / 2, its own 90 s duration the short final's 30 s)."""

@@ -13,11 +13,6 @@ _DEG = np.pi / 180.0
 _ON_OFF = [{"tecs_bl_comp": 1.0}, {"tecs_bl_comp": 0.0}]
 
 
-@pytest.fixture(autouse=True)
-def _compiled_cache(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
-
-
 def test_compensation_puts_the_throttle_at_the_demand_in_turbulence():
     """Nominal plant (0.3 deg dead band), turbulence and sensor noise, seed 5: the throttle behind the
     dead band follows the demanded throttle (RMS mismatch at least 50 % smaller; measured 72 %)."""

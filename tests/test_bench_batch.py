@@ -14,8 +14,7 @@ KEYS = {"points", "samples", "prep_s", "sim_per_landing_ms", "single_s", "batch_
         "cores_effective", "peak_mem_mb", "identical", "pass"}
 
 
-def test_bench_batch_keys_rule_and_identity(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
+def test_bench_batch_keys_rule_and_identity():
     r = bench_batch.main(["--points", "3", "--samples", "4", "--duration", "20", "--x-start", "-700", "--repeats", "1"])
     assert set(r) == KEYS and json.loads(json.dumps(r)) == r
     assert (r["points"], r["samples"]) == (3, 4) and r["identical"] is True

@@ -9,11 +9,6 @@ SLOPE = 0.008  # the largest drawn runway slope (models/scenarios/landing.py AUT
 WINDOW = 3.0  # s before touchdown over which the estimate is compared (the filter settles in about 2 s)
 
 
-@pytest.fixture(autouse=True)
-def _compiled_cache(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
-
-
 def test_slope_estimate_converges_to_the_runway_rise_rate_before_touchdown():
     """b^ = h'_rwy - h' (the law's estimate) against the true rate of the radio height less the true
     vertical speed (from the model's geometry: runway slope and the antenna's lever arm), averaged over

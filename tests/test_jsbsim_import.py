@@ -179,13 +179,13 @@ def test_a_trim_beyond_the_surface_and_throttle_limits_is_refused():
 
 def test_the_main_gear_point_is_between_the_braked_main_wheels():
     """The A320 declares its engine pods and wing tips as BOGEY contacts off the centreline too (no brakes):
-    the main-gear point is the mid point of its LEFT and RIGHT braked wheels, 3.6 m below the CG's level."""
-    from models.environment.units import FT
-
+    the main-gear point is the mid point of its LEFT and RIGHT braked wheels, 3.6 m below the structural frame's
+    origin (2.7 m below the CG)."""
     model = JSBSimModel(load("A320"))
     assert [(c.name, c.brake_group) for c in model.main_gear] == [("LEFT_MLG", "LEFT"), ("RIGHT_MLG", "RIGHT")]
     p = model.PARAMETERS.vector({})
-    _, y = model.aircraft_function()(np.zeros(len(model.STATE_NAMES)), np.zeros(len(model.INPUT_NAMES)), np.zeros(3), p, 0.0)
+    zeros = np.zeros(len(model.STATE_NAMES)), np.zeros(len(model.INPUT_NAMES)), np.zeros(3)
+    _, y = model.aircraft_function()(*zeros, p, 0.0)
     outputs = dict(zip(model.OUTPUT_NAMES, np.asarray(y).ravel()))
     cg_z = p[model.PARAMETERS.names.index("cg_z")]
     # level attitude, CG at h = 0: the gear point's height is its structural z (142 in below the frame's
@@ -225,8 +225,27 @@ def test_a_gain_given_as_a_property_is_refused_with_file_and_line(tmp_path):
     does not follow: on a chain it reads (here the 737's elevator scale) it stops, naming the element."""
     path, line, root = _copy(tmp_path, "737", "<input>fcs/pitch-trim-sum</input>\n                <range>",
                              "<input>fcs/pitch-trim-sum</input>\n<gain>fcs/yaw-damper-enable</gain>\n                <range>")
-    with pytest.raises(UnsupportedElement, match=f"{path}:{line + 1}: <gain> a gain given as a property or function"):
+    with pytest.raises(UnsupportedElement, match=f"{path}:{line + 1}: <gain> a gain given as a property or"):
         JSBSimModel(load("737", root)).input_limits()
+
+
+def test_a_surface_limit_holds_the_scale_s_own_clip(tmp_path):
+    """JSBSim clips a component's output after its gain: a ``<clipto>`` on the 737's elevator scale (range -0.35 to
+    0.35 rad) narrows the limit to it."""
+    _, _, root = _copy(tmp_path, "737", "<input>fcs/pitch-trim-sum</input>\n                <range>",
+                       "<input>fcs/pitch-trim-sum</input>\n<clipto><min>-0.2</min><max>0.3</max></clipto>\n<range>")
+    assert JSBSimModel(load("737", root)).input_limits()["elevator"] == (-0.2, 0.3)
+
+
+def test_a_setting_read_negated_is_read_and_a_brake_group_is_case_sensitive(tmp_path):
+    """``<input>-fcs/spoiler-cmd-norm</input>`` reads the spoiler command (negated): it has an effect. A brake group
+    ``left`` is no group JSBSim knows (it brakes nothing): that wheel is no main-gear wheel."""
+    _, _, root = _copy(tmp_path, "737", "<input>fcs/spoiler-cmd-norm</input>", "<input>-fcs/spoiler-cmd-norm</input>")
+    assert JSBSimModel(load("737", root)).PARAMETERS["spoiler"].source.endswith("(settled position of its flight "
+                                                                                 "control chain)")
+    group = "<brake_group> LEFT </brake_group>"
+    _, _, root = _copy(tmp_path / "lower", "A320", group, group.replace("LEFT", "left"))
+    assert [c.name for c in JSBSimModel(load("A320", root)).main_gear] == ["RIGHT_MLG"]
 
 
 def test_an_afterburner_is_refused_and_an_injected_engine_imported_uncommanded(tmp_path):

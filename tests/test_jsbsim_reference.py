@@ -14,18 +14,25 @@ from models.jsbsim.reference import (
 )
 
 
-@pytest.mark.parametrize("name, dampers", [("737", 1), ("A320", 2)])
+RATE, BETA, FINAL = (f"<input>fcs/yaw-damper-{s}</input>" for s in ("rate", "beta", "final"))
+
+
+@pytest.mark.parametrize("name, dampers", [("737", (FINAL,)), ("A320", (RATE, BETA)), ("787-8", (FINAL,)),
+                                           ("MD11", (FINAL,)), ("B747", (FINAL,)), ("global5000", (RATE,))])
 def test_the_reference_copy_changes_only_the_planet_and_the_yaw_damper(tmp_path, name, dampers):
-    """The 737's yaw damper enters its rudder sum as one input (fcs/yaw-damper-final), the A320's as two
-    (fcs/yaw-damper-rate, fcs/yaw-damper-beta): the copy leaves out those and nothing else."""
+    """The yaw damper enters the file's Rudder Sum as its last stage (737, 787-8, MD-11, 747), as a yaw-rate and
+    a sideslip gain (A320) or as a yaw-rate gain alone (Global 5000): the copy leaves out those inputs of the
+    rudder sum and nothing else."""
     original = aircraft_file(name).read_text()
     copy = (reference_root(name, tmp_path, yaw_damper=False) / "aircraft" / name / f"{name}.xml").read_text()
     start, end = copy.index("<planet"), copy.index("</planet>") + len("</planet>\n")
     assert '<rotation_rate unit="RAD/SEC">0</rotation_rate>' in copy[start:end]
-    dropped = yaw_damper_inputs(name, original)
-    assert len(dropped) == dampers and all("fcs/yaw-damper" in d for d in dropped)
+    assert yaw_damper_inputs(name, original) == dampers
+    rudder_sum = original[original.index('<summer name="Rudder Sum">'):]
+    rudder_sum = rudder_sum[:rudder_sum.index("</summer>")]
     kept = original
-    for d in dropped:
+    for d in dampers:
+        assert original.count(d) == rudder_sum.count(d) == 1
         kept = kept.replace(d, "")
     assert copy[:start] + copy[end:] == kept
 
@@ -54,4 +61,3 @@ def test_the_reference_planet_neither_turns_nor_curves(tmp_path):
     states, _ = ref.run({"elevator": np.zeros(2400)}, every=4)
     assert np.max(np.abs(states["theta"] - trimmed.states["theta"])) < 1e-5
     assert np.max(np.abs(states["psi"])) < 1e-5
-

@@ -27,11 +27,6 @@ ROOT = Path(__file__).parents[1]
 SMALL = {"n": 5, "seed": 3, "duration": 20.0, "x_start": -700.0}  # a short final: touchdown after about 12 s
 
 
-@pytest.fixture(autouse=True)
-def _compiled_cache(compiled_cache, monkeypatch):
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
-
-
 def test_batched_landings_equal_single_calls_bit_for_bit():
     designs = [{"ap_K_theta": 2.0}, {"ap_K_theta": 2.6, "ap_H_flare": 12.0}, {"ap_K_theta": 99.0},
                {"ap_tau_flare": 5.0}]

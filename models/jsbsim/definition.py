@@ -139,6 +139,13 @@ def _plain(node: Node, tag: str, default: float) -> float:
     return default if child is None else child.number()
 
 
+def _brake_group(contact: Node) -> str:
+    """A contact's ``<brake_group>`` as JSBSim's FGLGear reads it: case-sensitive, ``NONE`` when absent or
+    empty (an unknown name brakes nothing, as NONE does)."""
+    group = contact.find("brake_group")
+    return group.text if group is not None and group.text else "NONE"
+
+
 def _turbine(path: Path) -> Turbine:
     root = parse(path)
     if root.tag != "turbine_engine":
@@ -220,8 +227,7 @@ def load(name_or_path: str | Path, root: str | Path | None = None, fuel: float =
         masses.append((fuel * tank_mass, where))
     mass, cg, inertia = _with_inertia(mb, masses)
     contacts = tuple(Contact(c.attrib.get("name", ""), c.attrib.get("type", "BOGEY"), c.require("location").location(),
-                             c.find("brake_group").text.upper() if c.find("brake_group") is not None else "NONE")
-                     for c in doc.require("ground_reactions").findall("contact"))
+                             _brake_group(c)) for c in doc.require("ground_reactions").findall("contact"))
     fcs = doc.find("flight_control")
     components = tuple(comp for ch in (fcs.findall("channel") if fcs is not None else []) for comp in ch.children)
     aero = doc.require("aerodynamics")

@@ -24,7 +24,7 @@ atmosphere below 11 km).
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 import casadi as ca
 import numpy as np
@@ -99,7 +99,7 @@ class JSBSimModel:
     def _parameters(self) -> ParameterSet:
         d, f = self.definition, self.definition.file.name
         J = d.inertia
-        read = {i.text for comp in d.fcs_components for i in comp.findall("input")}  # the commands the chains read
+        read = _properties_read((*d.fcs_components, *d.aero_functions, *[fn for fs in d.axes.values() for fn in fs]))
         params = [
             Parameter("mass", d.mass, "kg", "known", f"{f} mass_balance: empty weight, point masses, tank contents",
                       0.5 * d.mass, 1.5 * d.mass),
@@ -172,14 +172,17 @@ class JSBSimModel:
         """Position limits of the inputs [rad, 1]: a surface's from the ``<range>`` of the file's
         ``aerosurface_scale`` that outputs its position, times its ``<gain>`` as FGGain applies it (e.g.
         the A320's elevator: -25 to 35 times 0.018, -0.45 to 0.63 rad; none if another component outputs
-        the position), the throttles 0 to 1 (above 1 JSBSim's turbine augments, which is not imported)."""
+        the position), within the component's own ``<clipto>`` (applied after the gain); the throttles 0 to 1
+        (above 1 JSBSim's turbine augments, which is not imported)."""
         limits = {f"throttle{i + 1}": (0.0, 1.0) for i in range(self.engine_count)}
         for name, prop in SURFACES.items():
             comp = self.fcs_outputs.get(prop)
             if comp is not None and comp.tag == "aerosurface_scale" and comp.find("range") is not None:
                 rng, k = comp.find("range"), _gain(comp)
-                ends = sorted((k * rng.require("min").number(), k * rng.require("max").number()))
-                limits[name] = (ends[0], ends[1])
+                low, high = sorted((k * rng.require("min").number(), k * rng.require("max").number()))
+                if (clip := comp.find("clipto")) is not None:
+                    low, high = max(low, clip.require("min").number()), min(high, clip.require("max").number())
+                limits[name] = (low, high)
         return limits
 
     # -- the model -------------------------------------------------------------------------------
@@ -339,12 +342,22 @@ def _gain(comp: Node) -> float:
     gain = comp.find("gain")
     if gain is None:
         return 1.0
-    try:
-        if not gain.children:
-            return float(gain.text)
-    except ValueError:  # a property's name (the Global 5000's fcs/yaw-damper-enable)
-        pass
-    raise UnsupportedElement(gain, "a gain given as a property or function is not imported")
+    try:  # a function has elements, not a number; a property's name (the Global 5000's fcs/yaw-damper-enable)
+        return float("" if gain.children else gain.text)  # is no number either
+    except ValueError:
+        raise UnsupportedElement(gain, "a gain given as a property or function is not imported") from None
+
+
+def _properties_read(nodes: Iterable[Node]) -> set[str]:
+    """The properties that ``nodes`` read anywhere inside them (an ``<input>``, a function's ``<property>``;
+    ``-name`` reads ``name`` negated)."""
+    found, todo = set(), list(nodes)
+    while todo:
+        node = todo.pop()
+        if node.tag in ("input", "property"):
+            found.add(node.text.removeprefix("-"))
+        todo.extend(node.children)
+    return found
 
 
 def _main_gear(contacts: tuple[Contact, ...]) -> list[Contact]:

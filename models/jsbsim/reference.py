@@ -43,6 +43,8 @@ __all__ = ["REFERENCE_RADIUS", "yaw_damper_inputs", "SURFACE_PROPS", "COMMAND_PR
 
 REFERENCE_RADIUS = 1e9  # m, assumption: a planet large enough to be flat over a 30 s flight
 
+# a contact's spring and damping coefficients, zeroed in a copy without ground reactions
+_GEAR_COEFFICIENT = re.compile(r"(<(spring_coeff|damping_coeff|damping_coeff_rebound)\b[^>]*>)[^<]*(</\2>)")
 _DAMPER_STAGES = (("<input>fcs/yaw-damper-final</input>",),  # 737, 787-8, MD-11, 747: the damper's last stage
                   ("<input>fcs/yaw-damper-rate</input>", "<input>fcs/yaw-damper-beta</input>"),  # A320: two gains
                   ("<input>fcs/yaw-damper-rate</input>",))  # Global 5000: a yaw-rate gain alone
@@ -56,7 +58,6 @@ def yaw_damper_inputs(name: str, text: str) -> tuple[str, ...]:
         if all(text.count(i) == 1 for i in stage):
             return stage
     raise ValueError(f"{name}: no yaw damper input found to take out of the rudder sum ({_DAMPER_STAGES})")
-_GEAR_COEFFICIENT = re.compile(r"(<(spring_coeff|damping_coeff|damping_coeff_rebound)\b[^>]*>)[^<]*(</\2>)")
 
 
 def reference_root(name: str, folder: str | Path, *, yaw_damper: bool = True, ground_reactions: bool = True,
