@@ -5,7 +5,7 @@
 ``mops report RUN_DIR``
 ``mops trim MODEL [model options] [--json]`` and ``mops linearize MODEL [model options] [--json]``
 ``mops bench NAME [--json] [bench options]``
-``mops regress SUITE.yaml [--update] [--junit FILE] [--json]`` (criteria at tuned designs against a baseline)
+``mops regress SUITE.yaml [--update] [--junit FILE] [--json] [--jobs N]`` (criteria at tuned designs against a baseline)
 ``mops worst RUN_DIR [--step NAME] --parameters PATTERN... [--corners | --search N] [--max-corners N]
 [--jobs N] [--json]``
 ``mops assess RUN_DIR [--landings N] [--seed S] [--allow-tuning-seed] [--json]`` (certification
@@ -131,7 +131,7 @@ def _cmd_regress(a: argparse.Namespace) -> int:
     from mops.commands.regress import changes_table, regress, summary_line, write_junit
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
-        outcome = regress(a.suite, update=a.update)
+        outcome = regress(a.suite, update=a.update, jobs=a.jobs)
     if a.junit:
         write_junit(outcome, a.junit)
     if a.json:

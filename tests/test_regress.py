@@ -19,19 +19,23 @@ REPO = Path(__file__).resolve().parents[1]
 SETUPS = REPO / "setups"
 
 
-def _suite(tmp_path: Path, entry: str, run_file: Path | None = None, **changes) -> Path:
-    """A one-entry copy of the repository's suite in ``tmp_path``, its files named by absolute paths."""
+def _suite(tmp_path: Path, entry: str, run_file: Path | None = None, *, more: tuple[str, ...] = (),
+           **changes) -> Path:
+    """A copy of the repository's suite in ``tmp_path`` with ``entry`` (its ``changes`` applied, no re-tuning)
+    and the entries ``more`` as they are, their files named by absolute paths."""
     spec = yaml.safe_load((SETUPS / "regress.yaml").read_text())
-    e = spec["entries"][entry]
-    e.pop("rerun", None)
-    e["run"] = str(run_file or SETUPS / e["run"])
-    e["baseline"] = str(SETUPS / e["baseline"])
-    for d in e["designs"].values():
-        if "result" in d:
-            d["result"] = str(SETUPS / d["result"])
-    e |= changes
+    entries = {name: spec["entries"][name] for name in (entry, *more)}
+    entries[entry].pop("rerun", None)
+    entries[entry]["run"] = str(run_file or SETUPS / entries[entry]["run"])
+    for e in entries.values():
+        e["run"] = str(SETUPS / e["run"])  # an absolute path stays as it is
+        e["baseline"] = str(SETUPS / e["baseline"])
+        for d in e["designs"].values():
+            if "result" in d:
+                d["result"] = str(SETUPS / d["result"])
+    entries[entry] |= changes
     path = tmp_path / "suite.yaml"
-    path.write_text(yaml.safe_dump({"suite": "test", "entries": {entry: e}}))
+    path.write_text(yaml.safe_dump({"suite": "test", "entries": entries}))
     return path
 
 
@@ -48,6 +52,15 @@ def test_repository_suite_passes_on_the_unchanged_tree(tmp_path, capsys):
     cases = ET.parse(junit).getroot().findall(".//testcase")
     assert len(cases) == line["checked"] == 2 * 37 + 2 + 130 + 22 * 4 + 14 * 3 + 22 + 16 + 10 + 18 + 2 * 80 + 80
     assert not ET.parse(junit).getroot().findall(".//failure")
+
+
+def test_entries_in_worker_processes_give_the_checks_of_one_process(tmp_path):
+    """``--jobs 2`` re-evaluates the entries in two loky workers: every check, its baseline and current numbers,
+    is the serial run's, in the suite's order."""
+    suite = _suite(tmp_path, "flutter_damping", more=("sca_longitudinal",))
+    serial, parallel = regress(suite), regress(suite, jobs=2)
+    assert serial.passed and [c.entry for c in serial.checks][-1] == "sca_longitudinal"
+    assert parallel.checks == serial.checks
 
 
 def test_changed_criterion_function_fails(tmp_path, monkeypatch, capsys):

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from joblib import Parallel, delayed
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from mops.runfile import ConfigError, load_run
@@ -251,7 +252,15 @@ def _compare(name: str, entry: SuiteEntry, base: Mapping[str, Any], now: Mapping
     return checks
 
 
-def regress(suite_path: str | Path, *, update: bool = False) -> Outcome:
+def _entry_numbers(suite_path: Path, name: str, entry: SuiteEntry) -> dict[str, Any]:
+    """:func:`_entry_now` of one entry, a tunable, step or case its run file lacks named with suite and entry."""
+    try:
+        return _entry_now(entry, suite_path.parent)
+    except (KeyError, IndexError) as exc:
+        raise ValueError(f"{suite_path}: entry {name!r}: {exc.args[0] if exc.args else exc}") from None
+
+
+def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1) -> Outcome:
     """Run a regression suite.
 
     Parameters
@@ -260,6 +269,9 @@ def regress(suite_path: str | Path, *, update: bool = False) -> Outcome:
         The suite file; the run files, results and baselines it names are relative to its folder.
     update
         Rewrite each entry's baseline with the current numbers (the checks then compare against them).
+    jobs
+        Entries re-evaluated at once, each in a worker process (joblib's loky; -1: every core); the numbers
+        are those of one process.
 
     Returns
     -------
@@ -270,11 +282,9 @@ def regress(suite_path: str | Path, *, update: bool = False) -> Outcome:
     suite = load_suite(suite_path)
     here = suite_path.parent
     out = Outcome(suite_path)
-    for name, entry in suite.entries.items():
-        try:
-            now = _entry_now(entry, here)
-        except (KeyError, IndexError) as exc:  # a tunable, step or case the run file does not have
-            raise ValueError(f"{suite_path}: entry {name!r}: {exc.args[0] if exc.args else exc}") from None
+    with Parallel(n_jobs=jobs, backend="loky") as parallel:
+        numbers = parallel(delayed(_entry_numbers)(suite_path, n, e) for n, e in suite.entries.items())
+    for (name, entry), now in zip(suite.entries.items(), numbers):
         path = here / entry.baseline
         if update:
             path.parent.mkdir(parents=True, exist_ok=True)
