@@ -15,6 +15,7 @@ import fnmatch
 import json
 import math
 import tempfile
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -282,7 +283,11 @@ def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1) -> O
     suite = load_suite(suite_path)
     here = suite_path.parent
     out = Outcome(suite_path)
-    with Parallel(n_jobs=jobs, backend="loky") as parallel:
+    with warnings.catch_warnings(), Parallel(n_jobs=jobs, backend="loky") as parallel:
+        # loky stops a worker whose memory grew by 300 MB after its first task and warns that "a worker stopped";
+        # a landing step keeps its Monte Carlo disturbances by design (the same draws at every evaluation: about
+        # 150 MB for the flare's), and the entry's numbers are back before that worker stops
+        warnings.filterwarnings("ignore", "A worker stopped while some jobs were given", UserWarning)
         numbers = parallel(delayed(_entry_numbers)(suite_path, n, e) for n, e in suite.entries.items())
     for (name, entry), now in zip(suite.entries.items(), numbers):
         path = here / entry.baseline
