@@ -26,6 +26,7 @@ a value that model attains (:func:`worst_damping`).
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -181,12 +182,16 @@ class _DGLmi:
         self._problem = cp.Problem(cp.Minimize(0), cons)
 
     def certifies(self, beta: float) -> bool:
-        """True if the LMI is feasible at ``beta``: mu(M) < beta proven (CLARABEL)."""
+        """True if the LMI is feasible at ``beta``: mu(M) < beta proven (CLARABEL). A solution CLARABEL calls
+        inaccurate (near the bound, where a bisection spends its last steps) proves nothing: False, without
+        cvxpy's warning about it."""
         import cvxpy as cp  # noqa: PLC0415
 
         self._beta2.value = beta * beta
         try:
-            self._problem.solve(solver=cp.CLARABEL)
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", "Solution may be inaccurate", UserWarning)
+                self._problem.solve(solver=cp.CLARABEL)
         except cp.SolverError:
             return False
         return self._problem.status == cp.OPTIMAL

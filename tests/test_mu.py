@@ -20,6 +20,7 @@ def loop_of(matrix, nominal, half_width) -> UncertainLoop:
                          tuple(f"p{k}" for k in range(len(nominal))))
 
 
+@pytest.mark.filterwarnings("error::UserWarning")  # near the bound CLARABEL is inaccurate: no warning for it
 def test_ab13md_and_the_dg_lmi_agree_on_scalar_real_blocks():
     rng = np.random.default_rng(3)
     for _ in range(2):
