@@ -39,18 +39,26 @@ def _suite(tmp_path: Path, entry: str, run_file: Path | None = None, *, more: tu
     return path
 
 
-def test_repository_suite_passes_on_the_unchanged_tree(tmp_path, capsys):
+def test_the_repository_suite_names_committed_files():
+    """``setups/regress.yaml`` (which ``.ci/run`` runs as its own step after the tests, so the suite does not run it
+    again) validates, and every run file, result and baseline it names is in the repository."""
+    suite = load_suite(SETUPS / "regress.yaml")
+    named = [p for e in suite.entries.values()
+             for p in (e.run, e.baseline, *(d.result for d in e.designs.values() if d.result))]
+    assert named and [p for p in named if not (SETUPS / p).is_file()] == []
+
+
+def test_json_and_junit_count_every_check(tmp_path, capsys):
+    """On an unchanged tree: one JSON line, and a JUnit test case per (design, criterion, case), none failed."""
     junit = tmp_path / "junit.xml"
-    assert main(["regress", str(SETUPS / "regress.yaml"), "--json", "--junit", str(junit)]) == 0
+    assert main(["regress", str(_suite(tmp_path, "flutter_damping", more=("sca_longitudinal",))), "--json",
+                 "--junit", str(junit)]) == 0
     line = json.loads(capsys.readouterr().out)
     assert set(line) == {"suite", "checked", "changed", "new_violations", "pass"}
     assert line["pass"] and line["changed"] == 0 and line["new_violations"] == 0
-    # example: 2 designs x 37 criteria on their cases + 2 re-tunings; flutter: 1 design x (4 x 30 + 10);
-    # sca_lateral: 22 criteria x 4 cases; sca_longitudinal: 14 criteria x 3 cases; on the nominal case
-    # sca_lateral_737 22, tecs 16, glideslope 10, flare 18 and the sequential autoland 80 criteria for each
-    # of its 2 designs
+    # flutter: 1 design x (4 x 30 + 10); sca_longitudinal: 14 criteria x 3 cases
     cases = ET.parse(junit).getroot().findall(".//testcase")
-    assert len(cases) == line["checked"] == 2 * 37 + 2 + 130 + 22 * 4 + 14 * 3 + 22 + 16 + 10 + 18 + 2 * 80 + 80
+    assert len(cases) == line["checked"] == 130 + 14 * 3
     assert not ET.parse(junit).getroot().findall(".//failure")
 
 
