@@ -131,7 +131,7 @@ def _cmd_regress(a: argparse.Namespace) -> int:
     from mops.commands.regress import changes_table, regress, summary_line, write_junit
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
-        outcome = regress(a.suite, update=a.update, jobs=a.jobs)
+        outcome = regress(a.suite, update=a.update, jobs=a.jobs, stream=sys.stderr)
     if a.junit:
         write_junit(outcome, a.junit)
     if a.json:

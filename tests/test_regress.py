@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -49,13 +50,17 @@ def test_the_repository_suite_names_committed_files():
 
 
 def test_json_and_junit_count_every_check(tmp_path, capsys):
-    """On an unchanged tree: one JSON line, and a JUnit test case per (design, criterion, case), none failed."""
+    """On an unchanged tree: one JSON line, and a JUnit test case per (design, criterion, case), none failed;
+    a progress line per entry on stderr."""
     junit = tmp_path / "junit.xml"
     assert main(["regress", str(_suite(tmp_path, "flutter_damping", more=("sca_longitudinal",))), "--json",
                  "--junit", str(junit)]) == 0
-    line = json.loads(capsys.readouterr().out)
+    printed = capsys.readouterr()
+    line = json.loads(printed.out)
     assert set(line) == {"suite", "checked", "changed", "new_violations", "pass"}
     assert line["pass"] and line["changed"] == 0 and line["new_violations"] == 0
+    assert re.findall(r"regress: (\w+) re-evaluated \((\d/2), \d+ s\)", printed.err) == [
+        ("flutter_damping", "1/2"), ("sca_longitudinal", "2/2")]
     # flutter: 1 design x (4 x 30 + 10); sca_longitudinal: 14 criteria x 3 cases
     cases = ET.parse(junit).getroot().findall(".//testcase")
     assert len(cases) == line["checked"] == 130 + 14 * 3

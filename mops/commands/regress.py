@@ -15,12 +15,13 @@ import fnmatch
 import json
 import math
 import tempfile
+import time
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import yaml
 from joblib import Parallel, delayed
@@ -261,7 +262,7 @@ def _entry_numbers(suite_path: Path, name: str, entry: SuiteEntry) -> dict[str, 
         raise ValueError(f"{suite_path}: entry {name!r}: {exc.args[0] if exc.args else exc}") from None
 
 
-def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1) -> Outcome:
+def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1, stream: TextIO | None = None) -> Outcome:
     """Run a regression suite.
 
     Parameters
@@ -273,6 +274,9 @@ def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1) -> O
     jobs
         Entries re-evaluated at once, each in a worker process (joblib's loky; -1: every core); the numbers
         are those of one process.
+    stream
+        Where a line goes as each entry is re-evaluated, in the suite's order, with the time since the start
+        (e.g. ``sys.stderr``; None: nowhere).
 
     Returns
     -------
@@ -283,13 +287,18 @@ def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1) -> O
     suite = load_suite(suite_path)
     here = suite_path.parent
     out = Outcome(suite_path)
-    with warnings.catch_warnings(), Parallel(n_jobs=jobs, backend="loky") as parallel:
+    entries, numbers, start = list(suite.entries.items()), [], time.monotonic()
+    with warnings.catch_warnings(), Parallel(n_jobs=jobs, backend="loky", return_as="generator") as parallel:
         # loky stops a worker whose memory grew by 300 MB after its first task and warns that "a worker stopped";
         # a landing step keeps its Monte Carlo disturbances by design (the same draws at every evaluation: about
         # 150 MB for the flare's), and the entry's numbers are back before that worker stops
         warnings.filterwarnings("ignore", "A worker stopped while some jobs were given", UserWarning)
-        numbers = parallel(delayed(_entry_numbers)(suite_path, n, e) for n, e in suite.entries.items())
-    for (name, entry), now in zip(suite.entries.items(), numbers):
+        for (name, _), now in zip(entries, parallel(delayed(_entry_numbers)(suite_path, n, e) for n, e in entries)):
+            numbers.append(now)
+            if stream is not None:
+                print(f"regress: {name} re-evaluated ({len(numbers)}/{len(entries)}, "
+                      f"{time.monotonic() - start:.0f} s)", file=stream, flush=True)
+    for (name, entry), now in zip(entries, numbers):
         path = here / entry.baseline
         if update:
             path.parent.mkdir(parents=True, exist_ok=True)
