@@ -61,8 +61,8 @@ def parser() -> argparse.ArgumentParser:
     rg.add_argument("--junit", metavar="FILE", help="write JUnit XML, one test case per (design, criterion, case)")
     rg.add_argument("--json", action="store_true",
                     help="print one JSON line: suite, checked, changed, new_violations, pass")
-    rg.add_argument("--jobs", type=jobs, default=1, help="entries re-evaluated at once, in worker processes "
-                    "(-1: all cores); the same numbers as one")
+    rg.add_argument("--jobs", type=jobs, default=1, metavar="N",
+                    help="entries re-evaluated at once, in worker processes (-1: all cores); the same numbers as one")
     w = sub.add_parser("worst", help="the worst case of a step's tuned design over the uncertain box")
     w.add_argument("run_dir", help=RUN_DIR_HELP)
     w.add_argument("--step", help="the step (default: the last completed)")

@@ -68,6 +68,9 @@ class StartPointFailure(MopsError):
         super().__init__(message)
         self.detail = detail
 
+    def __reduce__(self):  # as a worker process sends it back
+        return type(self), (str(self), self.detail)
+
 
 class Interrupted(BaseException):
     """SIGINT or SIGTERM received during a run; ``signum`` is the signal. A ``BaseException`` (like

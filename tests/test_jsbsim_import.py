@@ -230,22 +230,28 @@ def test_a_gain_given_as_a_property_is_refused_with_file_and_line(tmp_path):
 
 
 def test_a_surface_limit_holds_the_scale_s_own_clip(tmp_path):
-    """JSBSim clips a component's output after its gain: a ``<clipto>`` on the 737's elevator scale (range -0.35 to
-    0.35 rad) narrows the limit to it."""
-    _, _, root = _copy(tmp_path, "737", "<input>fcs/pitch-trim-sum</input>\n                <range>",
-                       "<input>fcs/pitch-trim-sum</input>\n<clipto><min>-0.2</min><max>0.3</max></clipto>\n<range>")
-    assert JSBSimModel(load("737", root)).input_limits()["elevator"] == (-0.2, 0.3)
+    """JSBSim clips a component's output after its gain: a ``<clipto>`` of -1 to 0.2 rad on the 737's elevator scale
+    (range -0.3 to 0.3 rad) leaves -0.3 to 0.2; a cyclic clip (an angle's wrap) is refused."""
+    old = "<input>fcs/pitch-trim-sum</input>\n                <range>"
+    clip = "<clipto><min>-1</min><max>0.2</max></clipto><range>"
+    _, _, root = _copy(tmp_path, "737", old, old.replace("<range>", clip))
+    assert JSBSimModel(load("737", root)).input_limits()["elevator"] == (-0.3, 0.2)
+    _, _, root = _copy(tmp_path / "cyclic", "737", old, old.replace("<range>", '<clipto type="cyclic"><min>-1</min>'
+                                                                               "<max>1</max></clipto><range>"))
+    with pytest.raises(UnsupportedElement, match="a cyclic clip"):
+        JSBSimModel(load("737", root)).input_limits()
 
 
 def test_a_setting_read_negated_is_read_and_a_brake_group_is_case_sensitive(tmp_path):
     """``<input>-fcs/spoiler-cmd-norm</input>`` reads the spoiler command (negated): it has an effect. A brake group
-    ``left`` is no group JSBSim knows (it brakes nothing): that wheel is no main-gear wheel."""
+    ``left`` is no group JSBSim knows (it brakes nothing): the main wheels braked on one side only are refused."""
     _, _, root = _copy(tmp_path, "737", "<input>fcs/spoiler-cmd-norm</input>", "<input>-fcs/spoiler-cmd-norm</input>")
     assert JSBSimModel(load("737", root)).PARAMETERS["spoiler"].source.endswith("(settled position of its flight "
                                                                                  "control chain)")
     group = "<brake_group> LEFT </brake_group>"
     _, _, root = _copy(tmp_path / "lower", "A320", group, group.replace("LEFT", "left"))
-    assert [c.name for c in JSBSimModel(load("A320", root)).main_gear] == ["RIGHT_MLG"]
+    with pytest.raises(ValueError, match=r"A320.xml: main wheels braked on one side only \(RIGHT_MLG; brake groups"):
+        JSBSimModel(load("A320", root))
 
 
 def test_an_afterburner_is_refused_and_an_injected_engine_imported_uncommanded(tmp_path):

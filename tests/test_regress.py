@@ -2,6 +2,7 @@
 
 import json
 import os
+import pickle
 import re
 import subprocess
 import sys
@@ -14,6 +15,9 @@ import yaml
 import criteria.time
 from mops.cli import main
 from mops.runfile import ConfigError
+from mops.errors import StartPointFailure
+from mops.solvers.base import OptionError
+from models.jsbsim.xmldoc import Node, UnsupportedElement
 from mops.commands.regress import load_suite, regress
 
 REPO = Path(__file__).resolve().parents[1]
@@ -74,6 +78,28 @@ def test_entries_in_worker_processes_give_the_checks_of_one_process(tmp_path):
     serial, parallel = regress(suite), regress(suite, jobs=2)
     assert serial.passed and [c.entry for c in serial.checks][-1] == "sca_longitudinal"
     assert parallel.checks == serial.checks
+    # a run file's error comes back from the worker whole, as in one process (file, line and key)
+    bad = tmp_path / "bad" / "example.yaml"
+    bad.parent.mkdir()
+    bad.write_text((SETUPS / "example.yaml").read_text().replace("run: example\n", "run: example\nrunn: 1\n", 1))
+    with pytest.raises(ConfigError) as err:
+        regress(_suite(tmp_path / "bad", "example", bad), jobs=2)
+    assert err.value.problems == [f"{bad}:6: runn: unknown key"]
+
+
+def test_a_missing_baseline_is_refused_before_any_entry_is_re_evaluated(tmp_path, monkeypatch):
+    monkeypatch.setattr("mops.commands.regress._entry_now", lambda *a: pytest.fail("re-evaluated"))
+    with pytest.raises(FileNotFoundError, match="no baseline for entry 'example'"):
+        regress(_suite(tmp_path, "example", baseline=str(tmp_path / "none.json")))
+
+
+@pytest.mark.parametrize("error", [ConfigError(["run file line 3: x: unknown key", "line 4: y"]),
+                                   StartPointFailure("no start", "Traceback ..."), OptionError("max_evals", "bad"),
+                                   UnsupportedElement(Node("gain", {}, "aircraft file", 7), "not imported")])
+def test_the_errors_a_worker_may_raise_come_back_whole(error):
+    """Worker processes (``--jobs``) send errors back pickled: type, message and fields survive."""
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is type(error) and str(back) == str(error) and vars(back) == vars(error)
 
 
 def test_changed_criterion_function_fails(tmp_path, monkeypatch, capsys):

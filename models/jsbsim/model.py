@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable, Mapping
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -85,7 +86,7 @@ class JSBSimModel:
         self.INPUT_NAMES = (*SURFACES, *[f"throttle{i + 1}" for i in range(n)])
         self.DISTURBANCE_NAMES = DISTURBANCE_NAMES
         self.OUTPUT_NAMES = (*OUTPUT_DOC, *[f"thrust{i + 1}" for i in range(n)])
-        self.main_gear = _main_gear(d.contacts)
+        self.main_gear = _main_gear(d.contacts, d.file)
         self.PARAMETERS = self._parameters()
         self.aero_functions: dict[str, Node] = {}
         for f in (*d.aero_functions, *[f for fs in d.axes.values() for f in fs]):
@@ -181,6 +182,8 @@ class JSBSimModel:
                 rng, k = comp.find("range"), _gain(comp)
                 low, high = sorted((k * rng.require("min").number(), k * rng.require("max").number()))
                 if (clip := comp.find("clipto")) is not None:
+                    if clip.attrib.get("type") == "cyclic":
+                        raise UnsupportedElement(clip, "a cyclic clip is no position limit: not imported")
                     low, high = max(low, clip.require("min").number()), min(high, clip.require("max").number())
                 limits[name] = (low, high)
         return limits
@@ -342,27 +345,31 @@ def _gain(comp: Node) -> float:
     gain = comp.find("gain")
     if gain is None:
         return 1.0
-    try:  # a function has elements, not a number; a property's name (the Global 5000's fcs/yaw-damper-enable)
-        return float("" if gain.children else gain.text)  # is no number either
+    try:  # a function (elements) and a property's name (the Global 5000's fcs/yaw-damper-enable) are no number
+        return float("" if gain.children else gain.text)
     except ValueError:
         raise UnsupportedElement(gain, "a gain given as a property or function is not imported") from None
 
 
 def _properties_read(nodes: Iterable[Node]) -> set[str]:
-    """The properties that ``nodes`` read anywhere inside them (an ``<input>``, a function's ``<property>``;
-    ``-name`` reads ``name`` negated)."""
+    """The properties that ``nodes`` read anywhere inside them (an ``<input>``, a function's ``<property>``, a
+    table's ``<independentVar>``; ``-name`` reads ``name`` negated)."""
     found, todo = set(), list(nodes)
     while todo:
         node = todo.pop()
-        if node.tag in ("input", "property"):
+        if node.tag in ("input", "property", "independentVar"):
             found.add(node.text.removeprefix("-"))
         todo.extend(node.children)
     return found
 
 
-def _main_gear(contacts: tuple[Contact, ...]) -> list[Contact]:
+def _main_gear(contacts: tuple[Contact, ...], file: Path) -> list[Contact]:
     """The main wheels: the BOGEY contacts of the brake groups LEFT and RIGHT (the A320 also declares its
     engine pods and wing tips as BOGEY contacts off the centreline, without brakes), else, in a file
-    without brake groups, every BOGEY contact off the centreline."""
+    without brake groups, every BOGEY contact off the centreline; braked wheels on one side only are refused
+    (the gear point would sit off the centreline)."""
     braked = [c for c in contacts if c.kind == "BOGEY" and c.brake_group in ("LEFT", "RIGHT")]
+    if braked and {c.brake_group for c in braked} != {"LEFT", "RIGHT"}:
+        raise ValueError(f"{file}: main wheels braked on one side only ({', '.join(c.name for c in braked)}; "
+                         "brake groups LEFT and RIGHT, as JSBSim spells them): the gear point is not imported")
     return braked or [c for c in contacts if c.kind == "BOGEY" and c.location[1] != 0.0]

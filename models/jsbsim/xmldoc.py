@@ -34,7 +34,10 @@ class UnsupportedElement(ValueError):
 
     def __init__(self, node: Node, reason: str):
         super().__init__(f"{node.file}:{node.line}: <{node.tag}> {reason}")
-        self.file, self.line, self.element = node.file, node.line, node.tag
+        self.file, self.line, self.element, self.reason = node.file, node.line, node.tag, reason
+
+    def __reduce__(self):  # as a worker process sends it back
+        return type(self), (Node(self.element, {}, self.file, self.line), self.reason)
 
 
 @dataclass

@@ -11,6 +11,7 @@ whose min-max value is compared too.
 
 from __future__ import annotations
 
+import contextlib
 import fnmatch
 import json
 import math
@@ -18,7 +19,7 @@ import tempfile
 import time
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -262,6 +263,20 @@ def _entry_numbers(suite_path: Path, name: str, entry: SuiteEntry) -> dict[str, 
         raise ValueError(f"{suite_path}: entry {name!r}: {exc.args[0] if exc.args else exc}") from None
 
 
+@contextlib.contextmanager
+def _workers_quiet(jobs: int) -> Iterator[None]:
+    """Without loky's warning that "a worker stopped while some jobs were given" (worker processes only): loky
+    stops a worker whose memory grew by 300 MB after its first task, and a landing step keeps its Monte Carlo
+    disturbances by design (the same draws at every evaluation: about 150 MB for the flare's); the entry's
+    numbers are back before that worker stops."""
+    if jobs == 1:
+        yield
+        return
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "A worker stopped while some jobs were given", UserWarning)
+        yield
+
+
 def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1, stream: TextIO | None = None) -> Outcome:
     """Run a regression suite.
 
@@ -288,11 +303,12 @@ def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1, stre
     here = suite_path.parent
     out = Outcome(suite_path)
     entries, numbers, start = list(suite.entries.items()), [], time.monotonic()
-    with warnings.catch_warnings(), Parallel(n_jobs=jobs, backend="loky", return_as="generator") as parallel:
-        # loky stops a worker whose memory grew by 300 MB after its first task and warns that "a worker stopped";
-        # a landing step keeps its Monte Carlo disturbances by design (the same draws at every evaluation: about
-        # 150 MB for the flare's), and the entry's numbers are back before that worker stops
-        warnings.filterwarnings("ignore", "A worker stopped while some jobs were given", UserWarning)
+    missing = [(name, here / e.baseline) for name, e in entries if not (here / e.baseline).exists()]
+    if missing and not update:  # before any entry is re-evaluated
+        name, path = missing[0]
+        raise FileNotFoundError(f"{path}: no baseline for entry {name!r} of {suite_path}; "
+                                f"write it with mops regress {suite_path} --update")
+    with _workers_quiet(jobs), Parallel(n_jobs=jobs, backend="loky", return_as="generator") as parallel:
         for (name, _), now in zip(entries, parallel(delayed(_entry_numbers)(suite_path, n, e) for n, e in entries)):
             numbers.append(now)
             if stream is not None:
@@ -304,9 +320,6 @@ def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1, stre
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(now, indent=1, allow_nan=False) + "\n")
             out.updated.append(path)
-        if not path.exists():
-            raise FileNotFoundError(f"{path}: no baseline for entry {name!r} of {suite_path}; "
-                                    f"write it with mops regress {suite_path} --update")
         out.checks += _compare(name, entry, json.loads(path.read_text()), now)
     return out
 

@@ -25,6 +25,9 @@ class ConfigError(MopsError, ValueError):
         self.problems = list(problems)
         super().__init__("\n".join(self.problems))
 
+    def __reduce__(self):  # as a worker process sends it back (the default would split the message into letters)
+        return type(self), (self.problems,)
+
 
 class Lines:
     """Line numbers of YAML nodes by key path, from the composed document ``root`` (None: an empty text)."""

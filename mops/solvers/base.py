@@ -98,6 +98,9 @@ class OptionError(ValueError):
         self.key = key
         super().__init__(message)
 
+    def __reduce__(self):  # as a worker process sends it back
+        return type(self), (self.key, str(self))
+
 
 # -- checks for option values ----------------------------------------------------------------------
 def number(v: Any) -> float:
