@@ -128,7 +128,8 @@ def _cmd_plugins(a: argparse.Namespace) -> int:
 
 
 def _cmd_regress(a: argparse.Namespace) -> int:
-    from mops.commands.regress import changes_table, regress, summary_line, write_junit
+    from mops.commands.regress import regress
+    from mops.commands.regress_report import changes_table, summary_line, write_junit
 
     with _stdout_to_stderr() if a.json else contextlib.nullcontext():
         outcome = regress(a.suite, update=a.update, jobs=a.jobs, stream=sys.stderr)
