@@ -16,18 +16,7 @@ def _num(v: float | None) -> str:
 
 
 def changes_table(outcome: Outcome) -> str:
-    """A plain-text table of the checks that did not pass (empty when all passed).
-
-    Parameters
-    ----------
-    outcome : Outcome
-        The checks of :func:`regress`.
-
-    Returns
-    -------
-    str
-        The table, one line per failed check.
-    """
+    """A plain-text table of the checks of ``outcome`` that did not pass, one line each (empty when all passed)."""
     bad = [c for c in outcome.checks if not c.passed]
     if not bad:
         return ""
@@ -44,33 +33,15 @@ def changes_table(outcome: Outcome) -> str:
 
 
 def summary_line(outcome: Outcome) -> str:
-    """One line: how many checks, changes and new violations, and the verdict.
-
-    Parameters
-    ----------
-    outcome : Outcome
-        The checks of :func:`regress`.
-
-    Returns
-    -------
-    str
-        The line, ending in PASS or FAIL.
-    """
+    """One line of ``outcome``: how many checks, changes and new violations, ending in PASS or FAIL."""
     s = outcome.summary()
     return (f"regress {s['suite']}: {s['checked']} checked, {s['changed']} changed, "
             f"{s['new_violations']} new violations: {'PASS' if s['pass'] else 'FAIL'}")
 
 
 def write_junit(outcome: Outcome, path: str | Path) -> None:
-    """JUnit XML: one test suite per entry, one test case per (design, criterion, case).
-
-    Parameters
-    ----------
-    outcome : Outcome
-        The checks of :func:`regress`.
-    path : str or Path
-        The XML file to write.
-    """
+    """Write ``outcome`` to the XML file ``path`` as JUnit: a test suite per entry, a test case per (design,
+    criterion, case)."""
     root = ET.Element("testsuites", name=outcome.suite.name, tests=str(len(outcome.checks)),
                       failures=str(sum(not c.passed for c in outcome.checks)))
     suites: dict[str, ET.Element] = {}
