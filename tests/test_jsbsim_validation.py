@@ -3,8 +3,8 @@
 JSBSim's model has more than the import; the reference and these tests handle each difference so:
 
 * earth rotation, curvature and WGS84 gravity: not in the import (flat, non-rotating earth); the
-  reference (models/jsbsim/reference.py) flies a copied file over a non-rotating sphere of 1e9 m radius with inverse-square
-  gravity, and the model's ``planet_radius`` is set to the same radius;
+  reference (models/jsbsim/reference.py) flies a copied file over a non-rotating sphere of 1e9 m radius with
+  inverse-square gravity, and the model's ``planet_radius`` is set to the same radius;
 * the yaw dampers of the six files (JSBSim's own flight control feedback): not imported (the
   model's inputs are surface positions); the response reference is a copy of the file without the
   yaw damper in the rudder sum, and the import is driven by the surface positions JSBSim's flight
@@ -29,21 +29,24 @@ from models.jsbsim.reference import REFERENCE_RADIUS, JSBSimReference, reference
 from models.jsbsim.response import respond
 
 # (true airspeed m/s, gamma deg, altitude m, flaps, gear): three approaches, two clean
+CLEAN = [(160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)]
+
+
+def _approaches(v: float) -> list[tuple[float, ...]]:
+    """Flaps and gear down: at ``v`` [m/s] on -3 deg at 300 m, 5 m/s faster level at 600 m, ``v`` on -3 deg at 150 m."""
+    return [(v, -3.0, 300.0, 1.0, 1.0), (v + 5.0, 0.0, 600.0, 1.0, 1.0), (v, -3.0, 150.0, 1.0, 1.0)]
+
+
 CONDITIONS = {
     "737": [(72.0, -3.0, 300.0, 1.0, 1.0), (80.0, 0.0, 600.0, 1.0, 1.0), (70.0, -3.0, 150.0, 1.0, 1.0),
             (150.0, 0.0, 3000.0, 0.0, 0.0), (120.0, 2.0, 1500.0, 0.0, 0.0)],
-    "787-8": [(80.0, -3.0, 300.0, 1.0, 1.0), (85.0, 0.0, 600.0, 1.0, 1.0), (80.0, -3.0, 150.0, 1.0, 1.0),
-              (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
-    "A320": [(85.0, -3.0, 300.0, 1.0, 1.0), (90.0, 0.0, 600.0, 1.0, 1.0), (85.0, -3.0, 150.0, 1.0, 1.0),
-             (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
-    "MD11": [(75.0, -3.0, 300.0, 1.0, 1.0), (80.0, 0.0, 600.0, 1.0, 1.0), (75.0, -3.0, 150.0, 1.0, 1.0),
-             (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
+    "787-8": _approaches(80.0) + CLEAN,
+    "A320": _approaches(85.0) + CLEAN,
+    "MD11": _approaches(75.0) + CLEAN,
     # half flaps on two approaches: with full flaps at 80 m/s and more JSBSim's own trim fails (the file's flap
     # lift puts alpha below -5 deg there)
-    "B747": [(80.0, -3.0, 300.0, 0.5, 1.0), (90.0, 0.0, 600.0, 0.5, 1.0), (75.0, -3.0, 150.0, 1.0, 1.0),
-             (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
-    "global5000": [(70.0, -3.0, 300.0, 1.0, 1.0), (75.0, 0.0, 600.0, 1.0, 1.0), (70.0, -3.0, 150.0, 1.0, 1.0),
-                   (160.0, 0.0, 3000.0, 0.0, 0.0), (130.0, 2.0, 1500.0, 0.0, 0.0)],
+    "B747": [(80.0, -3.0, 300.0, 0.5, 1.0), (90.0, 0.0, 600.0, 0.5, 1.0), (75.0, -3.0, 150.0, 1.0, 1.0), *CLEAN],
+    "global5000": _approaches(70.0) + CLEAN,
 }
 DT = 1.0 / 120.0  # s, the import's frame; the reference runs 4 JSBSim frames of 1/480 s in each
 SUB = 4
