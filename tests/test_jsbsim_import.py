@@ -198,11 +198,13 @@ def test_a_setting_no_chain_of_the_file_reads_says_so_and_changes_nothing():
     effect, and a trim with it at 1 is the trim with it at 0."""
     from models.jsbsim.operating_point import trim_flight
 
-    source = {n: JSBSimModel(load(n)).PARAMETERS["spoiler"].source for n in ("737", "A320")}
+    models = {n: JSBSimModel(load(n)) for n in ("737", "A320")}
+    source = {n: m.PARAMETERS["spoiler"].source for n, m in models.items()}
     assert source["737"].endswith("(settled position of its flight control chain)")
     assert source["A320"].endswith("(no component of the file reads it: no effect on this aircraft)")
-    model = JSBSimModel(load("A320"))
-    alphas = [trim_flight(model, 130.0, 0.0, 1500.0, params={"spoiler": s})[1].values()["alpha"] for s in (0.0, 1.0)]
+    model, symbolic = models["A320"], models["A320"].symbolic_model()
+    alphas = [trim_flight(model, 130.0, 0.0, 1500.0, params={"spoiler": s}, symbolic=symbolic)[1].values()["alpha"]
+              for s in (0.0, 1.0)]
     assert alphas[0] == alphas[1]
 
 

@@ -64,7 +64,7 @@ class Contact:
     name: str
     kind: str
     location: tuple[float, float, float]
-    brake_group: str = "NONE"
+    brake_group: str
 
 
 @dataclass(frozen=True)
@@ -111,6 +111,11 @@ class Definition:
     aero_functions: tuple[Node, ...]
     axes: dict[str, tuple[Node, ...]]
     left_out: tuple[str, ...]
+
+    @property
+    def functions(self) -> tuple[Node, ...]:
+        """Every aerodynamic function: those outside the axes, then each axis's."""
+        return (*self.aero_functions, *[f for fs in self.axes.values() for f in fs])
 
 
 def body_offset(location: tuple[float, float, float], cg: tuple[float, float, float]) -> np.ndarray:

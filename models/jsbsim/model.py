@@ -89,7 +89,7 @@ class JSBSimModel:
         self.main_gear = _main_gear(d.contacts, d.file)
         self.PARAMETERS = self._parameters()
         self.aero_functions: dict[str, Node] = {}
-        for f in (*d.aero_functions, *[f for fs in d.axes.values() for f in fs]):
+        for f in d.functions:
             self.aero_functions[f.attrib.get("name", "")] = f
         self.fcs_outputs: dict[str, Node] = {}
         for comp in d.fcs_components:
@@ -100,7 +100,7 @@ class JSBSimModel:
     def _parameters(self) -> ParameterSet:
         d, f = self.definition, self.definition.file.name
         J = d.inertia
-        read = _properties_read((*d.fcs_components, *d.aero_functions, *[fn for fs in d.axes.values() for fn in fs]))
+        read = _properties_read((*d.fcs_components, *d.functions))
         params = [
             Parameter("mass", d.mass, "kg", "known", f"{f} mass_balance: empty weight, point masses, tank contents",
                       0.5 * d.mass, 1.5 * d.mass),
@@ -164,9 +164,8 @@ class JSBSimModel:
         else:
             raise UnsupportedElement(comp, "is a flight control component the importer does not import "
                                            "(kinematic, summer, pure_gain, aerosurface_scale)")
-        clip = comp.find("clipto")
-        if clip is not None:
-            out = ca.fmin(ca.fmax(out, clip.require("min").number()), clip.require("max").number())
+        if (clip := _clip(comp)) is not None:
+            out = ca.fmin(ca.fmax(out, clip[0]), clip[1])
         return out
 
     def input_limits(self) -> dict[str, tuple[float, float]]:
@@ -181,10 +180,8 @@ class JSBSimModel:
             if comp is not None and comp.tag == "aerosurface_scale" and comp.find("range") is not None:
                 rng, k = comp.find("range"), _gain(comp)
                 low, high = sorted((k * rng.require("min").number(), k * rng.require("max").number()))
-                if (clip := comp.find("clipto")) is not None:
-                    if clip.attrib.get("type") == "cyclic":
-                        raise UnsupportedElement(clip, "a cyclic clip is no position limit: not imported")
-                    low, high = max(low, clip.require("min").number()), min(high, clip.require("max").number())
+                if (clip := _clip(comp)) is not None:
+                    low, high = max(low, clip[0]), min(high, clip[1])
                 limits[name] = (low, high)
         return limits
 
@@ -349,6 +346,17 @@ def _gain(comp: Node) -> float:
         return float("" if gain.children else gain.text)
     except ValueError:
         raise UnsupportedElement(gain, "a gain given as a property or function is not imported") from None
+
+
+def _clip(comp: Node) -> tuple[float, float] | None:
+    """A flight control component's ``<clipto>`` (min, max), applied to its output after the gain; None without
+    one. A cyclic clip (an angle's wrap) is refused."""
+    clip = comp.find("clipto")
+    if clip is None:
+        return None
+    if clip.attrib.get("type") == "cyclic":
+        raise UnsupportedElement(clip, "a cyclic clip is no position limit: not imported")
+    return clip.require("min").number(), clip.require("max").number()
 
 
 def _properties_read(nodes: Iterable[Node]) -> set[str]:

@@ -45,19 +45,20 @@ REFERENCE_RADIUS = 1e9  # m, assumption: a planet large enough to be flat over a
 
 # a contact's spring and damping coefficients, zeroed in a copy without ground reactions
 _GEAR_COEFFICIENT = re.compile(r"(<(spring_coeff|damping_coeff|damping_coeff_rebound)\b[^>]*>)[^<]*(</\2>)")
-_DAMPER_STAGES = (("<input>fcs/yaw-damper-final</input>",),  # 737, 787-8, MD-11, 747: the damper's last stage
-                  ("<input>fcs/yaw-damper-rate</input>", "<input>fcs/yaw-damper-beta</input>"),  # A320: two gains
-                  ("<input>fcs/yaw-damper-rate</input>",))  # Global 5000: a yaw-rate gain alone
+_RUDDER_SUM = re.compile(r'<summer name="Rudder Sum">(.*?)</summer>', re.S)
+_DAMPER_INPUT = re.compile(r"<input>fcs/yaw-damper-[\w-]+</input>")
 
 
 def yaw_damper_inputs(name: str, text: str) -> tuple[str, ...]:
-    """The inputs through which the yaw damper of aircraft file ``text`` enters its rudder sum: its last
-    stage where it has one, else its rate and sideslip gains, else its rate gain; each must stand in the
-    file once."""
-    for stage in _DAMPER_STAGES:
-        if all(text.count(i) == 1 for i in stage):
-            return stage
-    raise ValueError(f"{name}: no yaw damper input found to take out of the rudder sum ({_DAMPER_STAGES})")
+    """The inputs through which the yaw damper of aircraft file ``text`` enters its Rudder Sum (the 737's, 787-8's,
+    MD-11's and 747's last stage; the A320's rate and sideslip gains; the Global 5000's rate gain); each must stand
+    in the file once."""
+    sums = _RUDDER_SUM.findall(text)
+    found = tuple(_DAMPER_INPUT.findall(sums[0])) if len(sums) == 1 else ()
+    if not found or any(text.count(i) != 1 for i in found):
+        raise ValueError(f"{name}: no yaw damper input found to take out of the Rudder Sum (fcs/yaw-damper-*, each "
+                         "once in the file)")
+    return found
 
 
 def reference_root(name: str, folder: str | Path, *, yaw_damper: bool = True, ground_reactions: bool = True,
