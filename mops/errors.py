@@ -20,6 +20,7 @@ __all__ = [
     "MopsError",
     "RunFolderError",
     "RunFolderLocked",
+    "NameNotFound",
     "NoSuchStep",
     "NotARunFolder",
     "StartPointFailure",
@@ -46,11 +47,15 @@ class RunFolderLocked(RunFolderError):
     """Another live process holds the run folder's lock."""
 
 
-class NoSuchStep(MopsError, KeyError):
-    """A step the run folder has not completed was asked for (a ``KeyError`` too: a lookup by name)."""
+class NameNotFound(MopsError, KeyError):
+    """A lookup by name found nothing (a ``KeyError`` too); shown as its message is written, unquoted."""
 
-    def __str__(self) -> str:
+    def __str__(self) -> str:  # KeyError quotes its argument
         return str(self.args[0]) if self.args else ""
+
+
+class NoSuchStep(NameNotFound):
+    """A step the run folder has not completed was asked for."""
 
 
 class NotARunFolder(MopsError, FileNotFoundError):

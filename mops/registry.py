@@ -53,7 +53,7 @@ from collections.abc import Callable
 from importlib import metadata
 from typing import Any, TypeVar
 
-from mops.errors import MopsError
+from mops.errors import MopsError, NameNotFound
 
 __all__ = [
     "KINDS",
@@ -77,11 +77,8 @@ _registered: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
 F = TypeVar("F")
 
 
-class UnknownPlugin(MopsError, KeyError):
+class UnknownPlugin(NameNotFound):
     """Raised when a plug-in name is neither registered nor declared as an entry point."""
-
-    def __str__(self) -> str:  # KeyError quotes its argument; show the message as written
-        return str(self.args[0])
 
 
 def _qualified(obj: Any) -> tuple[str | None, str | None]:

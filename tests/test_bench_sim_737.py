@@ -59,10 +59,9 @@ def test_a_replay_off_by_a_hundredth_of_a_degree_of_elevator_fails_the_bound(lan
 
 
 @pytest.mark.slow
-def test_the_autoland_monte_carlo_lands_the_737_from_the_usual_start(landings, compiled_cache, monkeypatch):
+def test_the_autoland_monte_carlo_lands_the_737_from_the_usual_start(landings):
     """The analysis with ``aircraft: b737``, flaps full and gear down, at a sea-level ISA airport (the 737's
     trim fails elsewhere: docs/b737.md), in the drawn wind and turbulence, from 3500 m before the threshold."""
-    monkeypatch.setenv("MOPS_CACHE_DIR", str(compiled_cache))
     case = Case("b737", {"flaps": 1.0, "gear": 1.0, "airport_elevation": 0.0, "isa_dT": 0.0})
     got = monte_carlo([{}], [case], n=3, seed=1, aircraft="b737", log=POSITIONS)[0]
     assert not np.any(got.failed)

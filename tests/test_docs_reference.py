@@ -58,8 +58,7 @@ def undocumented(page: str, schema: dict) -> list[str]:
 
 def test_the_committed_generated_pages_are_what_the_code_makes_now():
     gen = gen_reference()
-    assert gen.stale_pages() == [], "run python docs/gen_reference.py and commit the pages"
-    assert sorted(p.name for p in gen.DOCS.glob("*.md") if p.name in gen.PAGES) == sorted(gen.PAGES)
+    assert gen.stale_pages() == [], "run python docs/gen_reference.py and commit the pages"  # a missing page is stale
 
 
 def test_command_reference_covers_every_command_option_benchmark_and_model():

@@ -31,13 +31,14 @@ def _suite(tmp_path: Path, entry: str, run_file: Path | None = None, *, more: tu
     spec = yaml.safe_load((SETUPS / "regress.yaml").read_text())
     entries = {name: spec["entries"][name] for name in (entry, *more)}
     entries[entry].pop("rerun", None)
-    entries[entry]["run"] = str(run_file or SETUPS / entries[entry]["run"])
     for e in entries.values():
-        e["run"] = str(SETUPS / e["run"])  # an absolute path stays as it is
+        e["run"] = str(SETUPS / e["run"])
         e["baseline"] = str(SETUPS / e["baseline"])
         for d in e["designs"].values():
             if "result" in d:
                 d["result"] = str(SETUPS / d["result"])
+    if run_file:
+        entries[entry]["run"] = str(run_file)
     entries[entry] |= changes
     path = tmp_path / "suite.yaml"
     path.write_text(yaml.safe_dump({"suite": "test", "entries": entries}))

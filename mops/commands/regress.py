@@ -301,11 +301,10 @@ def regress(suite_path: str | Path, *, update: bool = False, jobs: int = 1, stre
     here = suite_path.parent
     out = Outcome(suite_path)
     entries, numbers, start = list(suite.entries.items()), [], time.monotonic()
-    missing = [(name, here / e.baseline) for name, e in entries if not (here / e.baseline).exists()]
-    if missing and not update:  # before any entry is re-evaluated
-        name, path = missing[0]
-        raise FileNotFoundError(f"{path}: no baseline for entry {name!r} of {suite_path}; "
-                                f"write it with mops regress {suite_path} --update")
+    for name, e in entries if not update else ():  # before any entry is re-evaluated
+        if not (here / e.baseline).exists():
+            raise FileNotFoundError(f"{here / e.baseline}: no baseline for entry {name!r} of {suite_path}; "
+                                    f"write it with mops regress {suite_path} --update")
     with _workers_quiet(jobs), Parallel(n_jobs=jobs, backend="loky", return_as="generator") as parallel:
         for (name, _), now in zip(entries, parallel(delayed(_entry_numbers)(suite_path, n, e) for n, e in entries)):
             numbers.append(now)
